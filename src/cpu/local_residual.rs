@@ -1,0 +1,45 @@
+//! CPU reference of `shaders/local_residual.wgsl` (SPEC §3.6).
+use super::plane_index::PLANE_PAD;
+use super::triplane_query::{sample3, taps3};
+pub use crate::kernels::local_residual::LocalResidualParams;
+
+/// World point of the centre of cell `(i, j)` of local plane `pl` of a crop
+/// (`crop` = the 16-float record: R row-major, centre, size, scene index, pad).
+pub fn cell_world(crop: &[f32], pl: usize, i: usize, j: usize, res_l: usize) -> [f32; 3] {
+    let rl = res_l as f32;
+    let a = ((i as f32 + 0.5) / rl - 0.5) * PLANE_PAD;
+    let b = ((j as f32 + 0.5) / rl - 0.5) * PLANE_PAD;
+    let ln = match pl {
+        0 => [a, 0.0, b],
+        1 => [a, b, 0.0],
+        _ => [0.0, a, b],
+    };
+    let pm = ln.map(|v| v * crop[12]);
+    let mut w = [0f32; 3];
+    for r in 0..3 {
+        w[r] = crop[3 * r] * pm[0] + crop[3 * r + 1] * pm[1] + crop[3 * r + 2] * pm[2] + crop[9 + r];
+    }
+    w
+}
+
+/// Add the global feature field at every local cell centre, in place.
+pub fn forward(p: &LocalResidualParams, crops: &[f32], scenes: &[f32], global: &[f32], local: &mut [f32]) {
+    let (rl, rg, nc) = (p.res_l as usize, p.res_g as usize, p.c as usize);
+    let (rl2, rg2) = (rl * rl, rg * rg);
+    for k in 0..p.crops as usize {
+        let crop = &crops[16 * k..16 * k + 16];
+        let s = crop[13] as usize;
+        let sc = &scenes[4 * s..4 * s + 4];
+        let gp = &global[s * 3 * nc * rg2..(s + 1) * 3 * nc * rg2];
+        for pl in 0..3 {
+            for cell in 0..rl2 {
+                let w = cell_world(crop, pl, cell % rl, cell / rl, rl);
+                let g = [(w[0] - sc[0]) / sc[3], (w[1] - sc[1]) / sc[3], (w[2] - sc[2]) / sc[3]];
+                let t = taps3(g, rg);
+                for c in 0..nc {
+                    local[((k * 3 + pl) * nc + c) * rl2 + cell] += sample3(gp, &t, nc, rg2, c);
+                }
+            }
+        }
+    }
+}

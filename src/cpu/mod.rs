@@ -1,0 +1,16 @@
+//! CPU reference of every kernel, in plain Rust: the test oracle for the shaders
+//! and the engine's last-resort path when no adapter exists. Same stems and the
+//! same params structs as [`crate::kernels`]; every function writes its whole output.
+
+pub mod concat;
+pub mod conv2d;
+pub mod conv_transpose;
+pub mod linear;
+pub mod local_residual;
+pub mod max_pool;
+pub mod plane_index;
+pub mod scatter_max;
+pub mod scatter_mean;
+pub mod triplane_query;
+pub mod vn_leaky_relu;
+pub mod vn_linear;

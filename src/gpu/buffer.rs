@@ -1,0 +1,211 @@
+//! Device buffers: upload, allocation (zeroed or poisoned), readback, and the
+//! [`Stream`] that records dispatches into one command encoder until a readback
+//! (or [`Stream::flush`]) submits them.
+
+use std::cell::RefCell;
+
+use bytemuck::Pod;
+use wgpu::util::DeviceExt;
+
+use crate::error::GpuError;
+use crate::gpu::context::GpuContext;
+use crate::shaders::Shader;
+
+/// Largest workgroup count per dispatch dimension (WebGPU's guaranteed limit).
+pub const MAX_GROUPS: u32 = 65_535;
+
+/// A device buffer of `len` 4-byte elements (f32 or u32).
+pub struct GpuTensor {
+    pub(crate) buf: wgpu::Buffer,
+    /// Number of 4-byte elements.
+    pub len: usize,
+}
+
+impl std::fmt::Debug for GpuTensor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "GpuTensor[{}]", self.len)
+    }
+}
+
+const USAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
+    .union(wgpu::BufferUsages::COPY_SRC)
+    .union(wgpu::BufferUsages::COPY_DST);
+
+/// Split a 1-D workgroup count into (x, y) with x ≤ 65 535; shaders rebuild the
+/// linear id as `wid.x + wid.y * nwg.x` and bounds-check it.
+pub fn split_groups(groups: u32) -> [u32; 3] {
+    if groups <= MAX_GROUPS {
+        [groups.max(1), 1, 1]
+    } else {
+        let y = groups.div_ceil(MAX_GROUPS);
+        [groups.div_ceil(y), y, 1]
+    }
+}
+
+impl GpuContext {
+    fn check_size(&self, len: usize) -> Result<u64, GpuError> {
+        let bytes = (len.max(1) * 4) as u64;
+        let max = self.limits.max_storage_buffer_binding_size as u64;
+        if bytes > max {
+            return Err(GpuError::Limit(format!(
+                "a {bytes}-byte buffer exceeds this adapter's max storage binding of {max} bytes; use a smaller batch"
+            )));
+        }
+        Ok(bytes)
+    }
+
+    /// Upload f32 data.
+    pub fn upload_f32(&self, data: &[f32]) -> Result<GpuTensor, GpuError> {
+        self.upload_bytes(bytemuck::cast_slice(data), data.len())
+    }
+
+    /// Upload u32 data.
+    pub fn upload_u32(&self, data: &[u32]) -> Result<GpuTensor, GpuError> {
+        self.upload_bytes(bytemuck::cast_slice(data), data.len())
+    }
+
+    fn upload_bytes(&self, bytes: &[u8], len: usize) -> Result<GpuTensor, GpuError> {
+        self.check_size(len)?;
+        let contents: &[u8] = if bytes.is_empty() { &[0u8; 4] } else { bytes };
+        let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: None,
+            contents,
+            usage: USAGE,
+        });
+        Ok(GpuTensor { buf, len })
+    }
+
+    /// A zero-filled buffer of `len` elements.
+    pub fn zeros(&self, len: usize) -> Result<GpuTensor, GpuError> {
+        let size = self.check_size(len)?;
+        let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size,
+            usage: USAGE,
+            mapped_at_creation: false,
+        });
+        Ok(GpuTensor { buf, len })
+    }
+
+    /// A buffer filled with NaN, so any element a kernel fails to write shows up.
+    pub fn poisoned(&self, len: usize) -> Result<GpuTensor, GpuError> {
+        self.upload_f32(&vec![f32::NAN; len])
+    }
+
+    /// Read f32 data back (blocks until all submitted work is done).
+    pub fn read_f32(&self, t: &GpuTensor) -> Result<Vec<f32>, GpuError> {
+        Ok(bytemuck::cast_slice(&self.read_bytes(t)?).to_vec())
+    }
+
+    /// Read u32 data back.
+    pub fn read_u32(&self, t: &GpuTensor) -> Result<Vec<u32>, GpuError> {
+        Ok(bytemuck::cast_slice(&self.read_bytes(t)?).to_vec())
+    }
+
+    fn read_bytes(&self, t: &GpuTensor) -> Result<Vec<u8>, GpuError> {
+        let size = (t.len * 4) as u64;
+        if size == 0 {
+            return Ok(Vec::new());
+        }
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        enc.copy_buffer_to_buffer(&t.buf, 0, &staging, 0, size);
+        self.queue.submit([enc.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        self.sync();
+        rx.recv()
+            .map_err(|e| GpuError::Readback(e.to_string()))?
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        let view = staging.get_mapped_range(..).map_err(|e| GpuError::Readback(format!("{e:?}")))?;
+        let out = view.to_vec();
+        drop(view);
+        staging.unmap();
+        Ok(out)
+    }
+}
+
+/// Records dispatches into one command encoder; submitted on [`Stream::flush`].
+pub struct Stream<'a> {
+    /// The device this stream records for.
+    pub ctx: &'a GpuContext,
+    enc: RefCell<Option<wgpu::CommandEncoder>>,
+    count: RefCell<usize>,
+}
+
+impl<'a> Stream<'a> {
+    /// A new, empty stream.
+    pub fn new(ctx: &'a GpuContext) -> Self {
+        Self { ctx, enc: RefCell::new(None), count: RefCell::new(0) }
+    }
+
+    /// Record one dispatch of `shader::entry` with `params` as the uniform and
+    /// `bufs` bound in order (read-only ones first, as the shader declares).
+    pub fn dispatch<P: Pod>(
+        &self,
+        shader: Shader,
+        entry: &'static str,
+        params: &P,
+        bufs: &[&GpuTensor],
+        groups: [u32; 3],
+    ) -> Result<(), GpuError> {
+        let kernel = self.ctx.pipelines.get(&self.ctx.device, shader, entry)?;
+        let expected = (kernel.n_read + kernel.n_write) as usize;
+        assert_eq!(bufs.len(), expected, "{}::{entry} takes {expected} buffers", shader.stem());
+        if groups.iter().any(|&g| g > MAX_GROUPS) {
+            return Err(GpuError::Limit(format!("{}::{entry}: dispatch {groups:?} exceeds 65535", shader.stem())));
+        }
+        if groups.contains(&0) {
+            return Ok(());
+        }
+        let ubuf = self.ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("params"),
+            contents: bytemuck::bytes_of(params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: ubuf.as_entire_binding() }];
+        for (i, b) in bufs.iter().enumerate() {
+            entries.push(wgpu::BindGroupEntry { binding: 1 + i as u32, resource: b.buf.as_entire_binding() });
+        }
+        let bg = self.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &kernel.layout,
+            entries: &entries,
+        });
+        let mut slot = self.enc.borrow_mut();
+        let enc = slot.get_or_insert_with(|| self.ctx.device.create_command_encoder(&Default::default()));
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(entry), timestamp_writes: None });
+            pass.set_pipeline(&kernel.pipeline);
+            pass.set_bind_group(0, &bg, &[]);
+            pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
+        }
+        let mut c = self.count.borrow_mut();
+        *c += 1;
+        // Keep command buffers bounded: submit every 256 dispatches.
+        if *c % 256 == 0 {
+            let e = slot.take().unwrap();
+            self.ctx.queue.submit([e.finish()]);
+        }
+        Ok(())
+    }
+
+    /// Submit everything recorded so far.
+    pub fn flush(&self) {
+        if let Some(e) = self.enc.borrow_mut().take() {
+            self.ctx.queue.submit([e.finish()]);
+        }
+    }
+
+    /// Number of dispatches recorded so far.
+    pub fn dispatches(&self) -> usize {
+        *self.count.borrow()
+    }
+}

@@ -1,0 +1,243 @@
+//! The operations the network is composed of, on two backends: [`CpuBackend`]
+//! (the [`crate::cpu`] references on host vectors) and [`GpuBackend`] (the WGSL
+//! kernels, recorded into one [`Stream`] and read back only when asked).
+//! The model code in [`super::net`] is written once against [`Backend`].
+
+use crate::error::Result;
+use crate::gpu::{GpuContext, GpuTensor, Stream};
+use crate::kernels::{
+    concat::ConcatParams, conv2d::Conv2dParams, conv_transpose::ConvTransposeParams, linear::LinearParams,
+    local_residual::LocalResidualParams, max_pool::MaxPoolParams, plane_index::PlaneIndexParams,
+    scatter_max::ScatterParams, triplane_query::TriplaneQueryParams, vn_linear::VnLinearParams,
+};
+use crate::{cpu, kernels};
+
+/// A device the network runs on. Tensors are flat f32 buffers; shapes travel in
+/// the params structs.
+pub trait Backend {
+    /// Tensor handle.
+    type T;
+    /// Cell indices (and, on the GPU, cell lists) of a point set on its planes.
+    type Cells;
+    /// Human-readable name of what runs.
+    fn name(&self) -> String;
+    /// Upload host data.
+    fn upload(&self, data: &[f32]) -> Result<Self::T>;
+    /// Read a tensor back (on the GPU this submits all recorded work).
+    fn read(&self, t: &Self::T) -> Result<Vec<f32>>;
+    /// [`kernels::vn_linear`].
+    fn vn_linear(&self, p: &VnLinearParams, x: &Self::T, w: &Self::T, add: Option<&Self::T>) -> Result<Self::T>;
+    /// [`kernels::vn_leaky_relu`] over `count` vector channels.
+    fn vn_leaky_relu(&self, count: usize, x: &Self::T, d: &Self::T) -> Result<Self::T>;
+    /// [`kernels::plane_index`] (+ cell lists on the GPU).
+    fn cells(&self, p: &PlaneIndexParams, pts: &Self::T) -> Result<Self::Cells>;
+    /// [`kernels::scatter_max`]: `[batch][n][f]` → pooled, same shape.
+    fn scatter_max(&self, cells: &Self::Cells, f: usize, feat: &Self::T) -> Result<Self::T>;
+    /// [`kernels::scatter_mean`]: `[batch][n][f]` → `[batch][3][f][R][R]`.
+    fn scatter_mean(&self, cells: &Self::Cells, f: usize, feat: &Self::T) -> Result<Self::T>;
+    /// [`kernels::conv2d`].
+    fn conv2d(&self, p: &Conv2dParams, x: &Self::T, w: &Self::T, b: &Self::T) -> Result<Self::T>;
+    /// [`kernels::max_pool`].
+    fn max_pool(&self, p: &MaxPoolParams, x: &Self::T) -> Result<Self::T>;
+    /// [`kernels::conv_transpose`].
+    fn conv_transpose(&self, p: &ConvTransposeParams, x: &Self::T, w: &Self::T, b: &Self::T) -> Result<Self::T>;
+    /// [`kernels::concat`].
+    fn concat(&self, p: &ConcatParams, a: &Self::T, b: &Self::T) -> Result<Self::T>;
+    /// [`kernels::triplane_query`].
+    fn triplane_query(&self, p: &TriplaneQueryParams, planes: &Self::T, pts: &Self::T) -> Result<Self::T>;
+    /// [`kernels::linear`].
+    fn linear(&self, p: &LinearParams, x: &Self::T, w: &Self::T, b: &Self::T, add: Option<&Self::T>) -> Result<Self::T>;
+    /// [`kernels::local_residual`], in place on `local`.
+    fn local_residual(&self, p: &LocalResidualParams, crops: &Self::T, scenes: &Self::T, global: &Self::T, local: &Self::T) -> Result<()>;
+}
+
+/// The CPU reference path.
+#[derive(Default, Clone, Copy, Debug)]
+pub struct CpuBackend;
+
+/// CPU tensor: a host vector behind a `RefCell` so in-place kernels can share the trait.
+pub type CpuTensor = std::cell::RefCell<Vec<f32>>;
+
+impl Backend for CpuBackend {
+    type T = CpuTensor;
+    type Cells = (PlaneIndexParams, Vec<u32>);
+
+    fn name(&self) -> String {
+        "CPU reference (plain Rust)".into()
+    }
+    fn upload(&self, data: &[f32]) -> Result<CpuTensor> {
+        Ok(CpuTensor::new(data.to_vec()))
+    }
+    fn read(&self, t: &CpuTensor) -> Result<Vec<f32>> {
+        Ok(t.borrow().clone())
+    }
+    fn vn_linear(&self, p: &VnLinearParams, x: &CpuTensor, w: &CpuTensor, add: Option<&CpuTensor>) -> Result<CpuTensor> {
+        let mut y = vec![0.0; (p.n * p.cout * 3) as usize];
+        let a = add.map(|t| t.borrow());
+        cpu::vn_linear::forward(p, &x.borrow(), &w.borrow(), a.as_deref().map(|v| v.as_slice()), &mut y);
+        Ok(y.into())
+    }
+    fn vn_leaky_relu(&self, count: usize, x: &CpuTensor, d: &CpuTensor) -> Result<CpuTensor> {
+        let mut y = vec![0.0; count * 3];
+        cpu::vn_leaky_relu::forward(&x.borrow(), &d.borrow(), &mut y);
+        Ok(y.into())
+    }
+    fn cells(&self, p: &PlaneIndexParams, pts: &CpuTensor) -> Result<Self::Cells> {
+        let mut idx = vec![0u32; (p.batch * 3 * p.n) as usize];
+        cpu::plane_index::forward(p, &pts.borrow(), &mut idx);
+        Ok((*p, idx))
+    }
+    fn scatter_max(&self, cells: &Self::Cells, f: usize, feat: &CpuTensor) -> Result<CpuTensor> {
+        let c = &cells.0;
+        let p = ScatterParams { n: c.n, batch: c.batch, res: c.res, f: f as u32 };
+        let mut y = vec![0.0; (c.batch * c.n) as usize * f];
+        cpu::scatter_max::forward(&p, &feat.borrow(), &cells.1, &mut y);
+        Ok(y.into())
+    }
+    fn scatter_mean(&self, cells: &Self::Cells, f: usize, feat: &CpuTensor) -> Result<CpuTensor> {
+        let c = &cells.0;
+        let p = ScatterParams { n: c.n, batch: c.batch, res: c.res, f: f as u32 };
+        let mut y = vec![0.0; (c.batch * 3 * c.res * c.res) as usize * f];
+        cpu::scatter_mean::forward(&p, &feat.borrow(), &cells.1, &mut y);
+        Ok(y.into())
+    }
+    fn conv2d(&self, p: &Conv2dParams, x: &CpuTensor, w: &CpuTensor, b: &CpuTensor) -> Result<CpuTensor> {
+        let mut y = vec![0.0; (p.batch * p.cout * p.h * p.w) as usize];
+        cpu::conv2d::forward(p, &x.borrow(), &w.borrow(), &b.borrow(), &mut y);
+        Ok(y.into())
+    }
+    fn max_pool(&self, p: &MaxPoolParams, x: &CpuTensor) -> Result<CpuTensor> {
+        let mut y = vec![0.0; (p.planes * (p.h / 2) * (p.w / 2)) as usize];
+        cpu::max_pool::forward(p, &x.borrow(), &mut y);
+        Ok(y.into())
+    }
+    fn conv_transpose(&self, p: &ConvTransposeParams, x: &CpuTensor, w: &CpuTensor, b: &CpuTensor) -> Result<CpuTensor> {
+        let mut y = vec![0.0; (p.batch * p.cout * 4 * p.h * p.w) as usize];
+        cpu::conv_transpose::forward(p, &x.borrow(), &w.borrow(), &b.borrow(), &mut y);
+        Ok(y.into())
+    }
+    fn concat(&self, p: &ConcatParams, a: &CpuTensor, b: &CpuTensor) -> Result<CpuTensor> {
+        let mut y = vec![0.0; (p.outer * (p.na + p.nb)) as usize];
+        cpu::concat::forward(p, &a.borrow(), &b.borrow(), &mut y);
+        Ok(y.into())
+    }
+    fn triplane_query(&self, p: &TriplaneQueryParams, planes: &CpuTensor, pts: &CpuTensor) -> Result<CpuTensor> {
+        let mut y = vec![0.0; (p.q * p.batch * p.c) as usize];
+        cpu::triplane_query::forward(p, &planes.borrow(), &pts.borrow(), &mut y);
+        Ok(y.into())
+    }
+    fn linear(&self, p: &LinearParams, x: &CpuTensor, w: &CpuTensor, b: &CpuTensor, add: Option<&CpuTensor>) -> Result<CpuTensor> {
+        let mut y = vec![0.0; (p.rows * p.fout) as usize];
+        let a = add.map(|t| t.borrow());
+        let mut p = *p;
+        if add.is_some() {
+            p.flags |= kernels::linear::ADD;
+        } else {
+            p.flags &= !kernels::linear::ADD;
+        }
+        cpu::linear::forward(&p, &x.borrow(), &w.borrow(), &b.borrow(), a.as_deref().map(|v| v.as_slice()), &mut y);
+        Ok(y.into())
+    }
+    fn local_residual(&self, p: &LocalResidualParams, crops: &CpuTensor, scenes: &CpuTensor, global: &CpuTensor, local: &CpuTensor) -> Result<()> {
+        cpu::local_residual::forward(p, &crops.borrow(), &scenes.borrow(), &global.borrow(), &mut local.borrow_mut());
+        Ok(())
+    }
+}
+
+/// The GPU path: every op records a dispatch on one stream; nothing is read back
+/// until [`Backend::read`].
+pub struct GpuBackend<'a> {
+    /// The device.
+    pub ctx: &'a GpuContext,
+    /// Where dispatches are recorded.
+    pub stream: Stream<'a>,
+}
+
+impl<'a> GpuBackend<'a> {
+    /// A backend recording on a fresh stream of `ctx`.
+    pub fn new(ctx: &'a GpuContext) -> Self {
+        Self { ctx, stream: Stream::new(ctx) }
+    }
+    fn out(&self, n: usize) -> Result<GpuTensor> {
+        Ok(self.ctx.zeros(n)?)
+    }
+}
+
+impl Backend for GpuBackend<'_> {
+    type T = GpuTensor;
+    type Cells = kernels::csr::Cells;
+
+    fn name(&self) -> String {
+        format!("GPU: {}", self.ctx.describe())
+    }
+    fn upload(&self, data: &[f32]) -> Result<GpuTensor> {
+        Ok(self.ctx.upload_f32(data)?)
+    }
+    fn read(&self, t: &GpuTensor) -> Result<Vec<f32>> {
+        self.stream.flush();
+        Ok(self.ctx.read_f32(t)?)
+    }
+    fn vn_linear(&self, p: &VnLinearParams, x: &GpuTensor, w: &GpuTensor, add: Option<&GpuTensor>) -> Result<GpuTensor> {
+        let y = self.out((p.n * p.cout * 3) as usize)?;
+        let p = VnLinearParams { add: add.is_some() as u32, ..*p };
+        kernels::vn_linear::record(&self.stream, &p, x, w, add.unwrap_or(x), &y)?;
+        Ok(y)
+    }
+    fn vn_leaky_relu(&self, count: usize, x: &GpuTensor, d: &GpuTensor) -> Result<GpuTensor> {
+        let y = self.out(count * 3)?;
+        let p = kernels::vn_leaky_relu::VnLeakyReluParams { count: count as u32, _p: [0; 3] };
+        kernels::vn_leaky_relu::record(&self.stream, &p, x, d, &y)?;
+        Ok(y)
+    }
+    fn cells(&self, p: &PlaneIndexParams, pts: &GpuTensor) -> Result<Self::Cells> {
+        Ok(kernels::csr::build(self.ctx, &self.stream, p, pts)?)
+    }
+    fn scatter_max(&self, cells: &Self::Cells, f: usize, feat: &GpuTensor) -> Result<GpuTensor> {
+        let y = self.out((cells.p.batch * cells.p.n) as usize * f)?;
+        kernels::scatter_max::record(self.ctx, &self.stream, cells, f as u32, feat, &y)?;
+        Ok(y)
+    }
+    fn scatter_mean(&self, cells: &Self::Cells, f: usize, feat: &GpuTensor) -> Result<GpuTensor> {
+        let c = &cells.p;
+        let y = self.out((c.batch * 3 * c.res * c.res) as usize * f)?;
+        kernels::scatter_mean::record(&self.stream, cells, f as u32, feat, &y)?;
+        Ok(y)
+    }
+    fn conv2d(&self, p: &Conv2dParams, x: &GpuTensor, w: &GpuTensor, b: &GpuTensor) -> Result<GpuTensor> {
+        let y = self.out((p.batch * p.cout * p.h * p.w) as usize)?;
+        kernels::conv2d::record(&self.stream, p, x, w, b, &y)?;
+        Ok(y)
+    }
+    fn max_pool(&self, p: &MaxPoolParams, x: &GpuTensor) -> Result<GpuTensor> {
+        let y = self.out((p.planes * (p.h / 2) * (p.w / 2)) as usize)?;
+        kernels::max_pool::record(&self.stream, p, x, &y)?;
+        Ok(y)
+    }
+    fn conv_transpose(&self, p: &ConvTransposeParams, x: &GpuTensor, w: &GpuTensor, b: &GpuTensor) -> Result<GpuTensor> {
+        let y = self.out((p.batch * p.cout * 4 * p.h * p.w) as usize)?;
+        kernels::conv_transpose::record(&self.stream, p, x, w, b, &y)?;
+        Ok(y)
+    }
+    fn concat(&self, p: &ConcatParams, a: &GpuTensor, b: &GpuTensor) -> Result<GpuTensor> {
+        let y = self.out((p.outer * (p.na + p.nb)) as usize)?;
+        kernels::concat::record(&self.stream, p, a, b, &y)?;
+        Ok(y)
+    }
+    fn triplane_query(&self, p: &TriplaneQueryParams, planes: &GpuTensor, pts: &GpuTensor) -> Result<GpuTensor> {
+        let y = self.out((p.q * p.batch * p.c) as usize)?;
+        kernels::triplane_query::record(&self.stream, p, planes, pts, &y)?;
+        Ok(y)
+    }
+    fn linear(&self, p: &LinearParams, x: &GpuTensor, w: &GpuTensor, b: &GpuTensor, add: Option<&GpuTensor>) -> Result<GpuTensor> {
+        let y = self.out((p.rows * p.fout) as usize)?;
+        let mut p = *p;
+        if add.is_some() {
+            p.flags |= kernels::linear::ADD;
+        }
+        kernels::linear::record(&self.stream, &p, x, w, b, add.unwrap_or(x), &y)?;
+        Ok(y)
+    }
+    fn local_residual(&self, p: &LocalResidualParams, crops: &GpuTensor, scenes: &GpuTensor, global: &GpuTensor, local: &GpuTensor) -> Result<()> {
+        Ok(kernels::local_residual::record(&self.stream, p, crops, scenes, global, local)?)
+    }
+}

@@ -1,0 +1,268 @@
+//! `config.json`: every hyper-parameter of the network (SPEC §3), the inference
+//! and refinement settings (SPEC §4–5) and the gripper model (SPEC §6).
+//!
+//! [`Config::small`] is the default that trains on a 2-core machine;
+//! [`Config::paper`] is the paper's scale (2048 points, 64² planes, c_dim 32,
+//! U-Net depth 4). Every field has a default, so a config file may list only
+//! what differs.
+
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::gripper::GripperConfig;
+
+/// Architecture of one encoder family (`global` or `local`): VN point encoder,
+/// U-Net and occupancy decoder. Both encoders share it except the plane resolution.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NetConfig {
+    /// VN hidden vector channels `h`.
+    pub vn_hidden: usize,
+    /// VN resnet blocks (≥ 1).
+    pub n_blocks: usize,
+    /// Vector channels out of `fc_c`; `c_dim = 3 · c_vec`.
+    pub c_vec: usize,
+    /// U-Net depth D (levels).
+    pub unet_depth: usize,
+    /// U-Net start filters F.
+    pub unet_filters: usize,
+    /// Decoder hidden width H.
+    pub dec_hidden: usize,
+    /// Decoder ResnetBlockFC count B.
+    pub dec_blocks: usize,
+}
+
+impl NetConfig {
+    /// Scalar feature channels `c_dim = 3 · c_vec`.
+    pub fn c_dim(&self) -> usize {
+        3 * self.c_vec
+    }
+}
+
+impl Default for NetConfig {
+    fn default() -> Self {
+        Self { vn_hidden: 16, n_blocks: 3, c_vec: 8, unet_depth: 3, unet_filters: 16, dec_hidden: 32, dec_blocks: 3 }
+    }
+}
+
+/// Grasp generation module (SPEC §3.4).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GraspConfig {
+    /// Query points per contact (the first offset is 0).
+    pub n_queries: usize,
+    /// Radius of the query ball (m).
+    pub query_radius: f32,
+    /// Width of `proj` per query.
+    pub g_lat: usize,
+    /// Hidden width of each head.
+    pub head_hidden: usize,
+}
+
+impl Default for GraspConfig {
+    fn default() -> Self {
+        Self { n_queries: 30, query_radius: 0.04, g_lat: 8, head_hidden: 128 }
+    }
+}
+
+/// Dual-grasp critic (SPEC §3.5).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CriticConfig {
+    /// Query points in the gripper's closing region.
+    pub n_queries: usize,
+    /// Width of `proj` per query.
+    pub f_lat: usize,
+    /// Hidden widths of the pair MLP.
+    pub hidden: [usize; 2],
+}
+
+impl Default for CriticConfig {
+    fn default() -> Self {
+        Self { n_queries: 30, f_lat: 8, hidden: [256, 128] }
+    }
+}
+
+/// Local encoder crop (SPEC §3.6).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LocalConfig {
+    /// Side of the crop cube (m).
+    pub crop_size: f32,
+    /// Crop centre along the approach axis from the palm (m); default depth − 0.03.
+    pub d_crop: f32,
+    /// Points per crop.
+    pub n_local: usize,
+    /// Local plane resolution R_l.
+    pub plane_res: usize,
+    /// Add the global residual (false = the paper's "No Residual" ablation).
+    pub residual: bool,
+}
+
+impl Default for LocalConfig {
+    fn default() -> Self {
+        Self { crop_size: 0.24, d_crop: 0.10, n_local: 512, plane_res: 16, residual: true }
+    }
+}
+
+/// Which refinement runs (SPEC §4 ablations).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Refine {
+    /// MPPI on the local occupancy (the method).
+    Local,
+    /// MPPI on the global decoder.
+    Global,
+    /// No refinement.
+    None,
+}
+
+/// Inference pipeline and MPPI settings (SPEC §4–5); overridable per call.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InferenceConfig {
+    /// Points after resampling.
+    pub n_points: usize,
+    /// Graspability threshold.
+    pub grasp_threshold: f32,
+    /// Farthest-point-sampled candidates.
+    pub n_candidates: usize,
+    /// Minimum distance between the two grasp centres of a pair (m).
+    pub min_pair_distance: f32,
+    /// Pairs kept after the critic.
+    pub k_pairs: usize,
+    /// Pairs returned.
+    pub n_pairs_out: usize,
+    /// Refinement mode.
+    pub refine: Refine,
+    /// MPPI samples per grasp per iteration.
+    pub mppi_samples: usize,
+    /// MPPI iterations.
+    pub mppi_iters: usize,
+    /// Initial translation std-dev in the grasp frame (m).
+    pub sigma_t: [f32; 3],
+    /// Initial rotation std-dev (rad).
+    pub sigma_r: [f32; 3],
+    /// Cost weight of outer-point occupancy.
+    pub w_free: f32,
+    /// Cost weight of missing inner contact.
+    pub w_contact: f32,
+    /// Cost weight of |ξ|².
+    pub w_reg: f32,
+    /// MPPI temperature λ.
+    pub lambda: f32,
+    /// Covariance decay per iteration.
+    pub sigma_decay: f32,
+    /// Validation: max outer occupancy.
+    pub max_outer_occ: f32,
+    /// Validation: required max inner occupancy.
+    pub min_inner_occ: f32,
+    /// Seed of the counter-based RNG.
+    pub seed: u64,
+}
+
+impl Default for InferenceConfig {
+    fn default() -> Self {
+        Self {
+            n_points: 2048,
+            grasp_threshold: 0.8,
+            n_candidates: 200,
+            min_pair_distance: 0.1,
+            k_pairs: 200,
+            n_pairs_out: 100,
+            refine: Refine::Local,
+            mppi_samples: 12,
+            mppi_iters: 4,
+            sigma_t: [0.01, 0.01, 0.005],
+            sigma_r: [0.05, 0.05, 0.05],
+            w_free: 1.0,
+            w_contact: 1.0,
+            w_reg: 1.0,
+            lambda: 0.05,
+            sigma_decay: 0.9,
+            max_outer_occ: 0.2,
+            min_inner_occ: 0.7,
+            seed: 0,
+        }
+    }
+}
+
+/// The whole `config.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// Free-form name (e.g. "small").
+    pub name: String,
+    /// Normalization scale of the object frame (m).
+    pub scene_size: f32,
+    /// Global plane resolution R.
+    pub plane_res: usize,
+    /// Architecture shared by `global.*` and `local.*`.
+    pub net: NetConfig,
+    /// Grasp module.
+    pub grasp: GraspConfig,
+    /// Critic.
+    pub critic: CriticConfig,
+    /// Local encoder crop.
+    pub local: LocalConfig,
+    /// Inference settings.
+    pub inference: InferenceConfig,
+    /// Gripper model.
+    pub gripper: GripperConfig,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self::small()
+    }
+}
+
+impl Config {
+    /// The default: small enough to train on 2 CPU cores in about an hour.
+    pub fn small() -> Self {
+        Self {
+            name: "small".into(),
+            scene_size: 1.6,
+            plane_res: 32,
+            net: NetConfig::default(),
+            grasp: GraspConfig::default(),
+            critic: CriticConfig::default(),
+            local: LocalConfig::default(),
+            inference: InferenceConfig::default(),
+            gripper: GripperConfig::default(),
+        }
+    }
+
+    /// The paper's scale, for a machine with a GPU.
+    pub fn paper() -> Self {
+        Self {
+            name: "paper".into(),
+            plane_res: 64,
+            net: NetConfig { vn_hidden: 32, n_blocks: 5, c_vec: 11, unet_depth: 4, unet_filters: 32, dec_hidden: 32, dec_blocks: 5 },
+            grasp: GraspConfig { g_lat: 16, head_hidden: 256, ..GraspConfig::default() },
+            critic: CriticConfig { f_lat: 16, ..CriticConfig::default() },
+            local: LocalConfig { plane_res: 32, ..LocalConfig::default() },
+            ..Self::small()
+        }
+    }
+
+    /// Check the combination is usable; the message says which field is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        let n = &self.net;
+        let pow = 1usize << n.unet_depth.saturating_sub(1);
+        if n.vn_hidden == 0 || n.n_blocks == 0 || n.c_vec == 0 || n.unet_depth == 0 || n.unet_filters == 0 || n.dec_hidden == 0 {
+            return Err("net: every size must be ≥ 1".into());
+        }
+        for (what, r) in [("plane_res", self.plane_res), ("local.plane_res", self.local.plane_res)] {
+            if r < 2 || r % pow != 0 {
+                return Err(format!("{what} = {r} must be ≥ 2 and divisible by 2^(unet_depth-1) = {pow}"));
+            }
+        }
+        if !(self.scene_size > 0.0) || !(self.local.crop_size > 0.0) {
+            return Err("scene_size and local.crop_size must be > 0".into());
+        }
+        if self.grasp.n_queries == 0 || self.critic.n_queries == 0 || self.local.n_local == 0 {
+            return Err("grasp.n_queries, critic.n_queries and local.n_local must be ≥ 1".into());
+        }
+        self.gripper.validate()
+    }
+}

@@ -1,0 +1,142 @@
+//! The shader registry: every `shaders/<stem>.wgsl`, embedded with `include_str!`,
+//! its entry points and the layout of its bind group.
+//!
+//! A kernel's source is its own file preceded by the `shaders/common/*.wgsl` files
+//! it uses (plain concatenation, no templating), so naga validates exactly what runs.
+
+const GEMM: &str = include_str!("../shaders/common/gemm.wgsl");
+const TRIPLANE: &str = include_str!("../shaders/common/triplane.wgsl");
+
+/// One WGSL shader file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Shader {
+    /// `vn_linear.wgsl`
+    VnLinear,
+    /// `vn_leaky_relu.wgsl`
+    VnLeakyRelu,
+    /// `linear.wgsl`
+    Linear,
+    /// `conv2d.wgsl`
+    Conv2d,
+    /// `conv_transpose.wgsl`
+    ConvTranspose,
+    /// `max_pool.wgsl`
+    MaxPool,
+    /// `concat.wgsl`
+    Concat,
+    /// `plane_index.wgsl`
+    PlaneIndex,
+    /// `csr.wgsl`
+    Csr,
+    /// `scatter_max.wgsl`
+    ScatterMax,
+    /// `scatter_mean.wgsl`
+    ScatterMean,
+    /// `triplane_query.wgsl`
+    TriplaneQuery,
+    /// `local_residual.wgsl`
+    LocalResidual,
+}
+
+impl Shader {
+    /// Every shader.
+    pub const ALL: [Shader; 13] = [
+        Shader::VnLinear,
+        Shader::VnLeakyRelu,
+        Shader::Linear,
+        Shader::Conv2d,
+        Shader::ConvTranspose,
+        Shader::MaxPool,
+        Shader::Concat,
+        Shader::PlaneIndex,
+        Shader::Csr,
+        Shader::ScatterMax,
+        Shader::ScatterMean,
+        Shader::TriplaneQuery,
+        Shader::LocalResidual,
+    ];
+
+    /// File stem under `shaders/`.
+    pub fn stem(self) -> &'static str {
+        match self {
+            Shader::VnLinear => "vn_linear",
+            Shader::VnLeakyRelu => "vn_leaky_relu",
+            Shader::Linear => "linear",
+            Shader::Conv2d => "conv2d",
+            Shader::ConvTranspose => "conv_transpose",
+            Shader::MaxPool => "max_pool",
+            Shader::Concat => "concat",
+            Shader::PlaneIndex => "plane_index",
+            Shader::Csr => "csr",
+            Shader::ScatterMax => "scatter_max",
+            Shader::ScatterMean => "scatter_mean",
+            Shader::TriplaneQuery => "triplane_query",
+            Shader::LocalResidual => "local_residual",
+        }
+    }
+
+    fn own_source(self) -> &'static str {
+        match self {
+            Shader::VnLinear => include_str!("../shaders/vn_linear.wgsl"),
+            Shader::VnLeakyRelu => include_str!("../shaders/vn_leaky_relu.wgsl"),
+            Shader::Linear => include_str!("../shaders/linear.wgsl"),
+            Shader::Conv2d => include_str!("../shaders/conv2d.wgsl"),
+            Shader::ConvTranspose => include_str!("../shaders/conv_transpose.wgsl"),
+            Shader::MaxPool => include_str!("../shaders/max_pool.wgsl"),
+            Shader::Concat => include_str!("../shaders/concat.wgsl"),
+            Shader::PlaneIndex => include_str!("../shaders/plane_index.wgsl"),
+            Shader::Csr => include_str!("../shaders/csr.wgsl"),
+            Shader::ScatterMax => include_str!("../shaders/scatter_max.wgsl"),
+            Shader::ScatterMean => include_str!("../shaders/scatter_mean.wgsl"),
+            Shader::TriplaneQuery => include_str!("../shaders/triplane_query.wgsl"),
+            Shader::LocalResidual => include_str!("../shaders/local_residual.wgsl"),
+        }
+    }
+
+    fn commons(self) -> &'static [&'static str] {
+        match self {
+            Shader::VnLinear | Shader::Linear | Shader::Conv2d | Shader::ConvTranspose => &[GEMM],
+            Shader::PlaneIndex | Shader::TriplaneQuery | Shader::LocalResidual => &[TRIPLANE],
+            _ => &[],
+        }
+    }
+
+    /// The full WGSL source handed to the device (commons first, then the file).
+    pub fn source(self) -> String {
+        let mut s = String::new();
+        for c in self.commons() {
+            s.push_str(c);
+            s.push('\n');
+        }
+        s.push_str(self.own_source());
+        s
+    }
+
+    /// Entry points of this shader.
+    pub fn entries(self) -> &'static [&'static str] {
+        match self {
+            Shader::Csr => &["scan_blocks", "scan_totals", "scan_add", "clear", "fill", "sort"],
+            Shader::ScatterMax => &["cell_max", "gather"],
+            _ => &["main"],
+        }
+    }
+
+    /// (read-only, read-write) storage buffers after the uniform at binding 0.
+    pub fn layout(self, _entry: &str) -> (u32, u32) {
+        match self {
+            Shader::VnLinear => (3, 1),
+            Shader::VnLeakyRelu => (2, 1),
+            Shader::Linear => (4, 1),
+            Shader::Conv2d => (3, 1),
+            Shader::ConvTranspose => (3, 1),
+            Shader::MaxPool => (1, 1),
+            Shader::Concat => (2, 1),
+            Shader::PlaneIndex => (1, 2),
+            Shader::Csr => (1, 4),
+            Shader::ScatterMax => (4, 2),
+            Shader::ScatterMean => (3, 1),
+            Shader::TriplaneQuery => (2, 1),
+            Shader::LocalResidual => (3, 1),
+        }
+    }
+}
