@@ -44,7 +44,10 @@ fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 impl PipelineCache {
     /// Get (or build) the pipeline for `shader`'s entry point `entry`.
     pub fn get(&self, device: &wgpu::Device, shader: Shader, entry: &'static str) -> Result<Arc<Kernel>, GpuError> {
-        if let Some(k) = self.map.lock().unwrap().get(&(shader, entry)) {
+        // Held across creation: wgpu error scopes are a per-device stack, so two
+        // threads compiling at once would pop each other's scope.
+        let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(k) = map.get(&(shader, entry)) {
             return Ok(k.clone());
         }
         let (n_read, n_write) = shader.layout(entry);
@@ -91,7 +94,7 @@ impl PipelineCache {
             return Err(GpuError::Shader { shader: format!("{}::{entry}", shader.stem()), reason: err.to_string() });
         }
         let k = Arc::new(Kernel { pipeline, layout, n_read, n_write });
-        self.map.lock().unwrap().insert((shader, entry), k.clone());
+        map.insert((shader, entry), k.clone());
         Ok(k)
     }
 }

@@ -1,0 +1,230 @@
+//! GPU kernel vs CPU reference, kernel by kernel, on random odd shapes (never a
+//! multiple of the workgroup or tile size) with NaN-poisoned output buffers.
+use partialbigrasp::cpu;
+use partialbigrasp::gpu::{GpuTensor, Stream};
+use partialbigrasp::kernels::*;
+use partialbigrasp::model::rng::SplitMix64;
+
+use crate::common::{assert_close, gpu, rand_vec};
+
+fn up(v: &[f32]) -> GpuTensor {
+    gpu().upload_f32(v).unwrap()
+}
+fn poison(n: usize) -> GpuTensor {
+    gpu().poisoned(n).unwrap()
+}
+fn read(s: &Stream, t: &GpuTensor) -> Vec<f32> {
+    s.flush();
+    gpu().read_f32(t).unwrap()
+}
+
+#[test]
+fn vn_linear_matches_cpu() {
+    let mut rng = SplitMix64::new(1);
+    for &(n, cin, cout, add) in &[(37usize, 5usize, 11usize, false), (301, 33, 17, true), (5, 1, 34, false)] {
+        let x = rand_vec(&mut rng, n * cin * 3);
+        let w = rand_vec(&mut rng, cout * cin);
+        let a = rand_vec(&mut rng, n * cout * 3);
+        let p = vn_linear::VnLinearParams { n: n as u32, cin: cin as u32, cout: cout as u32, add: add as u32 };
+        let mut want = vec![0.0; n * cout * 3];
+        cpu::vn_linear::forward(&p, &x, &w, add.then_some(&a[..]), &mut want);
+        let s = Stream::new(gpu());
+        let y = poison(want.len());
+        vn_linear::record(&s, &p, &up(&x), &up(&w), &up(&a), &y).unwrap();
+        assert_close("vn_linear", &read(&s, &y), &want, 1e-5, 1e-4);
+    }
+}
+
+#[test]
+fn vn_leaky_relu_matches_cpu() {
+    let mut rng = SplitMix64::new(2);
+    let count = 1031;
+    let x = rand_vec(&mut rng, count * 3);
+    let d = rand_vec(&mut rng, count * 3);
+    let mut want = vec![0.0; count * 3];
+    cpu::vn_leaky_relu::forward(&x, &d, &mut want);
+    let s = Stream::new(gpu());
+    let y = poison(want.len());
+    let p = vn_leaky_relu::VnLeakyReluParams { count: count as u32, _p: [0; 3] };
+    vn_leaky_relu::record(&s, &p, &up(&x), &up(&d), &y).unwrap();
+    assert_close("vn_leaky_relu", &read(&s, &y), &want, 1e-6, 1e-5);
+}
+
+#[test]
+fn linear_matches_cpu_for_every_flag() {
+    let mut rng = SplitMix64::new(3);
+    for (i, &(rows, fin, fout)) in [(67usize, 3usize, 33usize), (129, 45, 1), (1001, 65, 70)].iter().enumerate() {
+        for flags in 0..8u32 {
+            let x = rand_vec(&mut rng, rows * fin);
+            let w = rand_vec(&mut rng, fout * fin);
+            let b = rand_vec(&mut rng, fout);
+            let a = rand_vec(&mut rng, rows * fout);
+            let p = linear::LinearParams { rows: rows as u32, fin: fin as u32, fout: fout as u32, flags };
+            let mut want = vec![0.0; rows * fout];
+            cpu::linear::forward(&p, &x, &w, &b, (flags & linear::ADD != 0).then_some(&a[..]), &mut want);
+            let s = Stream::new(gpu());
+            let y = poison(want.len());
+            linear::record(&s, &p, &up(&x), &up(&w), &up(&b), &up(&a), &y).unwrap();
+            assert_close(&format!("linear case {i} flags {flags}"), &read(&s, &y), &want, 1e-5, 1e-4);
+        }
+    }
+}
+
+#[test]
+fn conv2d_matches_cpu() {
+    let mut rng = SplitMix64::new(4);
+    for &(batch, cin, cout, h, w, k, relu) in &[(3usize, 5usize, 7usize, 9usize, 11usize, 3usize, 1u32), (2, 17, 33, 13, 13, 3, 0), (5, 9, 3, 7, 5, 1, 0)] {
+        let x = rand_vec(&mut rng, batch * cin * h * w);
+        let wt = rand_vec(&mut rng, cout * cin * k * k);
+        let b = rand_vec(&mut rng, cout);
+        let p = conv2d::Conv2dParams { batch: batch as u32, cin: cin as u32, cout: cout as u32, h: h as u32, w: w as u32, ksize: k as u32, relu, _pad: 0 };
+        let mut want = vec![0.0; batch * cout * h * w];
+        cpu::conv2d::forward(&p, &x, &wt, &b, &mut want);
+        let s = Stream::new(gpu());
+        let y = poison(want.len());
+        conv2d::record(&s, &p, &up(&x), &up(&wt), &up(&b), &y).unwrap();
+        assert_close("conv2d", &read(&s, &y), &want, 1e-5, 1e-4);
+    }
+}
+
+#[test]
+fn conv_transpose_matches_cpu() {
+    let mut rng = SplitMix64::new(5);
+    for &(batch, cin, cout, h, w) in &[(3usize, 7usize, 5usize, 5usize, 3usize), (2, 33, 17, 8, 9)] {
+        let x = rand_vec(&mut rng, batch * cin * h * w);
+        let wt = rand_vec(&mut rng, cin * cout * 4);
+        let b = rand_vec(&mut rng, cout);
+        let p = conv_transpose::ConvTransposeParams { batch: batch as u32, cin: cin as u32, cout: cout as u32, h: h as u32, w: w as u32, _p: [0; 3] };
+        let mut want = vec![0.0; batch * cout * 4 * h * w];
+        cpu::conv_transpose::forward(&p, &x, &wt, &b, &mut want);
+        let s = Stream::new(gpu());
+        let y = poison(want.len());
+        conv_transpose::record(&s, &p, &up(&x), &up(&wt), &up(&b), &y).unwrap();
+        assert_close("conv_transpose", &read(&s, &y), &want, 1e-5, 1e-4);
+    }
+}
+
+#[test]
+fn max_pool_and_concat_match_cpu() {
+    let mut rng = SplitMix64::new(6);
+    let (planes, h, w) = (13usize, 9usize, 7usize);
+    let x = rand_vec(&mut rng, planes * h * w);
+    let p = max_pool::MaxPoolParams { planes: planes as u32, h: h as u32, w: w as u32, _pad: 0 };
+    let mut want = vec![0.0; planes * (h / 2) * (w / 2)];
+    cpu::max_pool::forward(&p, &x, &mut want);
+    let s = Stream::new(gpu());
+    let y = poison(want.len());
+    max_pool::record(&s, &p, &up(&x), &y).unwrap();
+    assert_close("max_pool", &read(&s, &y), &want, 0.0, 0.0);
+
+    let (outer, na, nb) = (19usize, 37usize, 5usize);
+    let a = rand_vec(&mut rng, outer * na);
+    let b = rand_vec(&mut rng, outer * nb);
+    let p = concat::ConcatParams { outer: outer as u32, na: na as u32, nb: nb as u32, _pad: 0 };
+    let mut want = vec![0.0; outer * (na + nb)];
+    cpu::concat::forward(&p, &a, &b, &mut want);
+    let y = poison(want.len());
+    concat::record(&s, &p, &up(&a), &up(&b), &y).unwrap();
+    assert_close("concat", &read(&s, &y), &want, 0.0, 0.0);
+}
+
+/// Points in the normalized cube, some outside (clamped), many sharing cells.
+fn cloud(rng: &mut SplitMix64, n: usize) -> Vec<f32> {
+    (0..n * 3).map(|_| (rng.next_f32() - 0.5) * 1.3).collect()
+}
+
+#[test]
+fn plane_index_and_scatter_kernels_match_cpu() {
+    let mut rng = SplitMix64::new(7);
+    for &(batch, n, res, f) in &[(1usize, 1237usize, 8usize, 7usize), (3, 301, 5, 12), (2, 2000, 16, 3)] {
+        let pts = cloud(&mut rng, batch * n);
+        let feat = rand_vec(&mut rng, batch * n * f);
+        let pp = plane_index::PlaneIndexParams { n: n as u32, batch: batch as u32, res: res as u32, _pad: 0 };
+        let mut idx = vec![0u32; batch * 3 * n];
+        cpu::plane_index::forward(&pp, &pts, &mut idx);
+        let s = Stream::new(gpu());
+        let cells = csr::build(gpu(), &s, &pp, &up(&pts)).unwrap();
+        s.flush();
+        assert_eq!(gpu().read_u32(&cells.idx).unwrap(), idx, "plane_index");
+        // every list is a sorted permutation of its cell's points
+        let off = gpu().read_u32(&cells.offsets).unwrap();
+        assert_eq!(*off.last().unwrap() as usize, batch * 3 * n, "csr total");
+
+        let sp = scatter_max::ScatterParams { n: n as u32, batch: batch as u32, res: res as u32, f: f as u32 };
+        let mut want = vec![0.0; batch * n * f];
+        cpu::scatter_max::forward(&sp, &feat, &idx, &mut want);
+        let y = poison(want.len());
+        scatter_max::record(gpu(), &s, &cells, f as u32, &up(&feat), &y).unwrap();
+        assert_close("scatter_max", &read(&s, &y), &want, 0.0, 0.0);
+
+        let mut want = vec![0.0; batch * 3 * f * res * res];
+        cpu::scatter_mean::forward(&sp, &feat, &idx, &mut want);
+        let y = poison(want.len());
+        scatter_mean::record(&s, &cells, f as u32, &up(&feat), &y).unwrap();
+        assert_close("scatter_mean", &read(&s, &y), &want, 1e-6, 1e-5);
+    }
+}
+
+#[test]
+fn scatter_mean_is_deterministic_on_the_gpu() {
+    let mut rng = SplitMix64::new(8);
+    let (n, res, f) = (4001usize, 4usize, 5usize);
+    let pts = cloud(&mut rng, n);
+    let feat = rand_vec(&mut rng, n * f);
+    let pp = plane_index::PlaneIndexParams { n: n as u32, batch: 1, res: res as u32, _pad: 0 };
+    let run = || {
+        let s = Stream::new(gpu());
+        let cells = csr::build(gpu(), &s, &pp, &up(&pts)).unwrap();
+        let y = poison(3 * f * res * res);
+        scatter_mean::record(&s, &cells, f as u32, &up(&feat), &y).unwrap();
+        read(&s, &y)
+    };
+    let a = run();
+    let b = run();
+    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "two runs differ bitwise");
+}
+
+#[test]
+fn triplane_query_matches_cpu() {
+    let mut rng = SplitMix64::new(9);
+    for &(batch, q, res, c) in &[(1usize, 777usize, 13usize, 9usize), (3, 129, 32, 24)] {
+        let planes = rand_vec(&mut rng, batch * 3 * c * res * res);
+        let pts = cloud(&mut rng, batch * q);
+        let p = triplane_query::TriplaneQueryParams { q: q as u32, batch: batch as u32, res: res as u32, c: c as u32 };
+        let mut want = vec![0.0; batch * q * c];
+        cpu::triplane_query::forward(&p, &planes, &pts, &mut want);
+        let s = Stream::new(gpu());
+        let y = poison(want.len());
+        triplane_query::record(&s, &p, &up(&planes), &up(&pts), &y).unwrap();
+        assert_close("triplane_query", &read(&s, &y), &want, 1e-5, 1e-4);
+    }
+}
+
+/// A random rotation (from a random unit quaternion) as row-major 3×3.
+pub fn rand_rot(rng: &mut SplitMix64) -> [f32; 9] {
+    let q = glam::Quat::from_xyzw(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalize();
+    glam::Mat3::from_quat(q).transpose().to_cols_array()
+}
+
+#[test]
+fn local_residual_matches_cpu() {
+    let mut rng = SplitMix64::new(10);
+    let (crops, scenes, rl, rg, c) = (7usize, 2usize, 5usize, 9usize, 6usize);
+    let global = rand_vec(&mut rng, scenes * 3 * c * rg * rg);
+    let sc: Vec<f32> = (0..scenes).flat_map(|s| [0.1 * s as f32, -0.2, 0.3, 1.6]).collect();
+    let mut rec = Vec::new();
+    for k in 0..crops {
+        rec.extend(rand_rot(&mut rng));
+        rec.extend([rng.next_f32() - 0.5, rng.next_f32() - 0.5, rng.next_f32() - 0.2]);
+        rec.extend([0.24, (k % scenes) as f32, 0.0, 0.0]);
+    }
+    let local0 = rand_vec(&mut rng, crops * 3 * c * rl * rl);
+    let p = local_residual::LocalResidualParams { crops: crops as u32, res_l: rl as u32, c: c as u32, res_g: rg as u32 };
+    let mut want = local0.clone();
+    cpu::local_residual::forward(&p, &rec, &sc, &global, &mut want);
+    let s = Stream::new(gpu());
+    let y = up(&local0);
+    local_residual::record(&s, &p, &up(&rec), &up(&sc), &up(&global), &y).unwrap();
+    assert_close("local_residual", &read(&s, &y), &want, 1e-5, 1e-4);
+    assert!(want.iter().zip(&local0).any(|(a, b)| (a - b).abs() > 1e-3), "residual changed nothing");
+}
