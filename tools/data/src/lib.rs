@@ -1,1 +1,14 @@
-//! lib
+//! DG16M-style dual-arm grasp dataset generator for PartialBiGrasp (SPEC §6–7).
+//!
+//! Modules in pipeline order: [`objects`] (procedural categories) and
+//! [`mesh_import`] (OBJ/STL) give a [`solid::Solid`]; [`grasps`] samples
+//! antipodal grasps and candidate pairs; [`force`] labels pairs with DG16M's
+//! SOCP force test (and a wrench-hull second opinion); [`views`] renders
+//! depth views; [`labels`] computes the per-view labels; [`dataset`] writes
+//! the files; [`show`] draws a view with its labels.
+
+pub mod force;
+pub mod grasps;
+pub mod objects;
+pub mod rng;
+pub mod solid;
