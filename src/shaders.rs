@@ -95,7 +95,7 @@ impl Shader {
 
     fn commons(self) -> &'static [&'static str] {
         match self {
-            Shader::VnLinear | Shader::Linear | Shader::Conv2d | Shader::ConvTranspose => &[GEMM],
+            Shader::Linear | Shader::ConvTranspose => &[GEMM],
             Shader::PlaneIndex | Shader::TriplaneQuery | Shader::LocalResidual => &[TRIPLANE],
             _ => &[],
         }

@@ -5,67 +5,41 @@
 //   fn gemm_a(m: u32, k: u32) -> f32      (called only for m < M, k < K)
 //   fn gemm_b(k: u32, n: u32) -> f32      (called only for k < K, n < N)
 //   fn gemm_store(m: u32, n: u32, v: f32) (called only for m < M, n < N)
-// and dispatches workgroups of 128 invocations; each workgroup computes a
-// 32 x 64 tile of C, each invocation a 4 x 4 register block (vec4 accumulators)
-// from 16-deep tiles of A and B staged in workgroup memory.
+// and dispatches workgroups of 128 invocations; each workgroup covers a 32 x 64
+// tile of C, each invocation a 4 x 4 register block held in vec4 accumulators.
+// Out-of-range rows / columns are clamped for the loads (always valid memory)
+// and masked at the store, so the inner loop has no branches. No workgroup
+// memory: on CPU drivers (lavapipe) barriers cost more than the reuse saves,
+// and on GPUs the 4 x 4 blocking already gives 4 FMAs per load.
 
 const GEMM_TM: u32 = 32u;
 const GEMM_TN: u32 = 64u;
-const GEMM_TK: u32 = 16u;
-const GEMM_THREADS: u32 = 128u;
-
-var<workgroup> gemm_sa: array<f32, 512>;  // [TK][TM]
-var<workgroup> gemm_sb: array<f32, 1024>; // [TK][TN]
 
 fn gemm_tile(lid: u32, m0: u32, n0: u32, M: u32, N: u32, K: u32) {
-    let tm = (lid / 16u) * 4u;
-    let tn = (lid % 16u) * 4u;
+    let tm = m0 + (lid / 16u) * 4u;
+    let tn = n0 + (lid % 16u) * 4u;
+    if (tm >= M || tn >= N) {
+        return;
+    }
+    let ma = vec4<u32>(tm, min(tm + 1u, M - 1u), min(tm + 2u, M - 1u), min(tm + 3u, M - 1u));
+    let nb = vec4<u32>(tn, min(tn + 1u, N - 1u), min(tn + 2u, N - 1u), min(tn + 3u, N - 1u));
     var acc0 = vec4<f32>(0.0);
     var acc1 = vec4<f32>(0.0);
     var acc2 = vec4<f32>(0.0);
     var acc3 = vec4<f32>(0.0);
-    for (var k0 = 0u; k0 < K; k0 = k0 + GEMM_TK) {
-        // A tile: k fastest across invocations (row-major weights read in order).
-        for (var i = 0u; i < 4u; i = i + 1u) {
-            let e = lid + i * GEMM_THREADS;
-            let kk = e % GEMM_TK;
-            let mm = e / GEMM_TK;
-            var v = 0.0;
-            if (m0 + mm < M && k0 + kk < K) {
-                v = gemm_a(m0 + mm, k0 + kk);
-            }
-            gemm_sa[kk * GEMM_TM + mm] = v;
-        }
-        // B tile: n fastest across invocations.
-        for (var i = 0u; i < 8u; i = i + 1u) {
-            let e = lid + i * GEMM_THREADS;
-            let nn = e % GEMM_TN;
-            let kk = e / GEMM_TN;
-            var v = 0.0;
-            if (n0 + nn < N && k0 + kk < K) {
-                v = gemm_b(k0 + kk, n0 + nn);
-            }
-            gemm_sb[e] = v;
-        }
-        workgroupBarrier();
-        for (var kk = 0u; kk < GEMM_TK; kk = kk + 1u) {
-            let ab = kk * GEMM_TM + tm;
-            let bb = kk * GEMM_TN + tn;
-            let a = vec4<f32>(gemm_sa[ab], gemm_sa[ab + 1u], gemm_sa[ab + 2u], gemm_sa[ab + 3u]);
-            let b = vec4<f32>(gemm_sb[bb], gemm_sb[bb + 1u], gemm_sb[bb + 2u], gemm_sb[bb + 3u]);
-            acc0 = fma(vec4<f32>(a.x), b, acc0);
-            acc1 = fma(vec4<f32>(a.y), b, acc1);
-            acc2 = fma(vec4<f32>(a.z), b, acc2);
-            acc3 = fma(vec4<f32>(a.w), b, acc3);
-        }
-        workgroupBarrier();
+    for (var k = 0u; k < K; k = k + 1u) {
+        let b = vec4<f32>(gemm_b(k, nb.x), gemm_b(k, nb.y), gemm_b(k, nb.z), gemm_b(k, nb.w));
+        acc0 = fma(vec4<f32>(gemm_a(ma.x, k)), b, acc0);
+        acc1 = fma(vec4<f32>(gemm_a(ma.y, k)), b, acc1);
+        acc2 = fma(vec4<f32>(gemm_a(ma.z, k)), b, acc2);
+        acc3 = fma(vec4<f32>(gemm_a(ma.w, k)), b, acc3);
     }
     var acc = array<vec4<f32>, 4>(acc0, acc1, acc2, acc3);
     for (var r = 0u; r < 4u; r = r + 1u) {
-        let m = m0 + tm + r;
+        let m = tm + r;
         if (m < M) {
             for (var c = 0u; c < 4u; c = c + 1u) {
-                let n = n0 + tn + c;
+                let n = tn + c;
                 if (n < N) {
                     gemm_store(m, n, acc[r][c]);
                 }

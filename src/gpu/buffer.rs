@@ -138,12 +138,25 @@ pub struct Stream<'a> {
     pub ctx: &'a GpuContext,
     enc: RefCell<Option<wgpu::CommandEncoder>>,
     count: RefCell<usize>,
+    profile: Option<RefCell<std::collections::BTreeMap<&'static str, (usize, f64)>>>,
 }
 
 impl<'a> Stream<'a> {
     /// A new, empty stream.
     pub fn new(ctx: &'a GpuContext) -> Self {
-        Self { ctx, enc: RefCell::new(None), count: RefCell::new(0) }
+        Self { ctx, enc: RefCell::new(None), count: RefCell::new(0), profile: None }
+    }
+
+    /// A stream that submits and waits for every dispatch on its own and adds
+    /// its wall time to a per-shader total ([`Stream::profile`]). For benchmarks:
+    /// it removes all overlap, so the sum exceeds a normal stream's time.
+    pub fn profiling(ctx: &'a GpuContext) -> Self {
+        Self { profile: Some(RefCell::new(Default::default())), ..Self::new(ctx) }
+    }
+
+    /// Per shader stem: (dispatches, seconds), when made with [`Stream::profiling`].
+    pub fn profile(&self) -> Vec<(&'static str, usize, f64)> {
+        self.profile.as_ref().map_or(Vec::new(), |p| p.borrow().iter().map(|(k, v)| (*k, v.0, v.1)).collect())
     }
 
     /// Record one dispatch of `shader::entry` with `params` as the uniform and
@@ -187,10 +200,21 @@ impl<'a> Stream<'a> {
             pass.set_bind_group(0, &bg, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
         }
+        if let Some(prof) = &self.profile {
+            let e = slot.take().unwrap();
+            self.ctx.sync();
+            let t = std::time::Instant::now();
+            self.ctx.queue.submit([e.finish()]);
+            self.ctx.sync();
+            let mut p = prof.borrow_mut();
+            let v = p.entry(shader.stem()).or_insert((0, 0.0));
+            v.0 += 1;
+            v.1 += t.elapsed().as_secs_f64();
+        }
         let mut c = self.count.borrow_mut();
         *c += 1;
         // Keep command buffers bounded: submit every 256 dispatches.
-        if *c % 256 == 0 {
+        if *c % 256 == 0 && slot.is_some() {
             let e = slot.take().unwrap();
             self.ctx.queue.submit([e.finish()]);
         }

@@ -100,7 +100,7 @@ pub struct LocalConfig {
 
 impl Default for LocalConfig {
     fn default() -> Self {
-        Self { crop_size: 0.24, d_crop: 0.10, n_local: 512, plane_res: 16, residual: true }
+        Self { crop_size: 0.24, d_crop: 0.10, n_local: 512, plane_res: 8, residual: true }
     }
 }
 
