@@ -56,15 +56,15 @@ impl Default for GraspConfig {
     fn default() -> Self {
         Self {
             friction: 0.4,
-            n_surface: 3000,
+            n_surface: 5000,
             n_rolls: 8,
             jitter: 0.5,
             min_width: 0.002,
             width_margin: 0.005,
             approach_clearance: 0.05,
             floor: true,
-            max_grasps: 400,
-            n_pairs: 600,
+            max_grasps: 500,
+            n_pairs: 1000,
             min_pair_distance: 0.1,
         }
     }

@@ -1,0 +1,83 @@
+//! File writers: safetensors bundles, 16-bit / 8-bit / RGB PNGs, OBJ meshes.
+
+use anyhow::{Context, Result};
+use glam::Vec3;
+use safetensors::tensor::{Dtype, TensorView};
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::Path;
+
+/// Tensors collected for one safetensors file (little endian).
+#[derive(Default)]
+pub struct Tensors {
+    items: Vec<(String, Dtype, Vec<usize>, Vec<u8>)>,
+}
+
+impl Tensors {
+    /// Adds an f32 tensor.
+    pub fn f32(&mut self, name: &str, shape: &[usize], data: &[f32]) {
+        self.push(name, Dtype::F32, shape, data.iter().flat_map(|v| v.to_le_bytes()).collect(), data.len());
+    }
+    /// Adds a tensor of points `[N, 3]`.
+    pub fn vec3(&mut self, name: &str, pts: &[Vec3]) {
+        let flat: Vec<f32> = pts.iter().flat_map(|p| p.to_array()).collect();
+        self.f32(name, &[pts.len(), 3], &flat);
+    }
+    /// Adds an i64 tensor.
+    pub fn i64(&mut self, name: &str, shape: &[usize], data: &[i64]) {
+        self.push(name, Dtype::I64, shape, data.iter().flat_map(|v| v.to_le_bytes()).collect(), data.len());
+    }
+    /// Adds a u8 tensor.
+    pub fn u8(&mut self, name: &str, shape: &[usize], data: &[u8]) {
+        self.push(name, Dtype::U8, shape, data.to_vec(), data.len());
+    }
+    /// Adds a u16 tensor.
+    pub fn u16(&mut self, name: &str, shape: &[usize], data: &[u16]) {
+        self.push(name, Dtype::U16, shape, data.iter().flat_map(|v| v.to_le_bytes()).collect(), data.len());
+    }
+    fn push(&mut self, name: &str, dt: Dtype, shape: &[usize], bytes: Vec<u8>, n: usize) {
+        assert_eq!(shape.iter().product::<usize>(), n, "tensor {name}: shape {shape:?} vs {n} values");
+        self.items.push((name.to_string(), dt, shape.to_vec(), bytes));
+    }
+    /// Writes the file with string metadata.
+    pub fn write(&self, path: &Path, meta: HashMap<String, String>) -> Result<()> {
+        let views: Vec<(String, TensorView)> = self
+            .items
+            .iter()
+            .map(|(n, dt, s, b)| Ok((n.clone(), TensorView::new(*dt, s.clone(), b)?)))
+            .collect::<Result<_, safetensors::SafeTensorError>>()?;
+        safetensors::serialize_to_file(views, Some(meta), path).with_context(|| format!("writing {}", path.display()))
+    }
+}
+
+/// Writes a 16-bit greyscale PNG (row-major `w × h`).
+pub fn png16(path: &Path, w: u32, h: u32, data: &[u16]) -> Result<()> {
+    let img = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_raw(w, h, data.to_vec()).context("png16 size")?;
+    img.save(path).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Writes an 8-bit greyscale PNG.
+pub fn png8(path: &Path, w: u32, h: u32, data: &[u8]) -> Result<()> {
+    let img = image::GrayImage::from_raw(w, h, data.to_vec()).context("png8 size")?;
+    img.save(path).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Writes an RGB PNG.
+pub fn png_rgb(path: &Path, w: u32, h: u32, data: &[u8]) -> Result<()> {
+    let img = image::RgbImage::from_raw(w, h, data.to_vec()).context("rgb size")?;
+    img.save(path).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Writes a Wavefront OBJ (vertices in metres, 1-based faces).
+pub fn write_obj(path: &Path, verts: &[Vec3], tris: &[[u32; 3]], header: &str) -> Result<()> {
+    let f = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut w = std::io::BufWriter::new(f);
+    writeln!(w, "# {header}")?;
+    for v in verts {
+        writeln!(w, "v {:.6} {:.6} {:.6}", v.x, v.y, v.z)?;
+    }
+    for t in tris {
+        writeln!(w, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
+    }
+    Ok(())
+}
