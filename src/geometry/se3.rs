@@ -197,7 +197,11 @@ mod tests {
     #[test]
     fn pure_translation_and_rotation() {
         let m = se3_exp([1.0, 2.0, 3.0, 0.0, 0.0, 0.0]);
-        assert!(close(m, Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0)), 1e-6));
+        assert!(close(
+            m,
+            Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0)),
+            1e-6
+        ));
         let r = so3_exp(Vec3::new(0.0, 0.0, std::f32::consts::FRAC_PI_2));
         assert!((r * Vec3::X - Vec3::Y).length() < 1e-6);
     }
