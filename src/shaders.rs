@@ -36,11 +36,17 @@ pub enum Shader {
     TriplaneQuery,
     /// `local_residual.wgsl`
     LocalResidual,
+    /// `pose_points.wgsl`
+    PosePoints,
+    /// `grasp_pose.wgsl`
+    GraspPose,
+    /// `critic_pairs.wgsl`
+    CriticPairs,
 }
 
 impl Shader {
     /// Every shader.
-    pub const ALL: [Shader; 13] = [
+    pub const ALL: [Shader; 16] = [
         Shader::VnLinear,
         Shader::VnLeakyRelu,
         Shader::Linear,
@@ -54,6 +60,9 @@ impl Shader {
         Shader::ScatterMean,
         Shader::TriplaneQuery,
         Shader::LocalResidual,
+        Shader::PosePoints,
+        Shader::GraspPose,
+        Shader::CriticPairs,
     ];
 
     /// File stem under `shaders/`.
@@ -72,6 +81,9 @@ impl Shader {
             Shader::ScatterMean => "scatter_mean",
             Shader::TriplaneQuery => "triplane_query",
             Shader::LocalResidual => "local_residual",
+            Shader::PosePoints => "pose_points",
+            Shader::GraspPose => "grasp_pose",
+            Shader::CriticPairs => "critic_pairs",
         }
     }
 
@@ -90,6 +102,9 @@ impl Shader {
             Shader::ScatterMean => include_str!("../shaders/scatter_mean.wgsl"),
             Shader::TriplaneQuery => include_str!("../shaders/triplane_query.wgsl"),
             Shader::LocalResidual => include_str!("../shaders/local_residual.wgsl"),
+            Shader::PosePoints => include_str!("../shaders/pose_points.wgsl"),
+            Shader::GraspPose => include_str!("../shaders/grasp_pose.wgsl"),
+            Shader::CriticPairs => include_str!("../shaders/critic_pairs.wgsl"),
         }
     }
 
@@ -115,7 +130,14 @@ impl Shader {
     /// Entry points of this shader.
     pub fn entries(self) -> &'static [&'static str] {
         match self {
-            Shader::Csr => &["scan_blocks", "scan_totals", "scan_add", "clear", "fill", "sort"],
+            Shader::Csr => &[
+                "scan_blocks",
+                "scan_totals",
+                "scan_add",
+                "clear",
+                "fill",
+                "sort",
+            ],
             Shader::ScatterMax => &["cell_max", "gather"],
             _ => &["main"],
         }
@@ -137,6 +159,9 @@ impl Shader {
             Shader::ScatterMean => (3, 1),
             Shader::TriplaneQuery => (2, 1),
             Shader::LocalResidual => (3, 1),
+            Shader::PosePoints => (3, 1),
+            Shader::GraspPose => (2, 1),
+            Shader::CriticPairs => (3, 1),
         }
     }
 }

@@ -5,10 +5,13 @@
 pub mod concat;
 pub mod conv2d;
 pub mod conv_transpose;
+pub mod critic_pairs;
+pub mod grasp_pose;
 pub mod linear;
 pub mod local_residual;
 pub mod max_pool;
 pub mod plane_index;
+pub mod pose_points;
 pub mod scatter_max;
 pub mod scatter_mean;
 pub mod triplane_query;

@@ -67,11 +67,13 @@ impl GpuContext {
     fn upload_bytes(&self, bytes: &[u8], len: usize) -> Result<GpuTensor, GpuError> {
         self.check_size(len)?;
         let contents: &[u8] = if bytes.is_empty() { &[0u8; 4] } else { bytes };
-        let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: None,
-            contents,
-            usage: USAGE,
-        });
+        let buf = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: None,
+                contents,
+                usage: USAGE,
+            });
         Ok(GpuTensor { buf, len })
     }
 
@@ -124,7 +126,9 @@ impl GpuContext {
         rx.recv()
             .map_err(|e| GpuError::Readback(e.to_string()))?
             .map_err(|e| GpuError::Readback(e.to_string()))?;
-        let view = staging.get_mapped_range(..).map_err(|e| GpuError::Readback(format!("{e:?}")))?;
+        let view = staging
+            .get_mapped_range(..)
+            .map_err(|e| GpuError::Readback(format!("{e:?}")))?;
         let out = view.to_vec();
         drop(view);
         staging.unmap();
@@ -144,19 +148,29 @@ pub struct Stream<'a> {
 impl<'a> Stream<'a> {
     /// A new, empty stream.
     pub fn new(ctx: &'a GpuContext) -> Self {
-        Self { ctx, enc: RefCell::new(None), count: RefCell::new(0), profile: None }
+        Self {
+            ctx,
+            enc: RefCell::new(None),
+            count: RefCell::new(0),
+            profile: None,
+        }
     }
 
     /// A stream that submits and waits for every dispatch on its own and adds
     /// its wall time to a per-shader total ([`Stream::profile`]). For benchmarks:
     /// it removes all overlap, so the sum exceeds a normal stream's time.
     pub fn profiling(ctx: &'a GpuContext) -> Self {
-        Self { profile: Some(RefCell::new(Default::default())), ..Self::new(ctx) }
+        Self {
+            profile: Some(RefCell::new(Default::default())),
+            ..Self::new(ctx)
+        }
     }
 
     /// Per shader stem: (dispatches, seconds), when made with [`Stream::profiling`].
     pub fn profile(&self) -> Vec<(&'static str, usize, f64)> {
-        self.profile.as_ref().map_or(Vec::new(), |p| p.borrow().iter().map(|(k, v)| (*k, v.0, v.1)).collect())
+        self.profile.as_ref().map_or(Vec::new(), |p| {
+            p.borrow().iter().map(|(k, v)| (*k, v.0, v.1)).collect()
+        })
     }
 
     /// Record one dispatch of `shader::entry` with `params` as the uniform and
@@ -171,31 +185,55 @@ impl<'a> Stream<'a> {
     ) -> Result<(), GpuError> {
         let kernel = self.ctx.pipelines.get(&self.ctx.device, shader, entry)?;
         let expected = (kernel.n_read + kernel.n_write) as usize;
-        assert_eq!(bufs.len(), expected, "{}::{entry} takes {expected} buffers", shader.stem());
+        assert_eq!(
+            bufs.len(),
+            expected,
+            "{}::{entry} takes {expected} buffers",
+            shader.stem()
+        );
         if groups.iter().any(|&g| g > MAX_GROUPS) {
-            return Err(GpuError::Limit(format!("{}::{entry}: dispatch {groups:?} exceeds 65535", shader.stem())));
+            return Err(GpuError::Limit(format!(
+                "{}::{entry}: dispatch {groups:?} exceeds 65535",
+                shader.stem()
+            )));
         }
         if groups.contains(&0) {
             return Ok(());
         }
-        let ubuf = self.ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("params"),
-            contents: bytemuck::bytes_of(params),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: ubuf.as_entire_binding() }];
+        let ubuf = self
+            .ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("params"),
+                contents: bytemuck::bytes_of(params),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: ubuf.as_entire_binding(),
+        }];
         for (i, b) in bufs.iter().enumerate() {
-            entries.push(wgpu::BindGroupEntry { binding: 1 + i as u32, resource: b.buf.as_entire_binding() });
+            entries.push(wgpu::BindGroupEntry {
+                binding: 1 + i as u32,
+                resource: b.buf.as_entire_binding(),
+            });
         }
-        let bg = self.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: None,
-            layout: &kernel.layout,
-            entries: &entries,
-        });
+        let bg = self
+            .ctx
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &kernel.layout,
+                entries: &entries,
+            });
         let mut slot = self.enc.borrow_mut();
-        let enc = slot.get_or_insert_with(|| self.ctx.device.create_command_encoder(&Default::default()));
+        let enc =
+            slot.get_or_insert_with(|| self.ctx.device.create_command_encoder(&Default::default()));
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(entry), timestamp_writes: None });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(entry),
+                timestamp_writes: None,
+            });
             pass.set_pipeline(&kernel.pipeline);
             pass.set_bind_group(0, &bg, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], groups[2]);

@@ -43,7 +43,12 @@ fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 
 impl PipelineCache {
     /// Get (or build) the pipeline for `shader`'s entry point `entry`.
-    pub fn get(&self, device: &wgpu::Device, shader: Shader, entry: &'static str) -> Result<Arc<Kernel>, GpuError> {
+    pub fn get(
+        &self,
+        device: &wgpu::Device,
+        shader: Shader,
+        entry: &'static str,
+    ) -> Result<Arc<Kernel>, GpuError> {
         // Held across creation: wgpu error scopes are a per-device stack, so two
         // threads compiling at once would pop each other's scope.
         let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
@@ -91,9 +96,17 @@ impl PipelineCache {
             cache: None,
         });
         if let Some(err) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Shader { shader: format!("{}::{entry}", shader.stem()), reason: err.to_string() });
+            return Err(GpuError::Shader {
+                shader: format!("{}::{entry}", shader.stem()),
+                reason: err.to_string(),
+            });
         }
-        let k = Arc::new(Kernel { pipeline, layout, n_read, n_write });
+        let k = Arc::new(Kernel {
+            pipeline,
+            layout,
+            n_read,
+            n_write,
+        });
         map.insert((shader, entry), k.clone());
         Ok(k)
     }

@@ -33,7 +33,15 @@ impl LinearParams {
 }
 
 /// Record `y = act(W act(x) + b) (+ addend)`.
-pub fn record(s: &Stream, p: &LinearParams, x: &GpuTensor, w: &GpuTensor, b: &GpuTensor, addend: &GpuTensor, y: &GpuTensor) -> Result<(), GpuError> {
+pub fn record(
+    s: &Stream,
+    p: &LinearParams,
+    x: &GpuTensor,
+    w: &GpuTensor,
+    b: &GpuTensor,
+    addend: &GpuTensor,
+    y: &GpuTensor,
+) -> Result<(), GpuError> {
     let g = super::gemm_groups(p.fout as usize, p.rows as usize);
     s.dispatch(Shader::Linear, "main", p, &[x, w, b, addend, y], g)
 }

@@ -20,7 +20,20 @@ pub struct LocalResidualParams {
 }
 
 /// Record the residual add.
-pub fn record(s: &Stream, p: &LocalResidualParams, crops: &GpuTensor, scenes: &GpuTensor, global: &GpuTensor, local: &GpuTensor) -> Result<(), GpuError> {
+pub fn record(
+    s: &Stream,
+    p: &LocalResidualParams,
+    crops: &GpuTensor,
+    scenes: &GpuTensor,
+    global: &GpuTensor,
+    local: &GpuTensor,
+) -> Result<(), GpuError> {
     let n = (p.crops * 3 * p.res_l * p.res_l) as usize;
-    s.dispatch(Shader::LocalResidual, "main", p, &[crops, scenes, global, local], super::groups_1d(n, 128))
+    s.dispatch(
+        Shader::LocalResidual,
+        "main",
+        p,
+        &[crops, scenes, global, local],
+        super::groups_1d(n, 128),
+    )
 }
