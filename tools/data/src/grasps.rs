@@ -226,3 +226,18 @@ pub fn grippers_intersect(boxes: &[(Pose, Cuboid)], a: Mat4, b: Mat4) -> bool {
         })
     })
 }
+
+/// Closes a gripper at `pose` on the solid (for the evaluator's FC% metric):
+/// a ray from each open finger pad (`x = ∓max_width/2` on the baseline
+/// through the grasp centre) towards the centre; the first surface hits are
+/// the contacts `(points, outward normals)`, contact 0 from the −x finger.
+/// `None` when either finger closes on nothing.
+pub fn close_on(solid: &Solid, pose: Mat4, gripper: &GripperConfig) -> Option<([Vec3; 2], [Vec3; 2])> {
+    let b = pose.x_axis.truncate();
+    let centre = grasp_centre(pose, gripper.depth);
+    let h = 0.5 * gripper.max_width;
+    let (t0, n0) = solid.first_hit(centre - b * h, b, gripper.max_width)?;
+    let (t1, n1) = solid.first_hit(centre + b * h, -b, gripper.max_width)?;
+    let (c0, c1) = (centre - b * h + b * t0, centre + b * h - b * t1);
+    ((c1 - c0).dot(b) >= -1e-6).then_some(([c0, c1], [n0, n1]))
+}

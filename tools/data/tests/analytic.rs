@@ -3,7 +3,7 @@
 use glam::{DVec3, Vec3};
 use partialbigrasp::geometry::gripper::GripperConfig;
 use partialbigrasp_data::force::{force_test, wrench_hull, Contact, ForceConfig};
-use partialbigrasp_data::grasps::{gripper_collides, sample_grasps, swept_boxes, GraspConfig};
+use partialbigrasp_data::grasps::{close_on, gripper_collides, sample_grasps, swept_boxes, GraspConfig};
 use partialbigrasp_data::objects::{build, CATEGORIES};
 use partialbigrasp_data::rng::Rng;
 use partialbigrasp_data::solid::{PrimSpec, Solid};
@@ -136,6 +136,7 @@ fn sampled_grasps_touch_the_surface_and_do_not_collide() {
     let cfg = GraspConfig { n_surface: 1500, ..GraspConfig::default() };
     let boxes = swept_boxes(&gripper, 0.0);
     let mut total = 0;
+    let mut closed_same = 0;
     for (i, cat) in ["crate", "stool", "bucket_handle", "table"].iter().enumerate() {
         let mut rng = Rng::new(3, i as u64);
         let solid = Solid::from_prims(&build(cat, &mut rng).unwrap()).unwrap();
@@ -143,6 +144,11 @@ fn sampled_grasps_touch_the_surface_and_do_not_collide() {
         assert!(!grasps.is_empty(), "{cat}: no grasps");
         total += grasps.len();
         for g in &grasps {
+            if let Some((c, _)) = close_on(&solid, g.pose, &gripper) {
+                if c[0].distance(g.contacts[0]) < 1e-3 && c[1].distance(g.contacts[1]) < 1e-3 {
+                    closed_same += 1;
+                }
+            }
             for k in 0..2 {
                 let d = solid.distance_to_surface(g.contacts[k]);
                 assert!(d < 1e-3, "{cat}: contact {k} is {d} m off the surface");
@@ -159,5 +165,24 @@ fn sampled_grasps_touch_the_surface_and_do_not_collide() {
         }
     }
     assert!(total > 100, "only {total} grasps");
+    assert!(closed_same * 100 >= total * 95, "closing the gripper found the sampled contacts for {closed_same}/{total}");
     let _ = CATEGORIES;
+}
+
+#[test]
+fn collinear_pinches_are_not_force_closure_but_can_lift() {
+    // Two pinches whose four contacts lie on the x axis through the centre of
+    // mass: no contact can make a torque about x, so the wrench hull is not
+    // full-dimensional (not force closure), but gravity needs no x torque, so
+    // DG16M's test passes. The two tests measure different things.
+    let cs = [
+        c([-0.25, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        c([-0.2, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        c([0.2, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        c([0.25, 0.0, 0.0], [1.0, 0.0, 0.0]),
+    ];
+    let hull = wrench_hull(&cs, DVec3::ZERO, 0.4, 0.3);
+    assert!(!hull.force_closure && hull.epsilon == 0.0, "{hull:?}");
+    let r = force_test(&cs, DVec3::ZERO, 6.0, &ForceConfig::default());
+    assert!(r.pass, "residual {}", r.residual);
 }
