@@ -30,14 +30,7 @@ impl Intrinsics {
     /// uniformly downscaled by `factor` (1, 2, 4…).
     pub fn d455(factor: u32) -> Self {
         let f = factor.max(1) as f32;
-        Self {
-            width: 640 / factor.max(1),
-            height: 480 / factor.max(1),
-            fx: 390.0 / f,
-            fy: 390.0 / f,
-            cx: 320.0 / f,
-            cy: 240.0 / f,
-        }
+        Self { width: 640 / factor.max(1), height: 480 / factor.max(1), fx: 390.0 / f, fy: 390.0 / f, cx: 320.0 / f, cy: 240.0 / f }
     }
 
     /// Unit-z ray direction (camera frame, `z = 1`) through pixel coordinate `(u, v)`.
@@ -52,11 +45,7 @@ impl Intrinsics {
 
     /// Row-major 3×3 camera matrix K.
     pub fn k_matrix(&self) -> [[f32; 3]; 3] {
-        [
-            [self.fx, 0.0, self.cx],
-            [0.0, self.fy, self.cy],
-            [0.0, 0.0, 1.0],
-        ]
+        [[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]]
     }
 }
 
@@ -79,10 +68,7 @@ pub fn backproject(depth: &[f32], k: &Intrinsics, cam_to_world: Mat4) -> (Vec<Ve
         if !(z.is_finite() && z > 0.0) {
             continue;
         }
-        let (u, v) = (
-            (i as u32 % k.width) as f32 + 0.5,
-            (i as u32 / k.width) as f32 + 0.5,
-        );
+        let (u, v) = ((i as u32 % k.width) as f32 + 0.5, (i as u32 / k.width) as f32 + 0.5);
         pts.push(cam_to_world.transform_point3(k.ray_dir(u, v) * z));
         idx.push(i as u32);
     }
@@ -104,8 +90,7 @@ mod tests {
         let back = t.transform_point3(k.ray_dir(u, v) * p_cam.z);
         assert!((back - p_world).length() < 1e-5);
         // image up is world up: a point above the target projects above the centre
-        let above =
-            crate::geometry::se3::rigid_inverse(t).transform_point3(Vec3::new(0.0, 0.0, 0.3));
+        let above = crate::geometry::se3::rigid_inverse(t).transform_point3(Vec3::new(0.0, 0.0, 0.3));
         assert!(k.project(above).unwrap().1 < k.cy);
     }
 }

@@ -95,10 +95,7 @@ impl GripperConfig {
             }
         }
         if !(self.stem_width.is_finite() && self.stem_width >= 0.0) {
-            return Err(format!(
-                "gripper.stem_width must be ≥ 0, got {}",
-                self.stem_width
-            ));
+            return Err(format!("gripper.stem_width must be ≥ 0, got {}", self.stem_width));
         }
         if self.finger_base() - self.palm_depth < 0.0 {
             return Err(format!(
@@ -116,36 +113,21 @@ impl GripperConfig {
         let t = self.finger_thickness;
         let fy = self.depth;
         let mut out = Vec::with_capacity(4);
-        let finger = Cuboid::new(Vec3::new(
-            0.5 * t,
-            0.5 * self.finger_length,
-            0.5 * self.finger_width,
-        ));
+        let finger = Cuboid::new(Vec3::new(0.5 * t, 0.5 * self.finger_length, 0.5 * self.finger_width));
         for s in [-1.0f32, 1.0] {
-            out.push((
-                Pose::from_translation(Vec3::new(s * (half + 0.5 * t), fy, 0.0)),
-                finger,
-            ));
+            out.push((Pose::from_translation(Vec3::new(s * (half + 0.5 * t), fy, 0.0)), finger));
         }
         let palm_w = 0.5 * self.max_width.max(opening) + t;
         let palm_y = self.finger_base() - 0.5 * self.palm_depth;
         out.push((
             Pose::from_translation(Vec3::new(0.0, palm_y, 0.0)),
-            Cuboid::new(Vec3::new(
-                palm_w,
-                0.5 * self.palm_depth,
-                0.5 * self.palm_height,
-            )),
+            Cuboid::new(Vec3::new(palm_w, 0.5 * self.palm_depth, 0.5 * self.palm_height)),
         ));
         let stem_len = self.finger_base() - self.palm_depth;
         if self.stem_width > 0.0 && stem_len > 1e-4 {
             out.push((
                 Pose::from_translation(Vec3::new(0.0, 0.5 * stem_len, 0.0)),
-                Cuboid::new(Vec3::new(
-                    0.5 * self.stem_width,
-                    0.5 * stem_len,
-                    0.5 * self.stem_width,
-                )),
+                Cuboid::new(Vec3::new(0.5 * self.stem_width, 0.5 * stem_len, 0.5 * self.stem_width)),
             ));
         }
         out
@@ -153,11 +135,7 @@ impl GripperConfig {
 
     /// Parry compound of [`Self::collision_boxes`] (gripper frame).
     pub fn collision_shape(&self, opening: f32) -> Compound {
-        let shapes = self
-            .collision_boxes(opening)
-            .into_iter()
-            .map(|(p, c)| (p, SharedShape::new(c)))
-            .collect();
+        let shapes = self.collision_boxes(opening).into_iter().map(|(p, c)| (p, SharedShape::new(c))).collect();
         Compound::new(shapes)
     }
 
@@ -167,13 +145,7 @@ impl GripperConfig {
     pub fn control_points(&self) -> Vec<Vec3> {
         let h = 0.5 * self.max_width;
         let (b, t) = (self.finger_base(), self.finger_tip());
-        vec![
-            Vec3::new(0.0, b, 0.0),
-            Vec3::new(h, b, 0.0),
-            Vec3::new(-h, b, 0.0),
-            Vec3::new(h, t, 0.0),
-            Vec3::new(-h, t, 0.0),
-        ]
+        vec![Vec3::new(0.0, b, 0.0), Vec3::new(h, b, 0.0), Vec3::new(-h, b, 0.0), Vec3::new(h, t, 0.0), Vec3::new(-h, t, 0.0)]
     }
 
     /// Collision-evidence points on the gripper surface (gripper frame, 45 points):
@@ -221,10 +193,7 @@ impl GripperConfig {
     /// True when the gripper-frame point `p` lies in the closing region of a
     /// gripper opened to `opening`: between the pads, within the finger span.
     pub fn in_closing_region(&self, p: Vec3, opening: f32) -> bool {
-        p.x.abs() <= 0.5 * opening
-            && p.y >= self.finger_base()
-            && p.y <= self.finger_tip()
-            && p.z.abs() <= 0.5 * self.finger_width
+        p.x.abs() <= 0.5 * opening && p.y >= self.finger_base() && p.y <= self.finger_tip() && p.z.abs() <= 0.5 * self.finger_width
     }
 }
 
@@ -232,9 +201,7 @@ fn lin(a: f32, b: f32, n: usize) -> Vec<f32> {
     if n == 1 {
         return vec![0.5 * (a + b)];
     }
-    (0..n)
-        .map(|i| a + (b - a) * i as f32 / (n - 1) as f32)
-        .collect()
+    (0..n).map(|i| a + (b - a) * i as f32 / (n - 1) as f32).collect()
 }
 
 #[cfg(test)]
@@ -252,10 +219,7 @@ mod tests {
         assert_eq!(g.outer_points().len(), 45);
         assert_eq!(g.inner_points().len(), 60);
         for p in g.inner_points() {
-            assert!(
-                !body.contains_point(&id, p),
-                "inner point {p} inside the body"
-            );
+            assert!(!body.contains_point(&id, p), "inner point {p} inside the body");
             assert!(g.in_closing_region(p, g.max_width));
         }
         for p in g.outer_points() {

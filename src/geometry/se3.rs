@@ -13,11 +13,7 @@ const SMALL_ANGLE: f32 = 1e-4;
 
 /// Skew-symmetric matrix `[v]×` with `[v]× w = v × w`.
 pub fn skew(v: Vec3) -> Mat3 {
-    Mat3::from_cols(
-        Vec3::new(0.0, v.z, -v.y),
-        Vec3::new(-v.z, 0.0, v.x),
-        Vec3::new(v.y, -v.x, 0.0),
-    )
+    Mat3::from_cols(Vec3::new(0.0, v.z, -v.y), Vec3::new(-v.z, 0.0, v.x), Vec3::new(v.y, -v.x, 0.0))
 }
 
 /// SO(3) exponential: rotation of angle `|φ|` about `φ/|φ|` (Rodrigues).
@@ -25,11 +21,8 @@ pub fn so3_exp(phi: Vec3) -> Mat3 {
     let theta2 = phi.length_squared();
     let theta = theta2.sqrt();
     let k = skew(phi);
-    let (a, b) = if theta < SMALL_ANGLE {
-        (1.0 - theta2 / 6.0, 0.5 - theta2 / 24.0)
-    } else {
-        (theta.sin() / theta, (1.0 - theta.cos()) / theta2)
-    };
+    let (a, b) =
+        if theta < SMALL_ANGLE { (1.0 - theta2 / 6.0, 0.5 - theta2 / 24.0) } else { (theta.sin() / theta, (1.0 - theta.cos()) / theta2) };
     Mat3::IDENTITY + k * a + k * k * b
 }
 
@@ -41,11 +34,7 @@ pub fn so3_log(r: Mat3) -> Vec3 {
     let cos = ((tr - 1.0) * 0.5).clamp(-1.0, 1.0);
     let theta = cos.acos();
     // vee(R - R^T) = 2 sin(theta) * axis
-    let w = Vec3::new(
-        r.y_axis.z - r.z_axis.y,
-        r.z_axis.x - r.x_axis.z,
-        r.x_axis.y - r.y_axis.x,
-    );
+    let w = Vec3::new(r.y_axis.z - r.z_axis.y, r.z_axis.x - r.x_axis.z, r.x_axis.y - r.y_axis.x);
     if theta < SMALL_ANGLE {
         return w * (0.5 + theta * theta / 12.0);
     }
@@ -78,10 +67,7 @@ pub fn so3_left_jacobian(phi: Vec3) -> Mat3 {
     let (b, c) = if theta < SMALL_ANGLE {
         (0.5 - theta2 / 24.0, 1.0 / 6.0 - theta2 / 120.0)
     } else {
-        (
-            (1.0 - theta.cos()) / theta2,
-            (theta - theta.sin()) / (theta2 * theta),
-        )
+        ((1.0 - theta.cos()) / theta2, (theta - theta.sin()) / (theta2 * theta))
     };
     Mat3::IDENTITY + k * b + k * k * c
 }
@@ -105,12 +91,7 @@ pub fn se3_log(m: Mat4) -> [f32; 6] {
 
 /// Rigid transform from a rotation and a translation.
 pub fn from_rt(r: Mat3, t: Vec3) -> Mat4 {
-    Mat4::from_cols(
-        r.x_axis.extend(0.0),
-        r.y_axis.extend(0.0),
-        r.z_axis.extend(0.0),
-        Vec4::new(t.x, t.y, t.z, 1.0),
-    )
+    Mat4::from_cols(r.x_axis.extend(0.0), r.y_axis.extend(0.0), r.z_axis.extend(0.0), Vec4::new(t.x, t.y, t.z, 1.0))
 }
 
 /// Rotation and translation of a rigid transform.
@@ -170,10 +151,7 @@ mod tests {
     use super::*;
 
     fn close(a: Mat4, b: Mat4, tol: f32) -> bool {
-        a.to_cols_array()
-            .iter()
-            .zip(b.to_cols_array().iter())
-            .all(|(x, y)| (x - y).abs() < tol)
+        a.to_cols_array().iter().zip(b.to_cols_array().iter()).all(|(x, y)| (x - y).abs() < tol)
     }
 
     #[test]
@@ -197,11 +175,7 @@ mod tests {
     #[test]
     fn pure_translation_and_rotation() {
         let m = se3_exp([1.0, 2.0, 3.0, 0.0, 0.0, 0.0]);
-        assert!(close(
-            m,
-            Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0)),
-            1e-6
-        ));
+        assert!(close(m, Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0)), 1e-6));
         let r = so3_exp(Vec3::new(0.0, 0.0, std::f32::consts::FRAC_PI_2));
         assert!((r * Vec3::X - Vec3::Y).length() < 1e-6);
     }

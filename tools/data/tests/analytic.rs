@@ -186,3 +186,21 @@ fn collinear_pinches_are_not_force_closure_but_can_lift() {
     let r = force_test(&cs, DVec3::ZERO, 6.0, &ForceConfig::default());
     assert!(r.pass, "residual {}", r.residual);
 }
+
+#[test]
+fn rim_pinches_hold_a_crate_only_with_the_com_in_their_plane() {
+    // Point contacts have no torsional friction: two pinches on the 10 mm rims
+    // of opposite walls hold a 6 kg crate when its centre of mass lies in the
+    // vertical plane through both grasps, and fail when it is 5 cm off it.
+    let pinch = |x: f64, y: f64| {
+        [c([x - 0.005, y, 0.29], [-1.0, 0.0, 0.0]), c([x + 0.005, y, 0.29], [1.0, 0.0, 0.0])]
+    };
+    let (a, b) = (pinch(-0.245, 0.0), pinch(0.245, 0.0));
+    let com = DVec3::new(0.0, 0.0, 0.1);
+    let r = force_test(&[a[0], a[1], b[0], b[1]], com, 6.0, &ForceConfig::default());
+    assert!(r.pass, "residual {}", r.residual);
+    let b2 = pinch(0.245, 0.1);
+    let a2 = pinch(-0.245, 0.1);
+    let r = force_test(&[a2[0], a2[1], b2[0], b2[1]], com, 6.0, &ForceConfig::default());
+    assert!(!r.pass && r.residual > 1e-3, "residual {}", r.residual);
+}
