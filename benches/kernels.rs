@@ -30,7 +30,7 @@ fn rv(rng: &mut SplitMix64, n: usize) -> Vec<f32> {
     (0..n).map(|_| rng.next_f32() * 2.0 - 1.0).collect()
 }
 
-fn time_gpu(ctx: &GpuContext, reps: usize, f: &dyn Fn(&Stream)) -> f64 {
+fn time_gpu(ctx: &std::sync::Arc<GpuContext>, reps: usize, f: &dyn Fn(&Stream)) -> f64 {
     let s = Stream::new(ctx);
     f(&s); // warm-up (pipeline creation)
     s.flush();
@@ -55,7 +55,7 @@ fn time_cpu(reps: usize, f: &mut dyn FnMut()) -> f64 {
 
 fn main() {
     let ctx = match GpuContext::from_env() {
-        Ok(c) => c,
+        Ok(c) => std::sync::Arc::new(c),
         Err(e) => {
             eprintln!("no adapter: {e}; the kernel benchmark needs one (lavapipe counts)");
             std::process::exit(1);
@@ -72,20 +72,11 @@ fn main() {
     {
         let n = 512usize;
         let (x, w, b) = (rv(&mut rng, n * n), rv(&mut rng, n * n), rv(&mut rng, n));
-        let p = linear::LinearParams {
-            rows: n as u32,
-            fin: n as u32,
-            fout: n as u32,
-            flags: 0,
-        };
+        let p = linear::LinearParams { rows: n as u32, fin: n as u32, fout: n as u32, flags: 0 };
         let (gx, gw, gb, gy) = (up(&x), up(&w), up(&b), z(n * n));
-        let g = time_gpu(&ctx, 5, &|s| {
-            linear::record(s, &p, &gx, &gw, &gb, &gx, &gy).unwrap()
-        });
+        let g = time_gpu(&ctx, 5, &|s| linear::record(s, &p, &gx, &gw, &gb, &gx, &gy).unwrap());
         let mut y = vec![0.0; n * n];
-        let c = time_cpu(1, &mut || {
-            cpu::linear::forward(&p, &x, &w, &b, None, &mut y)
-        });
+        let c = time_cpu(1, &mut || cpu::linear::forward(&p, &x, &w, &b, None, &mut y));
         rows.push(Row {
             name: "matmul ceiling (linear 512³)".into(),
             shape: "512×512×512".into(),
@@ -96,21 +87,11 @@ fn main() {
         });
     }
     // vn_linear: block fc_0 on the global cloud and on a local crop batch
-    for &(n, cin, cout, tag) in &[
-        (2048usize, 32usize, 16usize, "global"),
-        (96 * 512, 32, 16, "local ×96"),
-    ] {
+    for &(n, cin, cout, tag) in &[(2048usize, 32usize, 16usize, "global"), (96 * 512, 32, 16, "local ×96")] {
         let (x, w) = (rv(&mut rng, n * cin * 3), rv(&mut rng, cout * cin));
-        let p = vn_linear::VnLinearParams {
-            n: n as u32,
-            cin: cin as u32,
-            cout: cout as u32,
-            add: 0,
-        };
+        let p = vn_linear::VnLinearParams { n: n as u32, cin: cin as u32, cout: cout as u32, add: 0 };
         let (gx, gw, gy) = (up(&x), up(&w), z(n * cout * 3));
-        let g = time_gpu(&ctx, reps, &|s| {
-            vn_linear::record(s, &p, &gx, &gw, &gx, &gy).unwrap()
-        });
+        let g = time_gpu(&ctx, reps, &|s| vn_linear::record(s, &p, &gx, &gw, &gx, &gy).unwrap());
         let mut y = vec![0.0; n * cout * 3];
         let c = time_cpu(3, &mut || cpu::vn_linear::forward(&p, &x, &w, None, &mut y));
         rows.push(Row {
@@ -126,14 +107,9 @@ fn main() {
     {
         let count = 96 * 512 * 32;
         let (x, d) = (rv(&mut rng, count * 3), rv(&mut rng, count * 3));
-        let p = vn_leaky_relu::VnLeakyReluParams {
-            count: count as u32,
-            _p: [0; 3],
-        };
+        let p = vn_leaky_relu::VnLeakyReluParams { count: count as u32, _p: [0; 3] };
         let (gx, gd, gy) = (up(&x), up(&d), z(count * 3));
-        let g = time_gpu(&ctx, reps, &|s| {
-            vn_leaky_relu::record(s, &p, &gx, &gd, &gy).unwrap()
-        });
+        let g = time_gpu(&ctx, reps, &|s| vn_leaky_relu::record(s, &p, &gx, &gd, &gy).unwrap());
         let mut y = vec![0.0; count * 3];
         let c = time_cpu(3, &mut || cpu::vn_leaky_relu::forward(&x, &d, &mut y));
         rows.push(Row {
@@ -150,12 +126,7 @@ fn main() {
         let (batch, n, res, f) = (96usize, 512usize, 16usize, 48usize);
         let pts: Vec<f32> = (0..batch * n * 3).map(|_| rng.next_f32() - 0.5).collect();
         let feat = rv(&mut rng, batch * n * f);
-        let pp = plane_index::PlaneIndexParams {
-            n: n as u32,
-            batch: batch as u32,
-            res: res as u32,
-            _pad: 0,
-        };
+        let pp = plane_index::PlaneIndexParams { n: n as u32, batch: batch as u32, res: res as u32, _pad: 0 };
         let gp = up(&pts);
         let g = time_gpu(&ctx, reps, &|s| {
             csr::build(&ctx, s, &pp, &gp).unwrap();
@@ -175,19 +146,10 @@ fn main() {
         s0.flush();
         let gf = up(&feat);
         let out = z(batch * n * f);
-        let sp = scatter_max::ScatterParams {
-            n: n as u32,
-            batch: batch as u32,
-            res: res as u32,
-            f: f as u32,
-        };
-        let g = time_gpu(&ctx, reps, &|s| {
-            scatter_max::record(&ctx, s, &cells, f as u32, &gf, &out).unwrap()
-        });
+        let sp = scatter_max::ScatterParams { n: n as u32, batch: batch as u32, res: res as u32, f: f as u32 };
+        let g = time_gpu(&ctx, reps, &|s| scatter_max::record(&ctx, s, &cells, f as u32, &gf, &out).unwrap());
         let mut y = vec![0.0; batch * n * f];
-        let c = time_cpu(3, &mut || {
-            cpu::scatter_max::forward(&sp, &feat, &idx, &mut y)
-        });
+        let c = time_cpu(3, &mut || cpu::scatter_max::forward(&sp, &feat, &idx, &mut y));
         rows.push(Row {
             name: "scatter_max pool + gather".into(),
             shape: format!("{batch}×{n}×{f}"),
@@ -201,13 +163,9 @@ fn main() {
         let gfm = up(&featm);
         let outp = z(batch * 3 * fm * res * res);
         let spm = scatter_max::ScatterParams { f: fm as u32, ..sp };
-        let g = time_gpu(&ctx, reps, &|s| {
-            scatter_mean::record(s, &cells, fm as u32, &gfm, &outp).unwrap()
-        });
+        let g = time_gpu(&ctx, reps, &|s| scatter_mean::record(s, &cells, fm as u32, &gfm, &outp).unwrap());
         let mut y = vec![0.0; batch * 3 * fm * res * res];
-        let c = time_cpu(3, &mut || {
-            cpu::scatter_mean::forward(&spm, &featm, &idx, &mut y)
-        });
+        let c = time_cpu(3, &mut || cpu::scatter_mean::forward(&spm, &featm, &idx, &mut y));
         rows.push(Row {
             name: "scatter_mean splat".into(),
             shape: format!("{batch}×{n}×{fm} → R {res}"),
@@ -218,16 +176,10 @@ fn main() {
         });
     }
     // conv2d 3x3: global level 0 and local batch level 0
-    for &(batch, cin, cout, hw, tag) in &[
-        (3usize, 16usize, 16usize, 32usize, "global L0"),
-        (288, 16, 16, 16, "local ×96 L0"),
-        (3, 64, 64, 8, "global L2"),
-    ] {
-        let (x, w, b) = (
-            rv(&mut rng, batch * cin * hw * hw),
-            rv(&mut rng, cout * cin * 9),
-            rv(&mut rng, cout),
-        );
+    for &(batch, cin, cout, hw, tag) in
+        &[(3usize, 16usize, 16usize, 32usize, "global L0"), (288, 16, 16, 16, "local ×96 L0"), (3, 64, 64, 8, "global L2")]
+    {
+        let (x, w, b) = (rv(&mut rng, batch * cin * hw * hw), rv(&mut rng, cout * cin * 9), rv(&mut rng, cout));
         let p = conv2d::Conv2dParams {
             batch: batch as u32,
             cin: cin as u32,
@@ -239,9 +191,7 @@ fn main() {
             _pad: 0,
         };
         let (gx, gw, gb, gy) = (up(&x), up(&w), up(&b), z(batch * cout * hw * hw));
-        let g = time_gpu(&ctx, reps, &|s| {
-            conv2d::record(s, &p, &gx, &gw, &gb, &gy).unwrap()
-        });
+        let g = time_gpu(&ctx, reps, &|s| conv2d::record(s, &p, &gx, &gw, &gb, &gy).unwrap());
         let mut y = vec![0.0; batch * cout * hw * hw];
         let c = time_cpu(3, &mut || cpu::conv2d::forward(&p, &x, &w, &b, &mut y));
         rows.push(Row {
@@ -256,11 +206,7 @@ fn main() {
     // conv_transpose, max_pool, concat (local batch, level 1 → 0)
     {
         let (batch, cin, cout, hw) = (288usize, 32usize, 16usize, 8usize);
-        let (x, w, b) = (
-            rv(&mut rng, batch * cin * hw * hw),
-            rv(&mut rng, cin * cout * 4),
-            rv(&mut rng, cout),
-        );
+        let (x, w, b) = (rv(&mut rng, batch * cin * hw * hw), rv(&mut rng, cin * cout * 4), rv(&mut rng, cout));
         let p = conv_transpose::ConvTransposeParams {
             batch: batch as u32,
             cin: cin as u32,
@@ -270,13 +216,9 @@ fn main() {
             _p: [0; 3],
         };
         let (gx, gw, gb, gy) = (up(&x), up(&w), up(&b), z(batch * cout * 4 * hw * hw));
-        let g = time_gpu(&ctx, reps, &|s| {
-            conv_transpose::record(s, &p, &gx, &gw, &gb, &gy).unwrap()
-        });
+        let g = time_gpu(&ctx, reps, &|s| conv_transpose::record(s, &p, &gx, &gw, &gb, &gy).unwrap());
         let mut y = vec![0.0; batch * cout * 4 * hw * hw];
-        let c = time_cpu(3, &mut || {
-            cpu::conv_transpose::forward(&p, &x, &w, &b, &mut y)
-        });
+        let c = time_cpu(3, &mut || cpu::conv_transpose::forward(&p, &x, &w, &b, &mut y));
         rows.push(Row {
             name: "conv_transpose 2×2 s2".into(),
             shape: format!("{batch}×{cin}→{cout} @{hw}²→{}²", 2 * hw),
@@ -288,16 +230,9 @@ fn main() {
 
         let planes = 288 * 16;
         let xm = rv(&mut rng, planes * 256);
-        let pm = max_pool::MaxPoolParams {
-            planes: planes as u32,
-            h: 16,
-            w: 16,
-            _pad: 0,
-        };
+        let pm = max_pool::MaxPoolParams { planes: planes as u32, h: 16, w: 16, _pad: 0 };
         let (gxm, gym) = (up(&xm), z(planes * 64));
-        let g = time_gpu(&ctx, reps, &|s| {
-            max_pool::record(s, &pm, &gxm, &gym).unwrap()
-        });
+        let g = time_gpu(&ctx, reps, &|s| max_pool::record(s, &pm, &gxm, &gym).unwrap());
         let mut y = vec![0.0; planes * 64];
         let c = time_cpu(3, &mut || cpu::max_pool::forward(&pm, &xm, &mut y));
         rows.push(Row {
@@ -311,16 +246,9 @@ fn main() {
 
         let (outer, na) = (288usize, 16 * 256usize);
         let (a, bb) = (rv(&mut rng, outer * na), rv(&mut rng, outer * na));
-        let pc = concat::ConcatParams {
-            outer: outer as u32,
-            na: na as u32,
-            nb: na as u32,
-            _pad: 0,
-        };
+        let pc = concat::ConcatParams { outer: outer as u32, na: na as u32, nb: na as u32, _pad: 0 };
         let (ga, gbb, gyc) = (up(&a), up(&bb), z(outer * 2 * na));
-        let g = time_gpu(&ctx, reps, &|s| {
-            concat::record(s, &pc, &ga, &gbb, &gyc).unwrap()
-        });
+        let g = time_gpu(&ctx, reps, &|s| concat::record(s, &pc, &ga, &gbb, &gyc).unwrap());
         let mut y = vec![0.0; outer * 2 * na];
         let c = time_cpu(3, &mut || cpu::concat::forward(&pc, &a, &bb, &mut y));
         rows.push(Row {
@@ -337,20 +265,11 @@ fn main() {
         let (q, res, c) = (2048 * 30usize, 32usize, 24usize);
         let planes = rv(&mut rng, 3 * c * res * res);
         let pts: Vec<f32> = (0..q * 3).map(|_| rng.next_f32() - 0.5).collect();
-        let p = triplane_query::TriplaneQueryParams {
-            q: q as u32,
-            batch: 1,
-            res: res as u32,
-            c: c as u32,
-        };
+        let p = triplane_query::TriplaneQueryParams { q: q as u32, batch: 1, res: res as u32, c: c as u32 };
         let (gpl, gpt, gy) = (up(&planes), up(&pts), z(q * c));
-        let g = time_gpu(&ctx, reps, &|s| {
-            triplane_query::record(s, &p, &gpl, &gpt, &gy).unwrap()
-        });
+        let g = time_gpu(&ctx, reps, &|s| triplane_query::record(s, &p, &gpl, &gpt, &gy).unwrap());
         let mut y = vec![0.0; q * c];
-        let cc = time_cpu(3, &mut || {
-            cpu::triplane_query::forward(&p, &planes, &pts, &mut y)
-        });
+        let cc = time_cpu(3, &mut || cpu::triplane_query::forward(&p, &planes, &pts, &mut y));
         rows.push(Row {
             name: "triplane_query".into(),
             shape: format!("{q} pts × {c} ch, R {res}"),
@@ -361,29 +280,13 @@ fn main() {
         });
     }
     // linear: grasp head first layer and decoder block
-    for &(r, fin, fout, tag) in &[
-        (2048usize, 240usize, 128usize, "grasp head L0"),
-        (96 * 120, 32, 32, "decoder block"),
-    ] {
-        let (x, w, b) = (
-            rv(&mut rng, r * fin),
-            rv(&mut rng, fout * fin),
-            rv(&mut rng, fout),
-        );
-        let p = linear::LinearParams {
-            rows: r as u32,
-            fin: fin as u32,
-            fout: fout as u32,
-            flags: linear::RELU_OUT,
-        };
+    for &(r, fin, fout, tag) in &[(2048usize, 240usize, 128usize, "grasp head L0"), (96 * 120, 32, 32, "decoder block")] {
+        let (x, w, b) = (rv(&mut rng, r * fin), rv(&mut rng, fout * fin), rv(&mut rng, fout));
+        let p = linear::LinearParams { rows: r as u32, fin: fin as u32, fout: fout as u32, flags: linear::RELU_OUT };
         let (gx, gw, gb, gy) = (up(&x), up(&w), up(&b), z(r * fout));
-        let g = time_gpu(&ctx, reps, &|s| {
-            linear::record(s, &p, &gx, &gw, &gb, &gx, &gy).unwrap()
-        });
+        let g = time_gpu(&ctx, reps, &|s| linear::record(s, &p, &gx, &gw, &gb, &gx, &gy).unwrap());
         let mut y = vec![0.0; r * fout];
-        let c = time_cpu(3, &mut || {
-            cpu::linear::forward(&p, &x, &w, &b, None, &mut y)
-        });
+        let c = time_cpu(3, &mut || cpu::linear::forward(&p, &x, &w, &b, None, &mut y));
         rows.push(Row {
             name: format!("linear ({tag})"),
             shape: format!("{r}×{fin}→{fout}"),
@@ -400,32 +303,15 @@ fn main() {
         let mut rec = Vec::new();
         for _ in 0..crops {
             rec.extend([1.0f32, 0., 0., 0., 1., 0., 0., 0., 1.]);
-            rec.extend([
-                rng.next_f32() - 0.5,
-                rng.next_f32() - 0.5,
-                rng.next_f32() - 0.5,
-                0.24,
-                0.0,
-                0.0,
-                0.0,
-            ]);
+            rec.extend([rng.next_f32() - 0.5, rng.next_f32() - 0.5, rng.next_f32() - 0.5, 0.24, 0.0, 0.0, 0.0]);
         }
         let sc = [0.0f32, 0.0, 0.0, 1.6];
         let local = rv(&mut rng, crops * 3 * c * rl * rl);
-        let p = local_residual::LocalResidualParams {
-            crops: crops as u32,
-            res_l: rl as u32,
-            c: c as u32,
-            res_g: rg as u32,
-        };
+        let p = local_residual::LocalResidualParams { crops: crops as u32, res_l: rl as u32, c: c as u32, res_g: rg as u32 };
         let (gr, gs, gg, gl) = (up(&rec), up(&sc), up(&global), up(&local));
-        let g = time_gpu(&ctx, reps, &|s| {
-            local_residual::record(s, &p, &gr, &gs, &gg, &gl).unwrap()
-        });
+        let g = time_gpu(&ctx, reps, &|s| local_residual::record(s, &p, &gr, &gs, &gg, &gl).unwrap());
         let mut y = local.clone();
-        let cc = time_cpu(3, &mut || {
-            cpu::local_residual::forward(&p, &rec, &sc, &global, &mut y)
-        });
+        let cc = time_cpu(3, &mut || cpu::local_residual::forward(&p, &rec, &sc, &global, &mut y));
         rows.push(Row {
             name: "local_residual".into(),
             shape: format!("{crops} crops, Rl {rl}, Rg {rg}, c {c}"),
@@ -444,9 +330,7 @@ fn main() {
         let gnet = Net::new(GpuBackend::new(&ctx), &cfg, &w).unwrap();
         let cnet = Net::new(CpuBackend, &cfg, &w).unwrap();
         let run_g = || {
-            let t = gnet
-                .global_encode(&gnet.backend.upload(&pts).unwrap(), 1, n)
-                .unwrap();
+            let t = gnet.global_encode(&gnet.backend.upload(&pts).unwrap(), 1, n).unwrap();
             gnet.backend.read(&t).unwrap();
         };
         run_g();
@@ -456,19 +340,12 @@ fn main() {
         }
         let g = t.elapsed().as_secs_f64() / 5.0;
         let c = time_cpu(2, &mut || {
-            let t = cnet
-                .global_encode(&cnet.backend.upload(&pts).unwrap(), 1, n)
-                .unwrap();
+            let t = cnet.global_encode(&cnet.backend.upload(&pts).unwrap(), 1, n).unwrap();
             cnet.backend.read(&t).unwrap();
         });
-        let pb = GpuBackend {
-            ctx: &ctx,
-            stream: Stream::profiling(&ctx),
-        };
+        let pb = GpuBackend { ctx: ctx.clone(), stream: Stream::profiling(&ctx) };
         let pnet = Net::new(pb, &cfg, &w).unwrap();
-        let t = pnet
-            .global_encode(&pnet.backend.upload(&pts).unwrap(), 1, n)
-            .unwrap();
+        let t = pnet.global_encode(&pnet.backend.upload(&pts).unwrap(), 1, n).unwrap();
         pnet.backend.read(&t).unwrap();
         println!("global encoder, per shader (each dispatch submitted and waited alone):");
         for (k, c, s) in pnet.backend.stream.profile() {
@@ -486,16 +363,10 @@ fn main() {
     let _: Option<GpuTensor> = None;
 
     println!();
-    println!(
-        "| kernel | shape | work / call | GPU ms | GPU rate | CPU ref ms | CPU rate | GPU / CPU |"
-    );
+    println!("| kernel | shape | work / call | GPU ms | GPU rate | CPU ref ms | CPU rate | GPU / CPU |");
     println!("|---|---|---|---|---|---|---|---|");
     for r in &rows {
-        let (unit, scale) = if r.flops {
-            ("GFLOP/s", 1e9)
-        } else {
-            ("GB/s", 1e9)
-        };
+        let (unit, scale) = if r.flops { ("GFLOP/s", 1e9) } else { ("GB/s", 1e9) };
         let work = if r.work == 0.0 {
             "—".to_string()
         } else if r.flops {

@@ -1,6 +1,7 @@
 // Canonical points placed by per-item poses, in a scene's global normalized
 // frame: out[i][j] = (R_i q_j + t_i - centre) / scene_size.
-// mode 0: poses [m][12] = R row-major (9), t (3) (critic query points);
+// mode 0: poses [m][stride] starting with R row-major (9), t (3) (critic
+// query points; stride 12 for pose records, 16 for grasp records);
 // mode 1: poses [m][3] = t only, R = I (grasp-module queries around contacts).
 // scene [4] = centre (3), scene size. One invocation per output point.
 
@@ -8,7 +9,7 @@ struct Params {
     m: u32,
     nq: u32,
     mode: u32,
-    _pad: u32,
+    stride: u32,
 }
 
 @group(0) @binding(0) var<uniform> P: Params;
@@ -28,7 +29,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     let q = vec3<f32>(pts[3u * j], pts[3u * j + 1u], pts[3u * j + 2u]);
     var w = q;
     if (P.mode == 0u) {
-        let b = 12u * i;
+        let b = P.stride * i;
         w = vec3<f32>(
             poses[b] * q.x + poses[b + 1u] * q.y + poses[b + 2u] * q.z + poses[b + 9u],
             poses[b + 3u] * q.x + poses[b + 4u] * q.y + poses[b + 5u] * q.z + poses[b + 10u],

@@ -6,6 +6,8 @@
 
 const GEMM: &str = include_str!("../shaders/common/gemm.wgsl");
 const TRIPLANE: &str = include_str!("../shaders/common/triplane.wgsl");
+const RNG: &str = include_str!("../shaders/common/rng.wgsl");
+const SE3: &str = include_str!("../shaders/common/se3.wgsl");
 
 /// One WGSL shader file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -42,11 +44,33 @@ pub enum Shader {
     GraspPose,
     /// `critic_pairs.wgsl`
     CriticPairs,
+    /// `fps.wgsl`
+    Fps,
+    /// `gather_rows.wgsl`
+    GatherRows,
+    /// `pair_score.wgsl`
+    PairScore,
+    /// `topk.wgsl`
+    TopK,
+    /// `unique.wgsl`
+    Unique,
+    /// `mppi_sample.wgsl`
+    MppiSample,
+    /// `crop.wgsl`
+    Crop,
+    /// `crop_mask.wgsl`
+    CropMask,
+    /// `mppi_cost.wgsl`
+    MppiCost,
+    /// `mppi_update.wgsl`
+    MppiUpdate,
+    /// `final_pairs.wgsl`
+    FinalPairs,
 }
 
 impl Shader {
     /// Every shader.
-    pub const ALL: [Shader; 16] = [
+    pub const ALL: [Shader; 27] = [
         Shader::VnLinear,
         Shader::VnLeakyRelu,
         Shader::Linear,
@@ -63,6 +87,17 @@ impl Shader {
         Shader::PosePoints,
         Shader::GraspPose,
         Shader::CriticPairs,
+        Shader::Fps,
+        Shader::GatherRows,
+        Shader::PairScore,
+        Shader::TopK,
+        Shader::Unique,
+        Shader::MppiSample,
+        Shader::Crop,
+        Shader::CropMask,
+        Shader::MppiCost,
+        Shader::MppiUpdate,
+        Shader::FinalPairs,
     ];
 
     /// File stem under `shaders/`.
@@ -84,6 +119,17 @@ impl Shader {
             Shader::PosePoints => "pose_points",
             Shader::GraspPose => "grasp_pose",
             Shader::CriticPairs => "critic_pairs",
+            Shader::Fps => "fps",
+            Shader::GatherRows => "gather_rows",
+            Shader::PairScore => "pair_score",
+            Shader::TopK => "topk",
+            Shader::Unique => "unique",
+            Shader::MppiSample => "mppi_sample",
+            Shader::Crop => "crop",
+            Shader::CropMask => "crop_mask",
+            Shader::MppiCost => "mppi_cost",
+            Shader::MppiUpdate => "mppi_update",
+            Shader::FinalPairs => "final_pairs",
         }
     }
 
@@ -105,6 +151,17 @@ impl Shader {
             Shader::PosePoints => include_str!("../shaders/pose_points.wgsl"),
             Shader::GraspPose => include_str!("../shaders/grasp_pose.wgsl"),
             Shader::CriticPairs => include_str!("../shaders/critic_pairs.wgsl"),
+            Shader::Fps => include_str!("../shaders/fps.wgsl"),
+            Shader::GatherRows => include_str!("../shaders/gather_rows.wgsl"),
+            Shader::PairScore => include_str!("../shaders/pair_score.wgsl"),
+            Shader::TopK => include_str!("../shaders/topk.wgsl"),
+            Shader::Unique => include_str!("../shaders/unique.wgsl"),
+            Shader::MppiSample => include_str!("../shaders/mppi_sample.wgsl"),
+            Shader::Crop => include_str!("../shaders/crop.wgsl"),
+            Shader::CropMask => include_str!("../shaders/crop_mask.wgsl"),
+            Shader::MppiCost => include_str!("../shaders/mppi_cost.wgsl"),
+            Shader::MppiUpdate => include_str!("../shaders/mppi_update.wgsl"),
+            Shader::FinalPairs => include_str!("../shaders/final_pairs.wgsl"),
         }
     }
 
@@ -112,6 +169,8 @@ impl Shader {
         match self {
             Shader::Linear | Shader::ConvTranspose => &[GEMM],
             Shader::PlaneIndex | Shader::TriplaneQuery | Shader::LocalResidual => &[TRIPLANE],
+            Shader::MppiSample => &[RNG, SE3],
+            Shader::Crop => &[RNG],
             _ => &[],
         }
     }
@@ -130,14 +189,7 @@ impl Shader {
     /// Entry points of this shader.
     pub fn entries(self) -> &'static [&'static str] {
         match self {
-            Shader::Csr => &[
-                "scan_blocks",
-                "scan_totals",
-                "scan_add",
-                "clear",
-                "fill",
-                "sort",
-            ],
+            Shader::Csr => &["scan_blocks", "scan_totals", "scan_add", "clear", "fill", "sort"],
             Shader::ScatterMax => &["cell_max", "gather"],
             _ => &["main"],
         }
@@ -162,6 +214,17 @@ impl Shader {
             Shader::PosePoints => (3, 1),
             Shader::GraspPose => (2, 1),
             Shader::CriticPairs => (3, 1),
+            Shader::Fps => (2, 3),
+            Shader::GatherRows => (2, 1),
+            Shader::PairScore => (4, 1),
+            Shader::TopK => (1, 3),
+            Shader::Unique => (2, 4),
+            Shader::MppiSample => (4, 3),
+            Shader::Crop => (2, 4),
+            Shader::CropMask => (1, 1),
+            Shader::MppiCost => (2, 1),
+            Shader::MppiUpdate => (3, 2),
+            Shader::FinalPairs => (6, 2),
         }
     }
 }

@@ -3,13 +3,7 @@ pub use crate::kernels::conv2d::Conv2dParams;
 
 /// Stride-1 convolution with zero padding `k/2`, optional ReLU.
 pub fn forward(p: &Conv2dParams, x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
-    let (ci_n, co_n, h, wd, k) = (
-        p.cin as usize,
-        p.cout as usize,
-        p.h as usize,
-        p.w as usize,
-        p.ksize as usize,
-    );
+    let (ci_n, co_n, h, wd, k) = (p.cin as usize, p.cout as usize, p.h as usize, p.w as usize, p.ksize as usize);
     let pad = (k / 2) as isize;
     let hw = h * wd;
     for bi in 0..p.batch as usize {

@@ -12,8 +12,7 @@ pub fn forward(p: &ConvTransposeParams, x: &[f32], w: &[f32], bias: &[f32], y: &
                     let q = (i % 2) * 2 + j % 2;
                     let mut acc = bias[o];
                     for c in 0..ci_n {
-                        acc += x[((bi * ci_n + c) * h + i / 2) * wd + j / 2]
-                            * w[(c * co_n + o) * 4 + q];
+                        acc += x[((bi * ci_n + c) * h + i / 2) * wd + j / 2] * w[(c * co_n + o) * 4 + q];
                     }
                     y[((bi * co_n + o) * h2 + i) * w2 + j] = acc;
                 }

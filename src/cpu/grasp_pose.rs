@@ -14,11 +14,7 @@ pub fn forward(p: &GraspPoseParams, contacts: &[f32], heads: &[f32], out: &mut [
         let b = norm(bh);
         let d = ah[0] * b[0] + ah[1] * b[1] + ah[2] * b[2];
         let a = norm([ah[0] - d * b[0], ah[1] - d * b[1], ah[2] - d * b[2]]);
-        let z = [
-            b[1] * a[2] - b[2] * a[1],
-            b[2] * a[0] - b[0] * a[2],
-            b[0] * a[1] - b[1] * a[0],
-        ];
+        let z = [b[1] * a[2] - b[2] * a[1], b[2] * a[0] - b[0] * a[2], b[0] * a[1] - b[1] * a[0]];
         let r = &mut out[16 * i..16 * i + 16];
         for k in 0..3 {
             r[3 * k] = b[k];

@@ -17,20 +17,13 @@ pub fn cell_world(crop: &[f32], pl: usize, i: usize, j: usize, res_l: usize) -> 
     let pm = ln.map(|v| v * crop[12]);
     let mut w = [0f32; 3];
     for r in 0..3 {
-        w[r] =
-            crop[3 * r] * pm[0] + crop[3 * r + 1] * pm[1] + crop[3 * r + 2] * pm[2] + crop[9 + r];
+        w[r] = crop[3 * r] * pm[0] + crop[3 * r + 1] * pm[1] + crop[3 * r + 2] * pm[2] + crop[9 + r];
     }
     w
 }
 
 /// Add the global feature field at every local cell centre, in place.
-pub fn forward(
-    p: &LocalResidualParams,
-    crops: &[f32],
-    scenes: &[f32],
-    global: &[f32],
-    local: &mut [f32],
-) {
+pub fn forward(p: &LocalResidualParams, crops: &[f32], scenes: &[f32], global: &[f32], local: &mut [f32]) {
     let (rl, rg, nc) = (p.res_l as usize, p.res_g as usize, p.c as usize);
     let (rl2, rg2) = (rl * rl, rg * rg);
     for k in 0..p.crops as usize {
@@ -41,11 +34,7 @@ pub fn forward(
         for pl in 0..3 {
             for cell in 0..rl2 {
                 let w = cell_world(crop, pl, cell % rl, cell / rl, rl);
-                let g = [
-                    (w[0] - sc[0]) / sc[3],
-                    (w[1] - sc[1]) / sc[3],
-                    (w[2] - sc[2]) / sc[3],
-                ];
+                let g = [(w[0] - sc[0]) / sc[3], (w[1] - sc[1]) / sc[3], (w[2] - sc[2]) / sc[3]];
                 let t = taps3(g, rg);
                 for c in 0..nc {
                     local[((k * 3 + pl) * nc + c) * rl2 + cell] += sample3(gp, &t, nc, rg2, c);

@@ -40,8 +40,7 @@ pub fn forward(p: &PlaneIndexParams, pts: &[f32], idx: &mut [u32]) {
             let e = b * n + i;
             let q = [pts[3 * e], pts[3 * e + 1], pts[3 * e + 2]];
             for pl in 0..3 {
-                idx[(b * 3 + pl) * n + i] =
-                    ((b * 3 + pl) * r * r + cell(plane_uv(q, pl), r)) as u32;
+                idx[(b * 3 + pl) * n + i] = ((b * 3 + pl) * r * r + cell(plane_uv(q, pl), r)) as u32;
             }
         }
     }

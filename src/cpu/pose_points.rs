@@ -8,10 +8,9 @@ pub fn forward(p: &PosePointsParams, poses: &[f32], pts: &[f32], scene: &[f32], 
         for j in 0..nq {
             let q = [pts[3 * j], pts[3 * j + 1], pts[3 * j + 2]];
             let w: [f32; 3] = if p.mode == MODE_POSE {
-                let b = &poses[12 * i..12 * i + 12];
-                std::array::from_fn(|r| {
-                    b[3 * r] * q[0] + b[3 * r + 1] * q[1] + b[3 * r + 2] * q[2] + b[9 + r]
-                })
+                let st = p.stride as usize;
+                let b = &poses[st * i..st * i + 12];
+                std::array::from_fn(|r| b[3 * r] * q[0] + b[3 * r + 1] * q[1] + b[3 * r + 2] * q[2] + b[9 + r])
             } else {
                 std::array::from_fn(|r| q[r] + poses[3 * i + r])
             };

@@ -12,45 +12,24 @@ pub fn taps(uv: [f32; 2], res: usize) -> ([usize; 4], [f32; 4]) {
     let (fx, fy) = (xf - x0f, yf - y0f);
     let (x0, y0) = (x0f as usize, y0f as usize);
     let (x1, y1) = ((x0 + 1).min(res - 1), (y0 + 1).min(res - 1));
-    (
-        [y0 * res + x0, y0 * res + x1, y1 * res + x0, y1 * res + x1],
-        [
-            (1.0 - fx) * (1.0 - fy),
-            fx * (1.0 - fy),
-            (1.0 - fx) * fy,
-            fx * fy,
-        ],
-    )
+    ([y0 * res + x0, y0 * res + x1, y1 * res + x0, y1 * res + x1], [(1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy])
 }
 
 /// Feature of normalized point `q` from one scene's planes `[3][c][R][R]`, channel `c`,
 /// summed over the three planes; `t` are the point's taps on each plane.
 #[inline]
-pub fn sample3(
-    planes: &[f32],
-    t: &[([usize; 4], [f32; 4]); 3],
-    nc: usize,
-    rr: usize,
-    c: usize,
-) -> f32 {
+pub fn sample3(planes: &[f32], t: &[([usize; 4], [f32; 4]); 3], nc: usize, rr: usize, c: usize) -> f32 {
     let mut v = 0.0;
     for (pl, (o, w)) in t.iter().enumerate() {
         let b = (pl * nc + c) * rr;
-        v += planes[b + o[0]] * w[0]
-            + planes[b + o[1]] * w[1]
-            + planes[b + o[2]] * w[2]
-            + planes[b + o[3]] * w[3];
+        v += planes[b + o[0]] * w[0] + planes[b + o[1]] * w[1] + planes[b + o[2]] * w[2] + planes[b + o[3]] * w[3];
     }
     v
 }
 
 /// The taps of a normalized point on all three planes.
 pub fn taps3(q: [f32; 3], res: usize) -> [([usize; 4], [f32; 4]); 3] {
-    [
-        taps(plane_uv(q, 0), res),
-        taps(plane_uv(q, 1), res),
-        taps(plane_uv(q, 2), res),
-    ]
+    [taps(plane_uv(q, 0), res), taps(plane_uv(q, 1), res), taps(plane_uv(q, 2), res)]
 }
 
 /// `planes [batch][3][c][R][R]`, `pts [batch][q][3]` → `out [batch][q][c]`.

@@ -8,11 +8,7 @@ pub fn forward(x: &[f32], d: &[f32], y: &mut [f32]) {
         let dot = xv[0] * dv[0] + xv[1] * dv[1] + xv[2] * dv[2];
         let dd = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2];
         for a in 0..3 {
-            let q = if dot >= 0.0 {
-                xv[a]
-            } else {
-                xv[a] - dot / (dd + 1e-6) * dv[a]
-            };
+            let q = if dot >= 0.0 { xv[a] } else { xv[a] - dot / (dd + 1e-6) * dv[a] };
             y[3 * i + a] = 0.2 * xv[a] + 0.8 * q;
         }
     }

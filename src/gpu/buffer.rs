@@ -3,6 +3,7 @@
 //! (or [`Stream::flush`]) submits them.
 
 use std::cell::RefCell;
+use std::sync::Arc;
 
 use bytemuck::Pod;
 use wgpu::util::DeviceExt;
@@ -27,9 +28,7 @@ impl std::fmt::Debug for GpuTensor {
     }
 }
 
-const USAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
-    .union(wgpu::BufferUsages::COPY_SRC)
-    .union(wgpu::BufferUsages::COPY_DST);
+const USAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_SRC).union(wgpu::BufferUsages::COPY_DST);
 
 /// Split a 1-D workgroup count into (x, y) with x ≤ 65 535; shaders rebuild the
 /// linear id as `wid.x + wid.y * nwg.x` and bounds-check it.
@@ -67,25 +66,14 @@ impl GpuContext {
     fn upload_bytes(&self, bytes: &[u8], len: usize) -> Result<GpuTensor, GpuError> {
         self.check_size(len)?;
         let contents: &[u8] = if bytes.is_empty() { &[0u8; 4] } else { bytes };
-        let buf = self
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: None,
-                contents,
-                usage: USAGE,
-            });
+        let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: None, contents, usage: USAGE });
         Ok(GpuTensor { buf, len })
     }
 
     /// A zero-filled buffer of `len` elements.
     pub fn zeros(&self, len: usize) -> Result<GpuTensor, GpuError> {
         let size = self.check_size(len)?;
-        let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: None,
-            size,
-            usage: USAGE,
-            mapped_at_creation: false,
-        });
+        let buf = self.device.create_buffer(&wgpu::BufferDescriptor { label: None, size, usage: USAGE, mapped_at_creation: false });
         Ok(GpuTensor { buf, len })
     }
 
@@ -123,12 +111,8 @@ impl GpuContext {
             let _ = tx.send(r);
         });
         self.sync();
-        rx.recv()
-            .map_err(|e| GpuError::Readback(e.to_string()))?
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        let view = staging
-            .get_mapped_range(..)
-            .map_err(|e| GpuError::Readback(format!("{e:?}")))?;
+        rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
+        let view = staging.get_mapped_range(..).map_err(|e| GpuError::Readback(format!("{e:?}")))?;
         let out = view.to_vec();
         drop(view);
         staging.unmap();
@@ -137,40 +121,30 @@ impl GpuContext {
 }
 
 /// Records dispatches into one command encoder; submitted on [`Stream::flush`].
-pub struct Stream<'a> {
+pub struct Stream {
     /// The device this stream records for.
-    pub ctx: &'a GpuContext,
+    pub ctx: Arc<GpuContext>,
     enc: RefCell<Option<wgpu::CommandEncoder>>,
     count: RefCell<usize>,
     profile: Option<RefCell<std::collections::BTreeMap<&'static str, (usize, f64)>>>,
 }
 
-impl<'a> Stream<'a> {
+impl Stream {
     /// A new, empty stream.
-    pub fn new(ctx: &'a GpuContext) -> Self {
-        Self {
-            ctx,
-            enc: RefCell::new(None),
-            count: RefCell::new(0),
-            profile: None,
-        }
+    pub fn new(ctx: &Arc<GpuContext>) -> Self {
+        Self { ctx: ctx.clone(), enc: RefCell::new(None), count: RefCell::new(0), profile: None }
     }
 
     /// A stream that submits and waits for every dispatch on its own and adds
     /// its wall time to a per-shader total ([`Stream::profile`]). For benchmarks:
     /// it removes all overlap, so the sum exceeds a normal stream's time.
-    pub fn profiling(ctx: &'a GpuContext) -> Self {
-        Self {
-            profile: Some(RefCell::new(Default::default())),
-            ..Self::new(ctx)
-        }
+    pub fn profiling(ctx: &Arc<GpuContext>) -> Self {
+        Self { profile: Some(RefCell::new(Default::default())), ..Self::new(ctx) }
     }
 
     /// Per shader stem: (dispatches, seconds), when made with [`Stream::profiling`].
     pub fn profile(&self) -> Vec<(&'static str, usize, f64)> {
-        self.profile.as_ref().map_or(Vec::new(), |p| {
-            p.borrow().iter().map(|(k, v)| (*k, v.0, v.1)).collect()
-        })
+        self.profile.as_ref().map_or(Vec::new(), |p| p.borrow().iter().map(|(k, v)| (*k, v.0, v.1)).collect())
     }
 
     /// Record one dispatch of `shader::entry` with `params` as the uniform and
@@ -185,55 +159,27 @@ impl<'a> Stream<'a> {
     ) -> Result<(), GpuError> {
         let kernel = self.ctx.pipelines.get(&self.ctx.device, shader, entry)?;
         let expected = (kernel.n_read + kernel.n_write) as usize;
-        assert_eq!(
-            bufs.len(),
-            expected,
-            "{}::{entry} takes {expected} buffers",
-            shader.stem()
-        );
+        assert_eq!(bufs.len(), expected, "{}::{entry} takes {expected} buffers", shader.stem());
         if groups.iter().any(|&g| g > MAX_GROUPS) {
-            return Err(GpuError::Limit(format!(
-                "{}::{entry}: dispatch {groups:?} exceeds 65535",
-                shader.stem()
-            )));
+            return Err(GpuError::Limit(format!("{}::{entry}: dispatch {groups:?} exceeds 65535", shader.stem())));
         }
         if groups.contains(&0) {
             return Ok(());
         }
-        let ubuf = self
-            .ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("params"),
-                contents: bytemuck::bytes_of(params),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-        let mut entries = vec![wgpu::BindGroupEntry {
-            binding: 0,
-            resource: ubuf.as_entire_binding(),
-        }];
+        let ubuf = self.ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("params"),
+            contents: bytemuck::bytes_of(params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: ubuf.as_entire_binding() }];
         for (i, b) in bufs.iter().enumerate() {
-            entries.push(wgpu::BindGroupEntry {
-                binding: 1 + i as u32,
-                resource: b.buf.as_entire_binding(),
-            });
+            entries.push(wgpu::BindGroupEntry { binding: 1 + i as u32, resource: b.buf.as_entire_binding() });
         }
-        let bg = self
-            .ctx
-            .device
-            .create_bind_group(&wgpu::BindGroupDescriptor {
-                label: None,
-                layout: &kernel.layout,
-                entries: &entries,
-            });
+        let bg = self.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout: &kernel.layout, entries: &entries });
         let mut slot = self.enc.borrow_mut();
-        let enc =
-            slot.get_or_insert_with(|| self.ctx.device.create_command_encoder(&Default::default()));
+        let enc = slot.get_or_insert_with(|| self.ctx.device.create_command_encoder(&Default::default()));
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(entry),
-                timestamp_writes: None,
-            });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(entry), timestamp_writes: None });
             pass.set_pipeline(&kernel.pipeline);
             pass.set_bind_group(0, &bg, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], groups[2]);

@@ -28,9 +28,7 @@ impl AdapterSummary {
             name: info.name.clone(),
             backend: format!("{:?}", info.backend),
             device_type: format!("{:?}", info.device_type),
-            driver: format!("{} {}", info.driver, info.driver_info)
-                .trim()
-                .to_string(),
+            driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
         }
     }
 }
@@ -71,10 +69,7 @@ fn rank(info: &wgpu::AdapterInfo) -> u32 {
 fn instance() -> wgpu::Instance {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
     if std::env::var_os("WGPU_BACKEND").is_none() {
-        desc.backends = wgpu::Backends::VULKAN
-            | wgpu::Backends::GL
-            | wgpu::Backends::METAL
-            | wgpu::Backends::DX12;
+        desc.backends = wgpu::Backends::VULKAN | wgpu::Backends::GL | wgpu::Backends::METAL | wgpu::Backends::DX12;
     }
     wgpu::Instance::new(desc)
 }
@@ -82,10 +77,7 @@ fn instance() -> wgpu::Instance {
 /// Every adapter wgpu can see with the current environment.
 pub fn list_adapters() -> Vec<AdapterSummary> {
     let inst = instance();
-    pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()))
-        .iter()
-        .map(|a| AdapterSummary::of(&a.get_info()))
-        .collect()
+    pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all())).iter().map(|a| AdapterSummary::of(&a.get_info())).collect()
 }
 
 impl GpuContext {
@@ -94,17 +86,13 @@ impl GpuContext {
         let inst = instance();
         let mut adapters = pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()));
         if adapters.is_empty() {
-            return Err(GpuError::NoAdapter(
-                "wgpu enumerated no adapters; install mesa-vulkan-drivers for lavapipe".into(),
-            ));
+            return Err(GpuError::NoAdapter("wgpu enumerated no adapters; install mesa-vulkan-drivers for lavapipe".into()));
         }
         if let Ok(want) = std::env::var("WGPU_ADAPTER_NAME") {
             let w = want.to_lowercase();
             adapters.retain(|a| a.get_info().name.to_lowercase().contains(&w));
             if adapters.is_empty() {
-                return Err(GpuError::NoAdapter(format!(
-                    "no adapter name contains WGPU_ADAPTER_NAME='{want}'"
-                )));
+                return Err(GpuError::NoAdapter(format!("no adapter name contains WGPU_ADAPTER_NAME='{want}'")));
             }
         }
         adapters.sort_by_key(|a| std::cmp::Reverse(rank(&a.get_info())));
@@ -113,11 +101,7 @@ impl GpuContext {
             let info = adapter.get_info();
             let limits = adapter.limits();
             let ts = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
-            let features = if ts {
-                wgpu::Features::TIMESTAMP_QUERY
-            } else {
-                wgpu::Features::empty()
-            };
+            let features = if ts { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
             let desc = wgpu::DeviceDescriptor {
                 label: Some("partialbigrasp"),
                 required_features: features,
@@ -140,18 +124,12 @@ impl GpuContext {
                 Err(e) => last_err = format!("{}: {e}", info.name),
             }
         }
-        Err(GpuError::Device {
-            adapter: "all".into(),
-            reason: last_err,
-        })
+        Err(GpuError::Device { adapter: "all".into(), reason: last_err })
     }
 
     /// One line saying which adapter runs, e.g. for logs.
     pub fn describe(&self) -> String {
-        format!(
-            "{} ({}, {}, driver {})",
-            self.adapter.name, self.adapter.backend, self.adapter.device_type, self.adapter.driver
-        )
+        format!("{} ({}, {}, driver {})", self.adapter.name, self.adapter.backend, self.adapter.device_type, self.adapter.driver)
     }
 
     /// Whether the adapter is a CPU driver (lavapipe / llvmpipe).

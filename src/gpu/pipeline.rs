@@ -43,12 +43,7 @@ fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 
 impl PipelineCache {
     /// Get (or build) the pipeline for `shader`'s entry point `entry`.
-    pub fn get(
-        &self,
-        device: &wgpu::Device,
-        shader: Shader,
-        entry: &'static str,
-    ) -> Result<Arc<Kernel>, GpuError> {
+    pub fn get(&self, device: &wgpu::Device, shader: Shader, entry: &'static str) -> Result<Arc<Kernel>, GpuError> {
         // Held across creation: wgpu error scopes are a per-device stack, so two
         // threads compiling at once would pop each other's scope.
         let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
@@ -59,11 +54,7 @@ impl PipelineCache {
         let mut entries = vec![wgpu::BindGroupLayoutEntry {
             binding: 0,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
+            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
             count: None,
         }];
         for i in 0..n_read {
@@ -72,10 +63,7 @@ impl PipelineCache {
         for i in 0..n_write {
             entries.push(storage(1 + n_read + i, false));
         }
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some(shader.stem()),
-            entries: &entries,
-        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(shader.stem()), entries: &entries });
         let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some(shader.stem()),
             bind_group_layouts: &[Some(&layout)],
@@ -96,17 +84,9 @@ impl PipelineCache {
             cache: None,
         });
         if let Some(err) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Shader {
-                shader: format!("{}::{entry}", shader.stem()),
-                reason: err.to_string(),
-            });
+            return Err(GpuError::Shader { shader: format!("{}::{entry}", shader.stem()), reason: err.to_string() });
         }
-        let k = Arc::new(Kernel {
-            pipeline,
-            layout,
-            n_read,
-            n_write,
-        });
+        let k = Arc::new(Kernel { pipeline, layout, n_read, n_write });
         map.insert((shader, entry), k.clone());
         Ok(k)
     }

@@ -18,19 +18,7 @@ pub struct ConcatParams {
 }
 
 /// Record the concatenation.
-pub fn record(
-    s: &Stream,
-    p: &ConcatParams,
-    a: &GpuTensor,
-    b: &GpuTensor,
-    y: &GpuTensor,
-) -> Result<(), GpuError> {
+pub fn record(s: &Stream, p: &ConcatParams, a: &GpuTensor, b: &GpuTensor, y: &GpuTensor) -> Result<(), GpuError> {
     let n = (p.outer * (p.na + p.nb)) as usize;
-    s.dispatch(
-        Shader::Concat,
-        "main",
-        p,
-        &[a, b, y],
-        super::groups_1d(n, 256),
-    )
+    s.dispatch(Shader::Concat, "main", p, &[a, b, y], super::groups_1d(n, 256))
 }

@@ -29,23 +29,12 @@ impl Conv2dParams {
     /// FLOPs of one call.
     pub fn flops(&self) -> f64 {
         let k = (self.cin * self.ksize * self.ksize) as usize;
-        super::gemm_flops(
-            self.cout as usize,
-            (self.batch * self.h * self.w) as usize,
-            k,
-        )
+        super::gemm_flops(self.cout as usize, (self.batch * self.h * self.w) as usize, k)
     }
 }
 
 /// Record the convolution.
-pub fn record(
-    s: &Stream,
-    p: &Conv2dParams,
-    x: &GpuTensor,
-    w: &GpuTensor,
-    b: &GpuTensor,
-    y: &GpuTensor,
-) -> Result<(), GpuError> {
+pub fn record(s: &Stream, p: &Conv2dParams, x: &GpuTensor, w: &GpuTensor, b: &GpuTensor, y: &GpuTensor) -> Result<(), GpuError> {
     let g = super::gemm_groups(p.cout as usize, (p.batch * p.h * p.w) as usize);
     s.dispatch(Shader::Conv2d, "main", p, &[x, w, b, y], g)
 }

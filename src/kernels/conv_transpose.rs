@@ -24,23 +24,12 @@ pub struct ConvTransposeParams {
 impl ConvTransposeParams {
     /// FLOPs of one call.
     pub fn flops(&self) -> f64 {
-        super::gemm_flops(
-            4 * self.cout as usize,
-            (self.batch * self.h * self.w) as usize,
-            self.cin as usize,
-        )
+        super::gemm_flops(4 * self.cout as usize, (self.batch * self.h * self.w) as usize, self.cin as usize)
     }
 }
 
 /// Record the transposed convolution.
-pub fn record(
-    s: &Stream,
-    p: &ConvTransposeParams,
-    x: &GpuTensor,
-    w: &GpuTensor,
-    b: &GpuTensor,
-    y: &GpuTensor,
-) -> Result<(), GpuError> {
+pub fn record(s: &Stream, p: &ConvTransposeParams, x: &GpuTensor, w: &GpuTensor, b: &GpuTensor, y: &GpuTensor) -> Result<(), GpuError> {
     let g = super::gemm_groups(4 * p.cout as usize, (p.batch * p.h * p.w) as usize);
     s.dispatch(Shader::ConvTranspose, "main", p, &[x, w, b, y], g)
 }

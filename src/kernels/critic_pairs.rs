@@ -16,19 +16,6 @@ pub struct CriticPairsParams {
 }
 
 /// Record the pair layer.
-pub fn record(
-    s: &Stream,
-    p: &CriticPairsParams,
-    pairs: &GpuTensor,
-    u: &GpuTensor,
-    v: &GpuTensor,
-    h: &GpuTensor,
-) -> Result<(), GpuError> {
-    s.dispatch(
-        Shader::CriticPairs,
-        "main",
-        p,
-        &[pairs, u, v, h],
-        super::groups_1d((p.pairs * p.hid) as usize, 256),
-    )
+pub fn record(s: &Stream, p: &CriticPairsParams, pairs: &GpuTensor, u: &GpuTensor, v: &GpuTensor, h: &GpuTensor) -> Result<(), GpuError> {
+    s.dispatch(Shader::CriticPairs, "main", p, &[pairs, u, v, h], super::groups_1d((p.pairs * p.hid) as usize, 256))
 }

@@ -34,12 +34,7 @@ pub struct Cells {
 }
 
 /// Compute cell indices and build the sorted lists (all recorded on `s`).
-pub fn build(
-    ctx: &GpuContext,
-    s: &Stream,
-    p: &PlaneIndexParams,
-    pts: &GpuTensor,
-) -> Result<Cells, GpuError> {
+pub fn build(ctx: &GpuContext, s: &Stream, p: &PlaneIndexParams, pts: &GpuTensor) -> Result<Cells, GpuError> {
     let total = (p.batch * 3 * p.res * p.res) as usize;
     let entries = (p.batch * 3 * p.n) as usize;
     let idx = ctx.zeros(entries)?;
@@ -49,35 +44,13 @@ pub fn build(
     let sums = ctx.zeros(nblocks)?;
     let list = ctx.zeros(entries)?;
     plane_index::record(s, p, pts, &idx, &counts)?;
-    let cp = CsrParams {
-        total: total as u32,
-        n: p.n,
-        entries: entries as u32,
-        nblocks: nblocks as u32,
-    };
+    let cp = CsrParams { total: total as u32, n: p.n, entries: entries as u32, nblocks: nblocks as u32 };
     let b: [&GpuTensor; 5] = [&idx, &counts, &offsets, &sums, &list];
-    s.dispatch(
-        Shader::Csr,
-        "scan_blocks",
-        &cp,
-        &b,
-        crate::gpu::split_groups(nblocks as u32),
-    )?;
+    s.dispatch(Shader::Csr, "scan_blocks", &cp, &b, crate::gpu::split_groups(nblocks as u32))?;
     s.dispatch(Shader::Csr, "scan_totals", &cp, &b, [1, 1, 1])?;
-    s.dispatch(
-        Shader::Csr,
-        "scan_add",
-        &cp,
-        &b,
-        super::groups_1d(total, 256),
-    )?;
+    s.dispatch(Shader::Csr, "scan_add", &cp, &b, super::groups_1d(total, 256))?;
     s.dispatch(Shader::Csr, "clear", &cp, &b, super::groups_1d(total, 256))?;
     s.dispatch(Shader::Csr, "fill", &cp, &b, super::groups_1d(entries, 256))?;
     s.dispatch(Shader::Csr, "sort", &cp, &b, super::groups_1d(total, 256))?;
-    Ok(Cells {
-        idx,
-        offsets,
-        list,
-        p: *p,
-    })
+    Ok(Cells { idx, offsets, list, p: *p })
 }

@@ -16,18 +16,6 @@ pub struct GraspPoseParams {
 }
 
 /// Record the pose construction.
-pub fn record(
-    s: &Stream,
-    p: &GraspPoseParams,
-    contacts: &GpuTensor,
-    heads: &GpuTensor,
-    out: &GpuTensor,
-) -> Result<(), GpuError> {
-    s.dispatch(
-        Shader::GraspPose,
-        "main",
-        p,
-        &[contacts, heads, out],
-        super::groups_1d(p.m as usize, 256),
-    )
+pub fn record(s: &Stream, p: &GraspPoseParams, contacts: &GpuTensor, heads: &GpuTensor, out: &GpuTensor) -> Result<(), GpuError> {
+    s.dispatch(Shader::GraspPose, "main", p, &[contacts, heads, out], super::groups_1d(p.m as usize, 256))
 }

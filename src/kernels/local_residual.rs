@@ -29,11 +29,5 @@ pub fn record(
     local: &GpuTensor,
 ) -> Result<(), GpuError> {
     let n = (p.crops * 3 * p.res_l * p.res_l) as usize;
-    s.dispatch(
-        Shader::LocalResidual,
-        "main",
-        p,
-        &[crops, scenes, global, local],
-        super::groups_1d(n, 128),
-    )
+    s.dispatch(Shader::LocalResidual, "main", p, &[crops, scenes, global, local], super::groups_1d(n, 128))
 }

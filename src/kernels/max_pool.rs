@@ -20,11 +20,5 @@ pub struct MaxPoolParams {
 /// Record the pooling.
 pub fn record(s: &Stream, p: &MaxPoolParams, x: &GpuTensor, y: &GpuTensor) -> Result<(), GpuError> {
     let n = (p.planes * (p.h / 2) * (p.w / 2)) as usize;
-    s.dispatch(
-        Shader::MaxPool,
-        "main",
-        p,
-        &[x, y],
-        super::groups_1d(n, 256),
-    )
+    s.dispatch(Shader::MaxPool, "main", p, &[x, y], super::groups_1d(n, 256))
 }

@@ -19,18 +19,6 @@ pub struct PlaneIndexParams {
 }
 
 /// Record the index computation.
-pub fn record(
-    s: &Stream,
-    p: &PlaneIndexParams,
-    pts: &GpuTensor,
-    idx: &GpuTensor,
-    counts: &GpuTensor,
-) -> Result<(), GpuError> {
-    s.dispatch(
-        Shader::PlaneIndex,
-        "main",
-        p,
-        &[pts, idx, counts],
-        super::groups_1d((p.n * p.batch) as usize, 256),
-    )
+pub fn record(s: &Stream, p: &PlaneIndexParams, pts: &GpuTensor, idx: &GpuTensor, counts: &GpuTensor) -> Result<(), GpuError> {
+    s.dispatch(Shader::PlaneIndex, "main", p, &[pts, idx, counts], super::groups_1d((p.n * p.batch) as usize, 256))
 }

@@ -18,8 +18,8 @@ pub struct PosePointsParams {
     pub nq: u32,
     /// [`MODE_POSE`] or [`MODE_TRANSLATE`].
     pub mode: u32,
-    /// Padding.
-    pub _pad: u32,
+    /// Floats per pose record in mode 0 (12 or 16).
+    pub stride: u32,
 }
 
 /// Record the transform.
@@ -31,11 +31,5 @@ pub fn record(
     scene: &GpuTensor,
     out: &GpuTensor,
 ) -> Result<(), GpuError> {
-    s.dispatch(
-        Shader::PosePoints,
-        "main",
-        p,
-        &[poses, pts, scene, out],
-        super::groups_1d((p.m * p.nq) as usize, 256),
-    )
+    s.dispatch(Shader::PosePoints, "main", p, &[poses, pts, scene, out], super::groups_1d((p.m * p.nq) as usize, 256))
 }

@@ -18,18 +18,6 @@ pub struct TriplaneQueryParams {
 }
 
 /// Record the query.
-pub fn record(
-    s: &Stream,
-    p: &TriplaneQueryParams,
-    planes: &GpuTensor,
-    pts: &GpuTensor,
-    out: &GpuTensor,
-) -> Result<(), GpuError> {
-    s.dispatch(
-        Shader::TriplaneQuery,
-        "main",
-        p,
-        &[planes, pts, out],
-        super::groups_1d((p.q * p.batch) as usize, 128),
-    )
+pub fn record(s: &Stream, p: &TriplaneQueryParams, planes: &GpuTensor, pts: &GpuTensor, out: &GpuTensor) -> Result<(), GpuError> {
+    s.dispatch(Shader::TriplaneQuery, "main", p, &[planes, pts, out], super::groups_1d((p.q * p.batch) as usize, 128))
 }

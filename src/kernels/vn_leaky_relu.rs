@@ -14,18 +14,6 @@ pub struct VnLeakyReluParams {
 }
 
 /// Record `y = 0.2 x + 0.8 q(x, d)`.
-pub fn record(
-    s: &Stream,
-    p: &VnLeakyReluParams,
-    x: &GpuTensor,
-    d: &GpuTensor,
-    y: &GpuTensor,
-) -> Result<(), GpuError> {
-    s.dispatch(
-        Shader::VnLeakyRelu,
-        "main",
-        p,
-        &[x, d, y],
-        super::groups_1d(p.count as usize, 256),
-    )
+pub fn record(s: &Stream, p: &VnLeakyReluParams, x: &GpuTensor, d: &GpuTensor, y: &GpuTensor) -> Result<(), GpuError> {
+    s.dispatch(Shader::VnLeakyRelu, "main", p, &[x, d, y], super::groups_1d(p.count as usize, 256))
 }

@@ -26,14 +26,7 @@ impl VnLinearParams {
 }
 
 /// Record `y = W x (+ addend)`. Pass any buffer as `addend` when `p.add == 0`.
-pub fn record(
-    s: &Stream,
-    p: &VnLinearParams,
-    x: &GpuTensor,
-    w: &GpuTensor,
-    addend: &GpuTensor,
-    y: &GpuTensor,
-) -> Result<(), GpuError> {
+pub fn record(s: &Stream, p: &VnLinearParams, x: &GpuTensor, w: &GpuTensor, addend: &GpuTensor, y: &GpuTensor) -> Result<(), GpuError> {
     let g = super::gemm_groups(p.cout as usize, p.n as usize);
     s.dispatch(Shader::VnLinear, "main", p, &[x, w, addend, y], g)
 }

@@ -3,13 +3,14 @@
 //! kernels, recorded into one [`Stream`] and read back only when asked).
 //! The model code in [`super::net`] is written once against [`Backend`].
 
+use std::sync::Arc;
+
 use crate::error::Result;
 use crate::gpu::{GpuContext, GpuTensor, Stream};
 use crate::kernels::{
-    concat::ConcatParams, conv2d::Conv2dParams, conv_transpose::ConvTransposeParams,
-    critic_pairs::CriticPairsParams, grasp_pose::GraspPoseParams, linear::LinearParams,
-    local_residual::LocalResidualParams, max_pool::MaxPoolParams, plane_index::PlaneIndexParams,
-    pose_points::PosePointsParams, scatter_max::ScatterParams, triplane_query::TriplaneQueryParams,
+    concat::ConcatParams, conv2d::Conv2dParams, conv_transpose::ConvTransposeParams, critic_pairs::CriticPairsParams,
+    grasp_pose::GraspPoseParams, linear::LinearParams, local_residual::LocalResidualParams, max_pool::MaxPoolParams,
+    plane_index::PlaneIndexParams, pose_points::PosePointsParams, scatter_max::ScatterParams, triplane_query::TriplaneQueryParams,
     vn_linear::VnLinearParams,
 };
 use crate::{cpu, kernels};
@@ -28,13 +29,7 @@ pub trait Backend {
     /// Read a tensor back (on the GPU this submits all recorded work).
     fn read(&self, t: &Self::T) -> Result<Vec<f32>>;
     /// [`kernels::vn_linear`].
-    fn vn_linear(
-        &self,
-        p: &VnLinearParams,
-        x: &Self::T,
-        w: &Self::T,
-        add: Option<&Self::T>,
-    ) -> Result<Self::T>;
+    fn vn_linear(&self, p: &VnLinearParams, x: &Self::T, w: &Self::T, add: Option<&Self::T>) -> Result<Self::T>;
     /// [`kernels::vn_leaky_relu`] over `count` vector channels.
     fn vn_leaky_relu(&self, count: usize, x: &Self::T, d: &Self::T) -> Result<Self::T>;
     /// [`kernels::plane_index`] (+ cell lists on the GPU).
@@ -48,63 +43,21 @@ pub trait Backend {
     /// [`kernels::max_pool`].
     fn max_pool(&self, p: &MaxPoolParams, x: &Self::T) -> Result<Self::T>;
     /// [`kernels::conv_transpose`].
-    fn conv_transpose(
-        &self,
-        p: &ConvTransposeParams,
-        x: &Self::T,
-        w: &Self::T,
-        b: &Self::T,
-    ) -> Result<Self::T>;
+    fn conv_transpose(&self, p: &ConvTransposeParams, x: &Self::T, w: &Self::T, b: &Self::T) -> Result<Self::T>;
     /// [`kernels::concat`].
     fn concat(&self, p: &ConcatParams, a: &Self::T, b: &Self::T) -> Result<Self::T>;
     /// [`kernels::triplane_query`].
-    fn triplane_query(
-        &self,
-        p: &TriplaneQueryParams,
-        planes: &Self::T,
-        pts: &Self::T,
-    ) -> Result<Self::T>;
+    fn triplane_query(&self, p: &TriplaneQueryParams, planes: &Self::T, pts: &Self::T) -> Result<Self::T>;
     /// [`kernels::linear`].
-    fn linear(
-        &self,
-        p: &LinearParams,
-        x: &Self::T,
-        w: &Self::T,
-        b: &Self::T,
-        add: Option<&Self::T>,
-    ) -> Result<Self::T>;
+    fn linear(&self, p: &LinearParams, x: &Self::T, w: &Self::T, b: &Self::T, add: Option<&Self::T>) -> Result<Self::T>;
     /// [`kernels::local_residual`], in place on `local`.
-    fn local_residual(
-        &self,
-        p: &LocalResidualParams,
-        crops: &Self::T,
-        scenes: &Self::T,
-        global: &Self::T,
-        local: &Self::T,
-    ) -> Result<()>;
+    fn local_residual(&self, p: &LocalResidualParams, crops: &Self::T, scenes: &Self::T, global: &Self::T, local: &Self::T) -> Result<()>;
     /// [`kernels::pose_points`].
-    fn pose_points(
-        &self,
-        p: &PosePointsParams,
-        poses: &Self::T,
-        pts: &Self::T,
-        scene: &Self::T,
-    ) -> Result<Self::T>;
+    fn pose_points(&self, p: &PosePointsParams, poses: &Self::T, pts: &Self::T, scene: &Self::T) -> Result<Self::T>;
     /// [`kernels::grasp_pose`].
-    fn grasp_pose(
-        &self,
-        p: &GraspPoseParams,
-        contacts: &Self::T,
-        heads: &Self::T,
-    ) -> Result<Self::T>;
+    fn grasp_pose(&self, p: &GraspPoseParams, contacts: &Self::T, heads: &Self::T) -> Result<Self::T>;
     /// [`kernels::critic_pairs`].
-    fn critic_pairs(
-        &self,
-        p: &CriticPairsParams,
-        pairs: &Self::T,
-        u: &Self::T,
-        v: &Self::T,
-    ) -> Result<Self::T>;
+    fn critic_pairs(&self, p: &CriticPairsParams, pairs: &Self::T, u: &Self::T, v: &Self::T) -> Result<Self::T>;
 }
 
 /// The CPU reference path.
@@ -127,22 +80,10 @@ impl Backend for CpuBackend {
     fn read(&self, t: &CpuTensor) -> Result<Vec<f32>> {
         Ok(t.borrow().clone())
     }
-    fn vn_linear(
-        &self,
-        p: &VnLinearParams,
-        x: &CpuTensor,
-        w: &CpuTensor,
-        add: Option<&CpuTensor>,
-    ) -> Result<CpuTensor> {
+    fn vn_linear(&self, p: &VnLinearParams, x: &CpuTensor, w: &CpuTensor, add: Option<&CpuTensor>) -> Result<CpuTensor> {
         let mut y = vec![0.0; (p.n * p.cout * 3) as usize];
         let a = add.map(|t| t.borrow());
-        cpu::vn_linear::forward(
-            p,
-            &x.borrow(),
-            &w.borrow(),
-            a.as_deref().map(|v| v.as_slice()),
-            &mut y,
-        );
+        cpu::vn_linear::forward(p, &x.borrow(), &w.borrow(), a.as_deref().map(|v| v.as_slice()), &mut y);
         Ok(y.into())
     }
     fn vn_leaky_relu(&self, count: usize, x: &CpuTensor, d: &CpuTensor) -> Result<CpuTensor> {
@@ -157,35 +98,19 @@ impl Backend for CpuBackend {
     }
     fn scatter_max(&self, cells: &Self::Cells, f: usize, feat: &CpuTensor) -> Result<CpuTensor> {
         let c = &cells.0;
-        let p = ScatterParams {
-            n: c.n,
-            batch: c.batch,
-            res: c.res,
-            f: f as u32,
-        };
+        let p = ScatterParams { n: c.n, batch: c.batch, res: c.res, f: f as u32 };
         let mut y = vec![0.0; (c.batch * c.n) as usize * f];
         cpu::scatter_max::forward(&p, &feat.borrow(), &cells.1, &mut y);
         Ok(y.into())
     }
     fn scatter_mean(&self, cells: &Self::Cells, f: usize, feat: &CpuTensor) -> Result<CpuTensor> {
         let c = &cells.0;
-        let p = ScatterParams {
-            n: c.n,
-            batch: c.batch,
-            res: c.res,
-            f: f as u32,
-        };
+        let p = ScatterParams { n: c.n, batch: c.batch, res: c.res, f: f as u32 };
         let mut y = vec![0.0; (c.batch * 3 * c.res * c.res) as usize * f];
         cpu::scatter_mean::forward(&p, &feat.borrow(), &cells.1, &mut y);
         Ok(y.into())
     }
-    fn conv2d(
-        &self,
-        p: &Conv2dParams,
-        x: &CpuTensor,
-        w: &CpuTensor,
-        b: &CpuTensor,
-    ) -> Result<CpuTensor> {
+    fn conv2d(&self, p: &Conv2dParams, x: &CpuTensor, w: &CpuTensor, b: &CpuTensor) -> Result<CpuTensor> {
         let mut y = vec![0.0; (p.batch * p.cout * p.h * p.w) as usize];
         cpu::conv2d::forward(p, &x.borrow(), &w.borrow(), &b.borrow(), &mut y);
         Ok(y.into())
@@ -195,13 +120,7 @@ impl Backend for CpuBackend {
         cpu::max_pool::forward(p, &x.borrow(), &mut y);
         Ok(y.into())
     }
-    fn conv_transpose(
-        &self,
-        p: &ConvTransposeParams,
-        x: &CpuTensor,
-        w: &CpuTensor,
-        b: &CpuTensor,
-    ) -> Result<CpuTensor> {
+    fn conv_transpose(&self, p: &ConvTransposeParams, x: &CpuTensor, w: &CpuTensor, b: &CpuTensor) -> Result<CpuTensor> {
         let mut y = vec![0.0; (p.batch * p.cout * 4 * p.h * p.w) as usize];
         cpu::conv_transpose::forward(p, &x.borrow(), &w.borrow(), &b.borrow(), &mut y);
         Ok(y.into())
@@ -211,24 +130,12 @@ impl Backend for CpuBackend {
         cpu::concat::forward(p, &a.borrow(), &b.borrow(), &mut y);
         Ok(y.into())
     }
-    fn triplane_query(
-        &self,
-        p: &TriplaneQueryParams,
-        planes: &CpuTensor,
-        pts: &CpuTensor,
-    ) -> Result<CpuTensor> {
+    fn triplane_query(&self, p: &TriplaneQueryParams, planes: &CpuTensor, pts: &CpuTensor) -> Result<CpuTensor> {
         let mut y = vec![0.0; (p.q * p.batch * p.c) as usize];
         cpu::triplane_query::forward(p, &planes.borrow(), &pts.borrow(), &mut y);
         Ok(y.into())
     }
-    fn linear(
-        &self,
-        p: &LinearParams,
-        x: &CpuTensor,
-        w: &CpuTensor,
-        b: &CpuTensor,
-        add: Option<&CpuTensor>,
-    ) -> Result<CpuTensor> {
+    fn linear(&self, p: &LinearParams, x: &CpuTensor, w: &CpuTensor, b: &CpuTensor, add: Option<&CpuTensor>) -> Result<CpuTensor> {
         let mut y = vec![0.0; (p.rows * p.fout) as usize];
         let a = add.map(|t| t.borrow());
         let mut p = *p;
@@ -237,14 +144,7 @@ impl Backend for CpuBackend {
         } else {
             p.flags &= !kernels::linear::ADD;
         }
-        cpu::linear::forward(
-            &p,
-            &x.borrow(),
-            &w.borrow(),
-            &b.borrow(),
-            a.as_deref().map(|v| v.as_slice()),
-            &mut y,
-        );
+        cpu::linear::forward(&p, &x.borrow(), &w.borrow(), &b.borrow(), a.as_deref().map(|v| v.as_slice()), &mut y);
         Ok(y.into())
     }
     fn local_residual(
@@ -255,43 +155,20 @@ impl Backend for CpuBackend {
         global: &CpuTensor,
         local: &CpuTensor,
     ) -> Result<()> {
-        cpu::local_residual::forward(
-            p,
-            &crops.borrow(),
-            &scenes.borrow(),
-            &global.borrow(),
-            &mut local.borrow_mut(),
-        );
+        cpu::local_residual::forward(p, &crops.borrow(), &scenes.borrow(), &global.borrow(), &mut local.borrow_mut());
         Ok(())
     }
-    fn pose_points(
-        &self,
-        p: &PosePointsParams,
-        poses: &CpuTensor,
-        pts: &CpuTensor,
-        scene: &CpuTensor,
-    ) -> Result<CpuTensor> {
+    fn pose_points(&self, p: &PosePointsParams, poses: &CpuTensor, pts: &CpuTensor, scene: &CpuTensor) -> Result<CpuTensor> {
         let mut y = vec![0.0; (p.m * p.nq * 3) as usize];
         cpu::pose_points::forward(p, &poses.borrow(), &pts.borrow(), &scene.borrow(), &mut y);
         Ok(y.into())
     }
-    fn grasp_pose(
-        &self,
-        p: &GraspPoseParams,
-        contacts: &CpuTensor,
-        heads: &CpuTensor,
-    ) -> Result<CpuTensor> {
+    fn grasp_pose(&self, p: &GraspPoseParams, contacts: &CpuTensor, heads: &CpuTensor) -> Result<CpuTensor> {
         let mut y = vec![0.0; p.m as usize * 16];
         cpu::grasp_pose::forward(p, &contacts.borrow(), &heads.borrow(), &mut y);
         Ok(y.into())
     }
-    fn critic_pairs(
-        &self,
-        p: &CriticPairsParams,
-        pairs: &CpuTensor,
-        u: &CpuTensor,
-        v: &CpuTensor,
-    ) -> Result<CpuTensor> {
+    fn critic_pairs(&self, p: &CriticPairsParams, pairs: &CpuTensor, u: &CpuTensor, v: &CpuTensor) -> Result<CpuTensor> {
         let mut y = vec![0.0; (p.pairs * p.hid) as usize];
         cpu::critic_pairs::forward(p, &pairs.borrow(), &u.borrow(), &v.borrow(), &mut y);
         Ok(y.into())
@@ -300,27 +177,24 @@ impl Backend for CpuBackend {
 
 /// The GPU path: every op records a dispatch on one stream; nothing is read back
 /// until [`Backend::read`].
-pub struct GpuBackend<'a> {
+pub struct GpuBackend {
     /// The device.
-    pub ctx: &'a GpuContext,
+    pub ctx: Arc<GpuContext>,
     /// Where dispatches are recorded.
-    pub stream: Stream<'a>,
+    pub stream: Stream,
 }
 
-impl<'a> GpuBackend<'a> {
+impl GpuBackend {
     /// A backend recording on a fresh stream of `ctx`.
-    pub fn new(ctx: &'a GpuContext) -> Self {
-        Self {
-            ctx,
-            stream: Stream::new(ctx),
-        }
+    pub fn new(ctx: &Arc<GpuContext>) -> Self {
+        Self { ctx: ctx.clone(), stream: Stream::new(ctx) }
     }
     fn out(&self, n: usize) -> Result<GpuTensor> {
         Ok(self.ctx.zeros(n)?)
     }
 }
 
-impl Backend for GpuBackend<'_> {
+impl Backend for GpuBackend {
     type T = GpuTensor;
     type Cells = kernels::csr::Cells;
 
@@ -334,36 +208,24 @@ impl Backend for GpuBackend<'_> {
         self.stream.flush();
         Ok(self.ctx.read_f32(t)?)
     }
-    fn vn_linear(
-        &self,
-        p: &VnLinearParams,
-        x: &GpuTensor,
-        w: &GpuTensor,
-        add: Option<&GpuTensor>,
-    ) -> Result<GpuTensor> {
+    fn vn_linear(&self, p: &VnLinearParams, x: &GpuTensor, w: &GpuTensor, add: Option<&GpuTensor>) -> Result<GpuTensor> {
         let y = self.out((p.n * p.cout * 3) as usize)?;
-        let p = VnLinearParams {
-            add: add.is_some() as u32,
-            ..*p
-        };
+        let p = VnLinearParams { add: add.is_some() as u32, ..*p };
         kernels::vn_linear::record(&self.stream, &p, x, w, add.unwrap_or(x), &y)?;
         Ok(y)
     }
     fn vn_leaky_relu(&self, count: usize, x: &GpuTensor, d: &GpuTensor) -> Result<GpuTensor> {
         let y = self.out(count * 3)?;
-        let p = kernels::vn_leaky_relu::VnLeakyReluParams {
-            count: count as u32,
-            _p: [0; 3],
-        };
+        let p = kernels::vn_leaky_relu::VnLeakyReluParams { count: count as u32, _p: [0; 3] };
         kernels::vn_leaky_relu::record(&self.stream, &p, x, d, &y)?;
         Ok(y)
     }
     fn cells(&self, p: &PlaneIndexParams, pts: &GpuTensor) -> Result<Self::Cells> {
-        Ok(kernels::csr::build(self.ctx, &self.stream, p, pts)?)
+        Ok(kernels::csr::build(&self.ctx, &self.stream, p, pts)?)
     }
     fn scatter_max(&self, cells: &Self::Cells, f: usize, feat: &GpuTensor) -> Result<GpuTensor> {
         let y = self.out((cells.p.batch * cells.p.n) as usize * f)?;
-        kernels::scatter_max::record(self.ctx, &self.stream, cells, f as u32, feat, &y)?;
+        kernels::scatter_max::record(&self.ctx, &self.stream, cells, f as u32, feat, &y)?;
         Ok(y)
     }
     fn scatter_mean(&self, cells: &Self::Cells, f: usize, feat: &GpuTensor) -> Result<GpuTensor> {
@@ -372,13 +234,7 @@ impl Backend for GpuBackend<'_> {
         kernels::scatter_mean::record(&self.stream, cells, f as u32, feat, &y)?;
         Ok(y)
     }
-    fn conv2d(
-        &self,
-        p: &Conv2dParams,
-        x: &GpuTensor,
-        w: &GpuTensor,
-        b: &GpuTensor,
-    ) -> Result<GpuTensor> {
+    fn conv2d(&self, p: &Conv2dParams, x: &GpuTensor, w: &GpuTensor, b: &GpuTensor) -> Result<GpuTensor> {
         let y = self.out((p.batch * p.cout * p.h * p.w) as usize)?;
         kernels::conv2d::record(&self.stream, p, x, w, b, &y)?;
         Ok(y)
@@ -388,13 +244,7 @@ impl Backend for GpuBackend<'_> {
         kernels::max_pool::record(&self.stream, p, x, &y)?;
         Ok(y)
     }
-    fn conv_transpose(
-        &self,
-        p: &ConvTransposeParams,
-        x: &GpuTensor,
-        w: &GpuTensor,
-        b: &GpuTensor,
-    ) -> Result<GpuTensor> {
+    fn conv_transpose(&self, p: &ConvTransposeParams, x: &GpuTensor, w: &GpuTensor, b: &GpuTensor) -> Result<GpuTensor> {
         let y = self.out((p.batch * p.cout * 4 * p.h * p.w) as usize)?;
         kernels::conv_transpose::record(&self.stream, p, x, w, b, &y)?;
         Ok(y)
@@ -404,24 +254,12 @@ impl Backend for GpuBackend<'_> {
         kernels::concat::record(&self.stream, p, a, b, &y)?;
         Ok(y)
     }
-    fn triplane_query(
-        &self,
-        p: &TriplaneQueryParams,
-        planes: &GpuTensor,
-        pts: &GpuTensor,
-    ) -> Result<GpuTensor> {
+    fn triplane_query(&self, p: &TriplaneQueryParams, planes: &GpuTensor, pts: &GpuTensor) -> Result<GpuTensor> {
         let y = self.out((p.q * p.batch * p.c) as usize)?;
         kernels::triplane_query::record(&self.stream, p, planes, pts, &y)?;
         Ok(y)
     }
-    fn linear(
-        &self,
-        p: &LinearParams,
-        x: &GpuTensor,
-        w: &GpuTensor,
-        b: &GpuTensor,
-        add: Option<&GpuTensor>,
-    ) -> Result<GpuTensor> {
+    fn linear(&self, p: &LinearParams, x: &GpuTensor, w: &GpuTensor, b: &GpuTensor, add: Option<&GpuTensor>) -> Result<GpuTensor> {
         let y = self.out((p.rows * p.fout) as usize)?;
         let mut p = *p;
         if add.is_some() {
@@ -438,43 +276,19 @@ impl Backend for GpuBackend<'_> {
         global: &GpuTensor,
         local: &GpuTensor,
     ) -> Result<()> {
-        Ok(kernels::local_residual::record(
-            &self.stream,
-            p,
-            crops,
-            scenes,
-            global,
-            local,
-        )?)
+        Ok(kernels::local_residual::record(&self.stream, p, crops, scenes, global, local)?)
     }
-    fn pose_points(
-        &self,
-        p: &PosePointsParams,
-        poses: &GpuTensor,
-        pts: &GpuTensor,
-        scene: &GpuTensor,
-    ) -> Result<GpuTensor> {
+    fn pose_points(&self, p: &PosePointsParams, poses: &GpuTensor, pts: &GpuTensor, scene: &GpuTensor) -> Result<GpuTensor> {
         let y = self.out((p.m * p.nq * 3) as usize)?;
         kernels::pose_points::record(&self.stream, p, poses, pts, scene, &y)?;
         Ok(y)
     }
-    fn grasp_pose(
-        &self,
-        p: &GraspPoseParams,
-        contacts: &GpuTensor,
-        heads: &GpuTensor,
-    ) -> Result<GpuTensor> {
+    fn grasp_pose(&self, p: &GraspPoseParams, contacts: &GpuTensor, heads: &GpuTensor) -> Result<GpuTensor> {
         let y = self.out(p.m as usize * 16)?;
         kernels::grasp_pose::record(&self.stream, p, contacts, heads, &y)?;
         Ok(y)
     }
-    fn critic_pairs(
-        &self,
-        p: &CriticPairsParams,
-        pairs: &GpuTensor,
-        u: &GpuTensor,
-        v: &GpuTensor,
-    ) -> Result<GpuTensor> {
+    fn critic_pairs(&self, p: &CriticPairsParams, pairs: &GpuTensor, u: &GpuTensor, v: &GpuTensor) -> Result<GpuTensor> {
         let y = self.out((p.pairs * p.hid) as usize)?;
         kernels::critic_pairs::record(&self.stream, p, pairs, u, v, &y)?;
         Ok(y)

@@ -40,15 +40,7 @@ impl NetConfig {
 
 impl Default for NetConfig {
     fn default() -> Self {
-        Self {
-            vn_hidden: 16,
-            n_blocks: 3,
-            c_vec: 8,
-            unet_depth: 3,
-            unet_filters: 16,
-            dec_hidden: 32,
-            dec_blocks: 3,
-        }
+        Self { vn_hidden: 16, n_blocks: 3, c_vec: 8, unet_depth: 3, unet_filters: 16, dec_hidden: 32, dec_blocks: 3 }
     }
 }
 
@@ -68,12 +60,7 @@ pub struct GraspConfig {
 
 impl Default for GraspConfig {
     fn default() -> Self {
-        Self {
-            n_queries: 30,
-            query_radius: 0.04,
-            g_lat: 8,
-            head_hidden: 128,
-        }
+        Self { n_queries: 30, query_radius: 0.04, g_lat: 8, head_hidden: 128 }
     }
 }
 
@@ -91,11 +78,7 @@ pub struct CriticConfig {
 
 impl Default for CriticConfig {
     fn default() -> Self {
-        Self {
-            n_queries: 30,
-            f_lat: 8,
-            hidden: [256, 128],
-        }
+        Self { n_queries: 30, f_lat: 8, hidden: [256, 128] }
     }
 }
 
@@ -117,13 +100,7 @@ pub struct LocalConfig {
 
 impl Default for LocalConfig {
     fn default() -> Self {
-        Self {
-            crop_size: 0.24,
-            d_crop: 0.10,
-            n_local: 512,
-            plane_res: 8,
-            residual: true,
-        }
+        Self { crop_size: 0.24, d_crop: 0.10, n_local: 512, plane_res: 8, residual: true }
     }
 }
 
@@ -260,28 +237,10 @@ impl Config {
         Self {
             name: "paper".into(),
             plane_res: 64,
-            net: NetConfig {
-                vn_hidden: 32,
-                n_blocks: 5,
-                c_vec: 11,
-                unet_depth: 4,
-                unet_filters: 32,
-                dec_hidden: 32,
-                dec_blocks: 5,
-            },
-            grasp: GraspConfig {
-                g_lat: 16,
-                head_hidden: 256,
-                ..GraspConfig::default()
-            },
-            critic: CriticConfig {
-                f_lat: 16,
-                ..CriticConfig::default()
-            },
-            local: LocalConfig {
-                plane_res: 32,
-                ..LocalConfig::default()
-            },
+            net: NetConfig { vn_hidden: 32, n_blocks: 5, c_vec: 11, unet_depth: 4, unet_filters: 32, dec_hidden: 32, dec_blocks: 5 },
+            grasp: GraspConfig { g_lat: 16, head_hidden: 256, ..GraspConfig::default() },
+            critic: CriticConfig { f_lat: 16, ..CriticConfig::default() },
+            local: LocalConfig { plane_res: 32, ..LocalConfig::default() },
             ..Self::small()
         }
     }
@@ -290,23 +249,12 @@ impl Config {
     pub fn validate(&self) -> Result<(), String> {
         let n = &self.net;
         let pow = 1usize << n.unet_depth.saturating_sub(1);
-        if n.vn_hidden == 0
-            || n.n_blocks == 0
-            || n.c_vec == 0
-            || n.unet_depth == 0
-            || n.unet_filters == 0
-            || n.dec_hidden == 0
-        {
+        if n.vn_hidden == 0 || n.n_blocks == 0 || n.c_vec == 0 || n.unet_depth == 0 || n.unet_filters == 0 || n.dec_hidden == 0 {
             return Err("net: every size must be ≥ 1".into());
         }
-        for (what, r) in [
-            ("plane_res", self.plane_res),
-            ("local.plane_res", self.local.plane_res),
-        ] {
+        for (what, r) in [("plane_res", self.plane_res), ("local.plane_res", self.local.plane_res)] {
             if r < 2 || r % pow != 0 {
-                return Err(format!(
-                    "{what} = {r} must be ≥ 2 and divisible by 2^(unet_depth-1) = {pow}"
-                ));
+                return Err(format!("{what} = {r} must be ≥ 2 and divisible by 2^(unet_depth-1) = {pow}"));
             }
         }
         if !(self.scene_size > 0.0) || !(self.local.crop_size > 0.0) {

@@ -70,21 +70,12 @@ impl<B: Backend> Net<B> {
         }
         w.insert("critic.mlp.0.weight_a".into(), backend.upload(&wa)?);
         w.insert("critic.mlp.0.weight_b".into(), backend.upload(&wb)?);
-        w.insert(
-            "zeros".into(),
-            backend.upload(&vec![0.0; hid.max(cfg.grasp.head_hidden).max(8)])?,
-        );
-        Ok(Self {
-            backend,
-            cfg: cfg.clone(),
-            w,
-        })
+        w.insert("zeros".into(), backend.upload(&vec![0.0; hid.max(cfg.grasp.head_hidden).max(8)])?);
+        Ok(Self { backend, cfg: cfg.clone(), w })
     }
 
     fn t(&self, name: &str) -> &B::T {
-        self.w
-            .get(name)
-            .unwrap_or_else(|| panic!("weight {name} missing after validation"))
+        self.w.get(name).unwrap_or_else(|| panic!("weight {name} missing after validation"))
     }
 
     fn plane_res(&self, fam: Family) -> usize {
@@ -96,33 +87,14 @@ impl<B: Backend> Net<B> {
 
     fn vn_act(&self, name: &str, x: &B::T, n: usize, c: usize) -> Result<B::T> {
         let b = &self.backend;
-        let p = VnLinearParams {
-            n: n as u32,
-            cin: c as u32,
-            cout: c as u32,
-            add: 0,
-        };
+        let p = VnLinearParams { n: n as u32, cin: c as u32, cout: c as u32, add: 0 };
         let d = b.vn_linear(&p, x, self.t(&format!("{name}.weight")), None)?;
         b.vn_leaky_relu(n * c, x, &d)
     }
 
-    fn vn_lin(
-        &self,
-        name: &str,
-        x: &B::T,
-        n: usize,
-        cin: usize,
-        cout: usize,
-        add: Option<&B::T>,
-    ) -> Result<B::T> {
-        let p = VnLinearParams {
-            n: n as u32,
-            cin: cin as u32,
-            cout: cout as u32,
-            add: add.is_some() as u32,
-        };
-        self.backend
-            .vn_linear(&p, x, self.t(&format!("{name}.weight")), add)
+    fn vn_lin(&self, name: &str, x: &B::T, n: usize, cin: usize, cout: usize, add: Option<&B::T>) -> Result<B::T> {
+        let p = VnLinearParams { n: n as u32, cin: cin as u32, cout: cout as u32, add: add.is_some() as u32 };
+        self.backend.vn_linear(&p, x, self.t(&format!("{name}.weight")), add)
     }
 
     /// VNResnetBlock(2h → h): `fc_0(act_0(x))`, `fc_1(act_1(·))`, plus `shortcut(x)`.
@@ -143,46 +115,19 @@ impl<B: Backend> Net<B> {
         let res = self.plane_res(fam);
         let b = &self.backend;
         let np = batch * n;
-        let cells = b.cells(
-            &PlaneIndexParams {
-                n: n as u32,
-                batch: batch as u32,
-                res: res as u32,
-                _pad: 0,
-            },
-            pts,
-        )?;
+        let cells = b.cells(&PlaneIndexParams { n: n as u32, batch: batch as u32, res: res as u32, _pad: 0 }, pts)?;
         let mut net = self.vn_lin(&format!("{pre}.fc_pos"), pts, np, 1, 2 * h, None)?;
         net = self.vn_block(&format!("{pre}.blocks.0"), &net, np, h)?;
         for i in 1..nc.n_blocks {
             let pooled = b.scatter_max(&cells, 3 * h, &net)?;
-            let cat = b.concat(
-                &ConcatParams {
-                    outer: np as u32,
-                    na: 3 * h as u32,
-                    nb: 3 * h as u32,
-                    _pad: 0,
-                },
-                &net,
-                &pooled,
-            )?;
+            let cat = b.concat(&ConcatParams { outer: np as u32, na: 3 * h as u32, nb: 3 * h as u32, _pad: 0 }, &net, &pooled)?;
             net = self.vn_block(&format!("{pre}.blocks.{i}"), &cat, np, h)?;
         }
         let c = self.vn_lin(&format!("{pre}.fc_c"), &net, np, h, nc.c_vec, None)?;
         b.scatter_mean(&cells, nc.c_dim(), &c)
     }
 
-    fn conv(
-        &self,
-        name: &str,
-        x: &B::T,
-        imgs: usize,
-        cin: usize,
-        cout: usize,
-        hw: usize,
-        k: usize,
-        relu: bool,
-    ) -> Result<B::T> {
+    fn conv(&self, name: &str, x: &B::T, imgs: usize, cin: usize, cout: usize, hw: usize, k: usize, relu: bool) -> Result<B::T> {
         let p = Conv2dParams {
             batch: imgs as u32,
             cin: cin as u32,
@@ -193,12 +138,7 @@ impl<B: Backend> Net<B> {
             relu: relu as u32,
             _pad: 0,
         };
-        self.backend.conv2d(
-            &p,
-            x,
-            self.t(&format!("{name}.weight")),
-            self.t(&format!("{name}.bias")),
-        )
+        self.backend.conv2d(&p, x, self.t(&format!("{name}.weight")), self.t(&format!("{name}.bias")))
     }
 
     /// The shared U-Net over `imgs` planes `[imgs][c_dim][R][R]` → same shape.
@@ -213,37 +153,11 @@ impl<B: Backend> Net<B> {
         let mut cin = c;
         for i in 0..d {
             let inp = cur.as_ref().unwrap_or(x);
-            let y = self.conv(
-                &format!("{pre}.down.{i}.conv1"),
-                inp,
-                imgs,
-                cin,
-                f << i,
-                res,
-                3,
-                true,
-            )?;
-            let y = self.conv(
-                &format!("{pre}.down.{i}.conv2"),
-                &y,
-                imgs,
-                f << i,
-                f << i,
-                res,
-                3,
-                true,
-            )?;
+            let y = self.conv(&format!("{pre}.down.{i}.conv1"), inp, imgs, cin, f << i, res, 3, true)?;
+            let y = self.conv(&format!("{pre}.down.{i}.conv2"), &y, imgs, f << i, f << i, res, 3, true)?;
             cin = f << i;
             if i + 1 < d {
-                let pooled = b.max_pool(
-                    &MaxPoolParams {
-                        planes: (imgs * cin) as u32,
-                        h: res as u32,
-                        w: res as u32,
-                        _pad: 0,
-                    },
-                    &y,
-                )?;
+                let pooled = b.max_pool(&MaxPoolParams { planes: (imgs * cin) as u32, h: res as u32, w: res as u32, _pad: 0 }, &y)?;
                 skips.push((y, res));
                 res /= 2;
                 cur = Some(pooled);
@@ -254,14 +168,7 @@ impl<B: Backend> Net<B> {
         for j in 0..d.saturating_sub(1) {
             let (ci, co) = (f << (d - 1 - j), f << (d - 2 - j));
             let name = format!("{pre}.up.{j}");
-            let p = ConvTransposeParams {
-                batch: imgs as u32,
-                cin: ci as u32,
-                cout: co as u32,
-                h: res as u32,
-                w: res as u32,
-                _p: [0; 3],
-            };
+            let p = ConvTransposeParams { batch: imgs as u32, cin: ci as u32, cout: co as u32, h: res as u32, w: res as u32, _p: [0; 3] };
             let up = b.conv_transpose(
                 &p,
                 cur.as_ref().unwrap(),
@@ -272,125 +179,34 @@ impl<B: Backend> Net<B> {
             let (skip, sres) = skips.pop().expect("one skip per level");
             debug_assert_eq!(sres, res);
             let hw = (res * res) as u32;
-            let cat = b.concat(
-                &ConcatParams {
-                    outer: imgs as u32,
-                    na: co as u32 * hw,
-                    nb: co as u32 * hw,
-                    _pad: 0,
-                },
-                &up,
-                &skip,
-            )?;
-            let y = self.conv(
-                &format!("{name}.conv1"),
-                &cat,
-                imgs,
-                2 * co,
-                co,
-                res,
-                3,
-                true,
-            )?;
+            let cat = b.concat(&ConcatParams { outer: imgs as u32, na: co as u32 * hw, nb: co as u32 * hw, _pad: 0 }, &up, &skip)?;
+            let y = self.conv(&format!("{name}.conv1"), &cat, imgs, 2 * co, co, res, 3, true)?;
             cur = Some(self.conv(&format!("{name}.conv2"), &y, imgs, co, co, res, 3, true)?);
         }
-        self.conv(
-            &format!("{pre}.final"),
-            cur.as_ref().unwrap(),
-            imgs,
-            f,
-            c,
-            res,
-            1,
-            false,
-        )
+        self.conv(&format!("{pre}.final"), cur.as_ref().unwrap(), imgs, f, c, res, 1, false)
     }
 
-    fn lin(
-        &self,
-        name: &str,
-        x: &B::T,
-        rows: usize,
-        fin: usize,
-        fout: usize,
-        flags: u32,
-        add: Option<&B::T>,
-    ) -> Result<B::T> {
-        let p = LinearParams {
-            rows: rows as u32,
-            fin: fin as u32,
-            fout: fout as u32,
-            flags,
-        };
-        self.backend.linear(
-            &p,
-            x,
-            self.t(&format!("{name}.weight")),
-            self.t(&format!("{name}.bias")),
-            add,
-        )
+    fn lin(&self, name: &str, x: &B::T, rows: usize, fin: usize, fout: usize, flags: u32, add: Option<&B::T>) -> Result<B::T> {
+        let p = LinearParams { rows: rows as u32, fin: fin as u32, fout: fout as u32, flags };
+        self.backend.linear(&p, x, self.t(&format!("{name}.weight")), self.t(&format!("{name}.bias")), add)
     }
 
     /// Occupancy logits of `q` normalized query points per batch element
     /// (`pts [batch][q][3]`) from post-U-Net planes `[batch][3][c_dim][R][R]`.
-    pub fn decode(
-        &self,
-        fam: Family,
-        planes: &B::T,
-        pts: &B::T,
-        batch: usize,
-        q: usize,
-    ) -> Result<B::T> {
+    pub fn decode(&self, fam: Family, planes: &B::T, pts: &B::T, batch: usize, q: usize) -> Result<B::T> {
         let nc = &self.cfg.net;
         let pre = format!("{}.decoder", fam.prefix());
         let (c, hd) = (nc.c_dim(), nc.dec_hidden);
         let rows = batch * q;
-        let tp = TriplaneQueryParams {
-            q: q as u32,
-            batch: batch as u32,
-            res: self.plane_res(fam) as u32,
-            c: c as u32,
-        };
+        let tp = TriplaneQueryParams { q: q as u32, batch: batch as u32, res: self.plane_res(fam) as u32, c: c as u32 };
         let feat = self.backend.triplane_query(&tp, planes, pts)?;
         let mut net = self.lin(&format!("{pre}.fc_p"), pts, rows, 3, hd, 0, None)?;
         for i in 0..nc.dec_blocks {
-            net = self.lin(
-                &format!("{pre}.fc_c.{i}"),
-                &feat,
-                rows,
-                c,
-                hd,
-                0,
-                Some(&net),
-            )?;
-            let h = self.lin(
-                &format!("{pre}.blocks.{i}.fc_0"),
-                &net,
-                rows,
-                hd,
-                hd,
-                linear::RELU_IN,
-                None,
-            )?;
-            net = self.lin(
-                &format!("{pre}.blocks.{i}.fc_1"),
-                &h,
-                rows,
-                hd,
-                hd,
-                linear::RELU_IN,
-                Some(&net),
-            )?;
+            net = self.lin(&format!("{pre}.fc_c.{i}"), &feat, rows, c, hd, 0, Some(&net))?;
+            let h = self.lin(&format!("{pre}.blocks.{i}.fc_0"), &net, rows, hd, hd, linear::RELU_IN, None)?;
+            net = self.lin(&format!("{pre}.blocks.{i}.fc_1"), &h, rows, hd, hd, linear::RELU_IN, Some(&net))?;
         }
-        self.lin(
-            &format!("{pre}.fc_out"),
-            &net,
-            rows,
-            hd,
-            1,
-            linear::RELU_IN,
-            None,
-        )
+        self.lin(&format!("{pre}.fc_out"), &net, rows, hd, 1, linear::RELU_IN, None)
     }
 
     /// Global encoder: `pts [scenes][n][3]` in each scene's global normalized frame
@@ -405,14 +221,7 @@ impl<B: Backend> Net<B> {
     /// size, scene index, pad); `scenes [S][4]` (centre, scene size); `global`
     /// the scenes' `T_global_post`. Returns `T_local_post [crops][3][c_dim][Rl][Rl]`.
     /// With `cfg.local.residual == false` the global field is not added.
-    pub fn local_encode(
-        &self,
-        pts: &B::T,
-        crops: usize,
-        crop_rec: &B::T,
-        scenes: &B::T,
-        global: &B::T,
-    ) -> Result<B::T> {
+    pub fn local_encode(&self, pts: &B::T, crops: usize, crop_rec: &B::T, scenes: &B::T, global: &B::T) -> Result<B::T> {
         let n = self.cfg.local.n_local;
         let pre = self.encode_points(Family::Local, pts, crops, n)?;
         if self.cfg.local.residual {
@@ -422,8 +231,7 @@ impl<B: Backend> Net<B> {
                 c: self.cfg.net.c_dim() as u32,
                 res_g: self.cfg.plane_res as u32,
             };
-            self.backend
-                .local_residual(&p, crop_rec, scenes, global, &pre)?;
+            self.backend.local_residual(&p, crop_rec, scenes, global, &pre)?;
         }
         self.unet(Family::Local, &pre, crops * 3)
     }
@@ -434,12 +242,7 @@ pub const GRASP_RECORD: usize = 16;
 
 impl<B: Backend> Net<B> {
     fn triplane_feats(&self, planes: &B::T, pts: &B::T, q: usize) -> Result<B::T> {
-        let tp = TriplaneQueryParams {
-            q: q as u32,
-            batch: 1,
-            res: self.cfg.plane_res as u32,
-            c: self.cfg.net.c_dim() as u32,
-        };
+        let tp = TriplaneQueryParams { q: q as u32, batch: 1, res: self.cfg.plane_res as u32, c: self.cfg.net.c_dim() as u32 };
         self.backend.triplane_query(&tp, planes, pts)
     }
 
@@ -447,127 +250,39 @@ impl<B: Backend> Net<B> {
     /// `[m][3]` of one scene (`scene [4]` = centre, scene size; `planes` its
     /// `T_global_post`). Returns `[m][16]` records: R row-major (9), t (3) of
     /// the gripper frame (SPEC §1), p_g, offset (m), graspability logit, 0.
-    pub fn grasp_heads(
-        &self,
-        planes: &B::T,
-        contacts: &B::T,
-        scene: &B::T,
-        m: usize,
-    ) -> Result<B::T> {
+    pub fn grasp_heads(&self, planes: &B::T, contacts: &B::T, scene: &B::T, m: usize) -> Result<B::T> {
         let g = &self.cfg.grasp;
         let c = self.cfg.net.c_dim();
         let b = &self.backend;
-        let pp = PosePointsParams {
-            m: m as u32,
-            nq: g.n_queries as u32,
-            mode: MODE_TRANSLATE,
-            _pad: 0,
-        };
+        let pp = PosePointsParams { m: m as u32, nq: g.n_queries as u32, mode: MODE_TRANSLATE, stride: 3 };
         let q = b.pose_points(&pp, contacts, self.t("grasp.query_offsets"), scene)?;
         let f = self.triplane_feats(planes, &q, m * g.n_queries)?;
-        let z = self.lin(
-            "grasp.proj",
-            &f,
-            m * g.n_queries,
-            c,
-            g.g_lat,
-            linear::RELU_OUT,
-            None,
-        )?;
+        let z = self.lin("grasp.proj", &f, m * g.n_queries, c, g.g_lat, linear::RELU_OUT, None)?;
         let din = g.n_queries * g.g_lat;
         let mut outs = Vec::new();
-        for (head, nout) in [
-            ("graspability", 1usize),
-            ("approach", 3),
-            ("baseline", 3),
-            ("offset", 1),
-        ] {
-            let h0 = self.lin(
-                &format!("grasp.{head}.0"),
-                &z,
-                m,
-                din,
-                g.head_hidden,
-                linear::RELU_OUT,
-                None,
-            )?;
-            let h1 = self.lin(
-                &format!("grasp.{head}.1"),
-                &h0,
-                m,
-                g.head_hidden,
-                g.head_hidden,
-                linear::RELU_OUT,
-                None,
-            )?;
-            outs.push((
-                self.lin(
-                    &format!("grasp.{head}.2"),
-                    &h1,
-                    m,
-                    g.head_hidden,
-                    nout,
-                    0,
-                    None,
-                )?,
-                nout,
-            ));
+        for (head, nout) in [("graspability", 1usize), ("approach", 3), ("baseline", 3), ("offset", 1)] {
+            let h0 = self.lin(&format!("grasp.{head}.0"), &z, m, din, g.head_hidden, linear::RELU_OUT, None)?;
+            let h1 = self.lin(&format!("grasp.{head}.1"), &h0, m, g.head_hidden, g.head_hidden, linear::RELU_OUT, None)?;
+            outs.push((self.lin(&format!("grasp.{head}.2"), &h1, m, g.head_hidden, nout, 0, None)?, nout));
         }
         let mut it = outs.into_iter();
         let (mut cat, mut width) = it.next().unwrap();
         for (t, n) in it {
-            cat = b.concat(
-                &ConcatParams {
-                    outer: m as u32,
-                    na: width as u32,
-                    nb: n as u32,
-                    _pad: 0,
-                },
-                &cat,
-                &t,
-            )?;
+            cat = b.concat(&ConcatParams { outer: m as u32, na: width as u32, nb: n as u32, _pad: 0 }, &cat, &t)?;
             width += n;
         }
-        b.grasp_pose(
-            &GraspPoseParams {
-                m: m as u32,
-                depth: self.cfg.gripper.depth,
-                _p: [0; 2],
-            },
-            contacts,
-            &cat,
-        )
+        b.grasp_pose(&GraspPoseParams { m: m as u32, depth: self.cfg.gripper.depth, _p: [0; 2] }, contacts, &cat)
     }
 
-    /// Critic descriptors (SPEC §3.5) of `m` grasps, `poses [m][12]` (R
-    /// row-major, t): `[m][Nq·f_lat]`.
-    pub fn critic_descriptors(
-        &self,
-        planes: &B::T,
-        poses: &B::T,
-        scene: &B::T,
-        m: usize,
-    ) -> Result<B::T> {
+    /// Critic descriptors (SPEC §3.5) of `m` grasps, `poses [m][stride]`
+    /// starting with R row-major and t (stride 12 for poses, 16 for grasp
+    /// records): `[m][Nq·f_lat]`.
+    pub fn critic_descriptors(&self, planes: &B::T, poses: &B::T, stride: u32, scene: &B::T, m: usize) -> Result<B::T> {
         let k = &self.cfg.critic;
-        let pp = PosePointsParams {
-            m: m as u32,
-            nq: k.n_queries as u32,
-            mode: MODE_POSE,
-            _pad: 0,
-        };
-        let q = self
-            .backend
-            .pose_points(&pp, poses, self.t("critic.query_points"), scene)?;
+        let pp = PosePointsParams { m: m as u32, nq: k.n_queries as u32, mode: MODE_POSE, stride };
+        let q = self.backend.pose_points(&pp, poses, self.t("critic.query_points"), scene)?;
         let f = self.triplane_feats(planes, &q, m * k.n_queries)?;
-        self.lin(
-            "critic.proj",
-            &f,
-            m * k.n_queries,
-            self.cfg.net.c_dim(),
-            k.f_lat,
-            linear::RELU_OUT,
-            None,
-        )
+        self.lin("critic.proj", &f, m * k.n_queries, self.cfg.net.c_dim(), k.f_lat, linear::RELU_OUT, None)
     }
 
     /// Critic logits of ordered pairs `pairs [P][2]` (grasp indices as f32) from
@@ -576,45 +291,11 @@ impl<B: Backend> Net<B> {
         let k = &self.cfg.critic;
         let d = k.n_queries * k.f_lat;
         let b = &self.backend;
-        let p = LinearParams {
-            rows: m as u32,
-            fin: d as u32,
-            fout: k.hidden[0] as u32,
-            flags: 0,
-        };
-        let u = b.linear(
-            &p,
-            desc,
-            self.t("critic.mlp.0.weight_a"),
-            self.t("critic.mlp.0.bias"),
-            None,
-        )?;
-        let v = b.linear(
-            &p,
-            desc,
-            self.t("critic.mlp.0.weight_b"),
-            self.t("zeros"),
-            None,
-        )?;
-        let h = b.critic_pairs(
-            &CriticPairsParams {
-                pairs: np as u32,
-                hid: k.hidden[0] as u32,
-                _p: [0; 2],
-            },
-            pairs,
-            &u,
-            &v,
-        )?;
-        let h2 = self.lin(
-            "critic.mlp.1",
-            &h,
-            np,
-            k.hidden[0],
-            k.hidden[1],
-            linear::RELU_OUT,
-            None,
-        )?;
+        let p = LinearParams { rows: m as u32, fin: d as u32, fout: k.hidden[0] as u32, flags: 0 };
+        let u = b.linear(&p, desc, self.t("critic.mlp.0.weight_a"), self.t("critic.mlp.0.bias"), None)?;
+        let v = b.linear(&p, desc, self.t("critic.mlp.0.weight_b"), self.t("zeros"), None)?;
+        let h = b.critic_pairs(&CriticPairsParams { pairs: np as u32, hid: k.hidden[0] as u32, _p: [0; 2] }, pairs, &u, &v)?;
+        let h2 = self.lin("critic.mlp.1", &h, np, k.hidden[0], k.hidden[1], linear::RELU_OUT, None)?;
         self.lin("critic.mlp.2", &h2, np, k.hidden[1], 1, 0, None)
     }
 }

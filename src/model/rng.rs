@@ -33,3 +33,27 @@ impl SplitMix64 {
         (-2.0 * u.ln()).sqrt() * (2.0 * std::f32::consts::PI * v).cos()
     }
 }
+
+/// PCG hash, bit-identical to `shaders/common/rng.wgsl::pcg_hash`.
+pub fn pcg_hash(v: u32) -> u32 {
+    let s = v.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+    let w = ((s >> ((s >> 28) + 4)) ^ s).wrapping_mul(277_803_737);
+    (w >> 22) ^ w
+}
+
+/// Counter-based random bits from (seed, a, b, c), as `rng_u32` in WGSL.
+pub fn rng_u32(seed: u32, a: u32, b: u32, c: u32) -> u32 {
+    pcg_hash(seed ^ pcg_hash(a ^ pcg_hash(b ^ pcg_hash(c))))
+}
+
+/// Uniform in [0, 1) from random bits, as `rng_unit` in WGSL.
+pub fn rng_unit(h: u32) -> f32 {
+    (h >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// Standard normal from counters, as `rng_normal` in WGSL (Box–Muller).
+pub fn rng_normal(seed: u32, a: u32, b: u32, c: u32) -> f32 {
+    let u1 = ((rng_u32(seed, a, b, 2 * c) >> 8) as f32 + 1.0) * (1.0 / 16_777_216.0);
+    let u2 = rng_unit(rng_u32(seed, a, b, 2 * c + 1));
+    (-2.0 * u1.ln()).sqrt() * (6.283_185_3 * u2).cos()
+}

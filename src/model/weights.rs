@@ -30,44 +30,20 @@ pub fn expected_tensors(cfg: &Config) -> Vec<(String, ShapeRule)> {
     let c = cfg.net.c_dim();
     let g = &cfg.grasp;
     lin(&mut v, "grasp.proj", c, g.g_lat);
-    for (head, out) in [
-        ("graspability", 1),
-        ("approach", 3),
-        ("baseline", 3),
-        ("offset", 1),
-    ] {
+    for (head, out) in [("graspability", 1), ("approach", 3), ("baseline", 3), ("offset", 1)] {
         let p = format!("grasp.{head}");
-        lin(
-            &mut v,
-            &format!("{p}.0"),
-            g.n_queries * g.g_lat,
-            g.head_hidden,
-        );
+        lin(&mut v, &format!("{p}.0"), g.n_queries * g.g_lat, g.head_hidden);
         lin(&mut v, &format!("{p}.1"), g.head_hidden, g.head_hidden);
         lin(&mut v, &format!("{p}.2"), g.head_hidden, out);
     }
     let k = &cfg.critic;
     lin(&mut v, "critic.proj", c, k.f_lat);
-    lin(
-        &mut v,
-        "critic.mlp.0",
-        2 * k.n_queries * k.f_lat,
-        k.hidden[0],
-    );
+    lin(&mut v, "critic.mlp.0", 2 * k.n_queries * k.f_lat, k.hidden[0]);
     lin(&mut v, "critic.mlp.1", k.hidden[0], k.hidden[1]);
     lin(&mut v, "critic.mlp.2", k.hidden[1], 1);
-    let mut out: Vec<(String, ShapeRule)> = v
-        .into_iter()
-        .map(|(n, s)| (n, ShapeRule::Exact(s)))
-        .collect();
-    out.push((
-        "grasp.query_offsets".into(),
-        ShapeRule::Exact(vec![g.n_queries, 3]),
-    ));
-    out.push((
-        "critic.query_points".into(),
-        ShapeRule::Exact(vec![k.n_queries, 3]),
-    ));
+    let mut out: Vec<(String, ShapeRule)> = v.into_iter().map(|(n, s)| (n, ShapeRule::Exact(s))).collect();
+    out.push(("grasp.query_offsets".into(), ShapeRule::Exact(vec![g.n_queries, 3])));
+    out.push(("critic.query_points".into(), ShapeRule::Exact(vec![k.n_queries, 3])));
     for s in ["control_points", "outer_points", "inner_points"] {
         out.push((format!("gripper.{s}"), ShapeRule::Points));
     }
@@ -108,10 +84,7 @@ fn encoder_tensors(v: &mut Vec<(String, Vec<usize>)>, e: &str, n: &NetConfig) {
     for j in 0..d.saturating_sub(1) {
         let cin = f << (d - 1 - j);
         let cout = f << (d - 2 - j);
-        v.push((
-            format!("{e}.unet.up.{j}.upconv.weight"),
-            vec![cin, cout, 2, 2],
-        ));
+        v.push((format!("{e}.unet.up.{j}.upconv.weight"), vec![cin, cout, 2, 2]));
         v.push((format!("{e}.unet.up.{j}.upconv.bias"), vec![cout]));
         conv(v, &format!("{e}.unet.up.{j}.conv1"), 2 * cout, cout, 3);
         conv(v, &format!("{e}.unet.up.{j}.conv2"), cout, cout, 3);
@@ -146,10 +119,7 @@ pub struct Weights {
 impl Weights {
     /// Parse and validate a safetensors buffer (`path` only names it in errors).
     pub fn from_bytes(cfg: &Config, bytes: &[u8], path: &str) -> Result<Self, ModelError> {
-        let st = SafeTensors::deserialize(bytes).map_err(|e| ModelError::Format {
-            path: path.into(),
-            reason: e.to_string(),
-        })?;
+        let st = SafeTensors::deserialize(bytes).map_err(|e| ModelError::Format { path: path.into(), reason: e.to_string() })?;
         let mut tensors = BTreeMap::new();
         for (name, rule) in expected_tensors(cfg) {
             let view = match st.tensor(&name) {
@@ -163,10 +133,7 @@ impl Weights {
                 }
             };
             if view.dtype() != Dtype::F32 {
-                return Err(ModelError::Dtype {
-                    name,
-                    found: format!("{:?}", view.dtype()),
-                });
+                return Err(ModelError::Dtype { name, found: format!("{:?}", view.dtype()) });
             }
             let shape = view.shape().to_vec();
             let ok = match &rule {
@@ -178,17 +145,9 @@ impl Weights {
                     ShapeRule::Exact(s) => s,
                     ShapeRule::Points => vec![0, 3],
                 };
-                return Err(ModelError::Shape {
-                    name,
-                    found: shape,
-                    expected,
-                });
+                return Err(ModelError::Shape { name, found: shape, expected });
             }
-            let data: Vec<f32> = view
-                .data()
-                .chunks_exact(4)
-                .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                .collect();
+            let data: Vec<f32> = view.data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
             if data.iter().any(|x| !x.is_finite()) {
                 return Err(ModelError::NonFinite { name });
             }
@@ -199,18 +158,13 @@ impl Weights {
 
     /// Read and validate `model.safetensors` against `cfg`.
     pub fn load(cfg: &Config, path: &Path) -> Result<Self, ModelError> {
-        let bytes = std::fs::read(path).map_err(|source| ModelError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let bytes = std::fs::read(path).map_err(|source| ModelError::Io { path: path.display().to_string(), source })?;
         Self::from_bytes(cfg, &bytes, &path.display().to_string())
     }
 
     /// A tensor by name (names come from [`expected_tensors`], so it exists).
     pub fn get(&self, name: &str) -> &HostTensor {
-        self.tensors
-            .get(name)
-            .unwrap_or_else(|| panic!("tensor {name} not loaded"))
+        self.tensors.get(name).unwrap_or_else(|| panic!("tensor {name} not loaded"))
     }
 
     /// Serialize to safetensors bytes.
@@ -220,11 +174,7 @@ impl Weights {
             .iter()
             .map(|(n, t)| {
                 let bytes: &[u8] = bytemuck::cast_slice(&t.data);
-                (
-                    n.clone(),
-                    safetensors::tensor::TensorView::new(Dtype::F32, t.shape.clone(), bytes)
-                        .expect("valid view"),
-                )
+                (n.clone(), safetensors::tensor::TensorView::new(Dtype::F32, t.shape.clone(), bytes).expect("valid view"))
             })
             .collect();
         safetensors::serialize(views, None).expect("serialize weights")
@@ -262,16 +212,8 @@ pub fn critic_points(cfg: &Config, n: usize) -> Vec<Vec3> {
                 }
                 let fx = (ix as f32 + 0.5) / nx as f32 - 0.5;
                 let fy = (iy as f32 + 0.5) / ny as f32 - 0.5;
-                let fz = if nz > 1 {
-                    (iz as f32 + 0.5) / nz as f32 - 0.5
-                } else {
-                    0.0
-                };
-                v.push(Vec3::new(
-                    fx * g.max_width * 0.9,
-                    g.depth + fy * g.finger_length,
-                    fz * g.finger_width,
-                ));
+                let fz = if nz > 1 { (iz as f32 + 0.5) / nz as f32 - 0.5 } else { 0.0 };
+                v.push(Vec3::new(fx * g.max_width * 0.9, g.depth + fy * g.finger_length, fz * g.finger_width));
             }
         }
     }
@@ -279,35 +221,17 @@ pub fn critic_points(cfg: &Config, n: usize) -> Vec<Vec3> {
 }
 
 fn flat(p: &[Vec3]) -> HostTensor {
-    HostTensor {
-        shape: vec![p.len(), 3],
-        data: p.iter().flat_map(|q| q.to_array()).collect(),
-    }
+    HostTensor { shape: vec![p.len(), 3], data: p.iter().flat_map(|q| q.to_array()).collect() }
 }
 
 /// The canonical point sets (SPEC §3) for a config, by tensor name.
 pub fn canonical_points(cfg: &Config) -> Vec<(String, HostTensor)> {
     vec![
-        (
-            "grasp.query_offsets".into(),
-            flat(&query_offsets(cfg.grasp.n_queries, cfg.grasp.query_radius)),
-        ),
-        (
-            "critic.query_points".into(),
-            flat(&critic_points(cfg, cfg.critic.n_queries)),
-        ),
-        (
-            "gripper.control_points".into(),
-            flat(&cfg.gripper.control_points()),
-        ),
-        (
-            "gripper.outer_points".into(),
-            flat(&cfg.gripper.outer_points()),
-        ),
-        (
-            "gripper.inner_points".into(),
-            flat(&cfg.gripper.inner_points()),
-        ),
+        ("grasp.query_offsets".into(), flat(&query_offsets(cfg.grasp.n_queries, cfg.grasp.query_radius))),
+        ("critic.query_points".into(), flat(&critic_points(cfg, cfg.critic.n_queries))),
+        ("gripper.control_points".into(), flat(&cfg.gripper.control_points())),
+        ("gripper.outer_points".into(), flat(&cfg.gripper.outer_points())),
+        ("gripper.inner_points".into(), flat(&cfg.gripper.inner_points())),
     ]
 }
 
@@ -322,9 +246,7 @@ pub fn random_weights(cfg: &Config, seed: u64) -> Weights {
             tensors.insert(name, t.clone());
             continue;
         }
-        let ShapeRule::Exact(shape) = rule else {
-            unreachable!("only point sets are free-size")
-        };
+        let ShapeRule::Exact(shape) = rule else { unreachable!("only point sets are free-size") };
         let n: usize = shape.iter().product();
         let fan_in = if name.contains("upconv.weight") {
             shape[0] * 4
@@ -335,9 +257,7 @@ pub fn random_weights(cfg: &Config, seed: u64) -> Weights {
             16
         };
         let bound = 1.0 / (fan_in as f32).sqrt();
-        let data = (0..n)
-            .map(|_| (rng.next_f32() * 2.0 - 1.0) * bound)
-            .collect();
+        let data = (0..n).map(|_| (rng.next_f32() * 2.0 - 1.0) * bound).collect();
         tensors.insert(name, HostTensor { shape, data });
     }
     Weights { tensors }
@@ -346,9 +266,6 @@ pub fn random_weights(cfg: &Config, seed: u64) -> Weights {
 /// Write `config.json` and `model.safetensors` into `dir`.
 pub fn write_model_dir(dir: &Path, cfg: &Config, w: &Weights) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
-    std::fs::write(
-        dir.join("config.json"),
-        serde_json::to_string_pretty(cfg).expect("config serializes"),
-    )?;
+    std::fs::write(dir.join("config.json"), serde_json::to_string_pretty(cfg).expect("config serializes"))?;
     std::fs::write(dir.join("model.safetensors"), w.to_bytes())
 }

@@ -1,17 +1,17 @@
 //! Shared helpers: the one GPU context, random data, and the comparison.
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use partialbigrasp::gpu::GpuContext;
 use partialbigrasp::model::rng::SplitMix64;
 
-static CTX: OnceLock<GpuContext> = OnceLock::new();
+static CTX: OnceLock<Arc<GpuContext>> = OnceLock::new();
 
 /// The test GPU context; panics (fails the test) when no adapter exists.
-pub fn gpu() -> &'static GpuContext {
+pub fn gpu() -> &'static Arc<GpuContext> {
     CTX.get_or_init(|| match GpuContext::from_env() {
         Ok(c) => {
             eprintln!("GPU tests run on: {}", c.describe());
-            c
+            Arc::new(c)
         }
         Err(e) => panic!(
             "GPU tests need a wgpu adapter and found none: {e}. Install lavapipe \
@@ -28,31 +28,16 @@ pub fn rand_vec(rng: &mut SplitMix64, n: usize) -> Vec<f32> {
 /// Assert `got ≈ want` elementwise with `|g − w| ≤ atol + rtol·|w|`; NaN anywhere fails.
 #[track_caller]
 pub fn assert_close(what: &str, got: &[f32], want: &[f32], atol: f32, rtol: f32) {
-    assert_eq!(
-        got.len(),
-        want.len(),
-        "{what}: length {} vs {}",
-        got.len(),
-        want.len()
-    );
+    assert_eq!(got.len(), want.len(), "{what}: length {} vs {}", got.len(), want.len());
     let mut worst = (0usize, 0f32);
     for (i, (&g, &w)) in got.iter().zip(want).enumerate() {
-        assert!(
-            !g.is_nan() && !w.is_nan(),
-            "{what}: NaN at index {i} (got {g}, want {w}) — unwritten output?"
-        );
+        assert!(!g.is_nan() && !w.is_nan(), "{what}: NaN at index {i} (got {g}, want {w}) — unwritten output?");
         let err = (g - w).abs();
         let tol = atol + rtol * w.abs();
-        assert!(
-            err <= tol,
-            "{what}: index {i}: got {g}, want {w} (|err| {err:.3e} > tol {tol:.3e})"
-        );
+        assert!(err <= tol, "{what}: index {i}: got {g}, want {w} (|err| {err:.3e} > tol {tol:.3e})");
         if err > worst.1 {
             worst = (i, err);
         }
     }
-    assert!(
-        want.iter().any(|v| *v != 0.0),
-        "{what}: reference output is all zeros — the test would prove nothing"
-    );
+    assert!(want.iter().any(|v| *v != 0.0), "{what}: reference output is all zeros — the test would prove nothing");
 }

@@ -23,9 +23,7 @@ fn global_encoder_and_decoder_match_cpu() {
     let gpu_net = Net::new(GpuBackend::new(gpu()), &cfg, &w).unwrap();
     let mut rng = SplitMix64::new(12);
     let (scenes, n, q) = (2usize, 523usize, 301usize);
-    let pts: Vec<f32> = (0..scenes * n * 3)
-        .map(|_| (rng.next_f32() - 0.5) * 0.9)
-        .collect();
+    let pts: Vec<f32> = (0..scenes * n * 3).map(|_| (rng.next_f32() - 0.5) * 0.9).collect();
     let qp: Vec<f32> = (0..scenes * q * 3).map(|_| rng.next_f32() - 0.5).collect();
 
     let pc = cpu.backend.upload(&pts).unwrap();
@@ -33,39 +31,11 @@ fn global_encoder_and_decoder_match_cpu() {
     let tc = cpu.global_encode(&pc, scenes, n).unwrap();
     let tg = gpu_net.global_encode(&pg, scenes, n).unwrap();
     let want = cpu.backend.read(&tc).unwrap();
-    assert_close(
-        "T_global_post",
-        &gpu_net.backend.read(&tg).unwrap(),
-        &want,
-        1e-4,
-        1e-3,
-    );
+    assert_close("T_global_post", &gpu_net.backend.read(&tg).unwrap(), &want, 1e-4, 1e-3);
 
-    let lc = cpu
-        .decode(
-            Family::Global,
-            &tc,
-            &cpu.backend.upload(&qp).unwrap(),
-            scenes,
-            q,
-        )
-        .unwrap();
-    let lg = gpu_net
-        .decode(
-            Family::Global,
-            &tg,
-            &gpu_net.backend.upload(&qp).unwrap(),
-            scenes,
-            q,
-        )
-        .unwrap();
-    assert_close(
-        "occupancy logits",
-        &gpu_net.backend.read(&lg).unwrap(),
-        &cpu.backend.read(&lc).unwrap(),
-        1e-4,
-        1e-3,
-    );
+    let lc = cpu.decode(Family::Global, &tc, &cpu.backend.upload(&qp).unwrap(), scenes, q).unwrap();
+    let lg = gpu_net.decode(Family::Global, &tg, &gpu_net.backend.upload(&qp).unwrap(), scenes, q).unwrap();
+    assert_close("occupancy logits", &gpu_net.backend.read(&lg).unwrap(), &cpu.backend.read(&lc).unwrap(), 1e-4, 1e-3);
 }
 
 #[test]
@@ -74,18 +44,12 @@ fn local_encoder_with_residual_matches_cpu_and_the_residual_matters() {
     let w = random_weights(&cfg, 43);
     let mut rng = SplitMix64::new(13);
     let (crops, n) = (5usize, cfg.local.n_local);
-    let gpts: Vec<f32> = (0..cfg.inference.n_points.min(400) * 3)
-        .map(|_| (rng.next_f32() - 0.5) * 0.9)
-        .collect();
+    let gpts: Vec<f32> = (0..cfg.inference.n_points.min(400) * 3).map(|_| (rng.next_f32() - 0.5) * 0.9).collect();
     let lpts: Vec<f32> = (0..crops * n * 3).map(|_| rng.next_f32() - 0.5).collect();
     let mut rec = Vec::new();
     for _ in 0..crops {
         rec.extend(rand_rot(&mut rng));
-        rec.extend([
-            (rng.next_f32() - 0.5) * 0.5,
-            (rng.next_f32() - 0.5) * 0.5,
-            (rng.next_f32() - 0.5) * 0.5,
-        ]);
+        rec.extend([(rng.next_f32() - 0.5) * 0.5, (rng.next_f32() - 0.5) * 0.5, (rng.next_f32() - 0.5) * 0.5]);
         rec.extend([cfg.local.crop_size, 0.0, 0.0, 0.0]);
     }
     let scenes = [0.0f32, 0.0, 0.0, cfg.scene_size];
@@ -93,12 +57,8 @@ fn local_encoder_with_residual_matches_cpu_and_the_residual_matters() {
     let run = |cfg: &Config| {
         let cpu = Net::new(CpuBackend, cfg, &w).unwrap();
         let g = Net::new(GpuBackend::new(gpu()), cfg, &w).unwrap();
-        let tc = cpu
-            .global_encode(&cpu.backend.upload(&gpts).unwrap(), 1, ng)
-            .unwrap();
-        let tg = g
-            .global_encode(&g.backend.upload(&gpts).unwrap(), 1, ng)
-            .unwrap();
+        let tc = cpu.global_encode(&cpu.backend.upload(&gpts).unwrap(), 1, ng).unwrap();
+        let tg = g.global_encode(&g.backend.upload(&gpts).unwrap(), 1, ng).unwrap();
         let lc = cpu
             .local_encode(
                 &cpu.backend.upload(&lpts).unwrap(),
@@ -124,15 +84,8 @@ fn local_encoder_with_residual_matches_cpu_and_the_residual_matters() {
     cfg.local.residual = false;
     let (want2, got2) = run(&cfg);
     assert_close("T_local_post (no residual)", &got2, &want2, 1e-4, 1e-3);
-    let diff = want
-        .iter()
-        .zip(&want2)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0f32, f32::max);
-    assert!(
-        diff > 1e-3,
-        "the residual changed nothing (max diff {diff})"
-    );
+    let diff = want.iter().zip(&want2).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    assert!(diff > 1e-3, "the residual changed nothing (max diff {diff})");
     let _ = rand_vec;
 }
 
@@ -147,62 +100,28 @@ fn grasp_heads_and_split_critic_match_cpu_and_the_unsplit_mlp() {
     let pts: Vec<f32> = (0..n * 3).map(|_| (rng.next_f32() - 0.5) * 0.9).collect();
     let scene = [0.05f32, -0.02, 0.4, cfg.scene_size];
     let m = 23usize;
-    let contacts: Vec<f32> = (0..m * 3)
-        .map(|i| scene[i % 3] + (rng.next_f32() - 0.5) * 0.6)
-        .collect();
+    let contacts: Vec<f32> = (0..m * 3).map(|i| scene[i % 3] + (rng.next_f32() - 0.5) * 0.6).collect();
     let cpu_net = Net::new(CpuBackend, &cfg, &w).unwrap();
     let g = Net::new(GpuBackend::new(gpu()), &cfg, &w).unwrap();
     let (tc, tg) = (
-        cpu_net
-            .global_encode(&cpu_net.backend.upload(&pts).unwrap(), 1, n)
-            .unwrap(),
-        g.global_encode(&g.backend.upload(&pts).unwrap(), 1, n)
-            .unwrap(),
+        cpu_net.global_encode(&cpu_net.backend.upload(&pts).unwrap(), 1, n).unwrap(),
+        g.global_encode(&g.backend.upload(&pts).unwrap(), 1, n).unwrap(),
     );
-    let (sc, sg) = (
-        cpu_net.backend.upload(&scene).unwrap(),
-        g.backend.upload(&scene).unwrap(),
-    );
-    let hc = cpu_net
-        .grasp_heads(&tc, &cpu_net.backend.upload(&contacts).unwrap(), &sc, m)
-        .unwrap();
-    let hg = g
-        .grasp_heads(&tg, &g.backend.upload(&contacts).unwrap(), &sg, m)
-        .unwrap();
+    let (sc, sg) = (cpu_net.backend.upload(&scene).unwrap(), g.backend.upload(&scene).unwrap());
+    let hc = cpu_net.grasp_heads(&tc, &cpu_net.backend.upload(&contacts).unwrap(), &sc, m).unwrap();
+    let hg = g.grasp_heads(&tg, &g.backend.upload(&contacts).unwrap(), &sg, m).unwrap();
     let want = cpu_net.backend.read(&hc).unwrap();
-    assert_close(
-        "grasp records",
-        &g.backend.read(&hg).unwrap(),
-        &want,
-        1e-4,
-        1e-3,
-    );
+    assert_close("grasp records", &g.backend.read(&hg).unwrap(), &want, 1e-4, 1e-3);
 
     let poses: Vec<f32> = want.chunks(16).flat_map(|r| r[..12].to_vec()).collect();
-    let pairs: Vec<f32> = (0..m)
-        .flat_map(|a| (0..m).flat_map(move |b| [a as f32, b as f32]))
-        .collect();
+    let pairs: Vec<f32> = (0..m).flat_map(|a| (0..m).flat_map(move |b| [a as f32, b as f32])).collect();
     let np = m * m;
-    let dc = cpu_net
-        .critic_descriptors(&tc, &cpu_net.backend.upload(&poses).unwrap(), &sc, m)
-        .unwrap();
-    let dg = g
-        .critic_descriptors(&tg, &g.backend.upload(&poses).unwrap(), &sg, m)
-        .unwrap();
-    let lc = cpu_net
-        .critic_logits(&dc, m, &cpu_net.backend.upload(&pairs).unwrap(), np)
-        .unwrap();
-    let lg = g
-        .critic_logits(&dg, m, &g.backend.upload(&pairs).unwrap(), np)
-        .unwrap();
+    let dc = cpu_net.critic_descriptors(&tc, &cpu_net.backend.upload(&poses).unwrap(), 12, &sc, m).unwrap();
+    let dg = g.critic_descriptors(&tg, &g.backend.upload(&poses).unwrap(), 12, &sg, m).unwrap();
+    let lc = cpu_net.critic_logits(&dc, m, &cpu_net.backend.upload(&pairs).unwrap(), np).unwrap();
+    let lg = g.critic_logits(&dg, m, &g.backend.upload(&pairs).unwrap(), np).unwrap();
     let logits = cpu_net.backend.read(&lc).unwrap();
-    assert_close(
-        "critic logits",
-        &g.backend.read(&lg).unwrap(),
-        &logits,
-        1e-4,
-        1e-3,
-    );
+    assert_close("critic logits", &g.backend.read(&lg).unwrap(), &logits, 1e-4, 1e-3);
 
     // The split first layer equals the MLP on concat(desc_A, desc_B).
     let desc = cpu_net.backend.read(&dc).unwrap();
@@ -217,20 +136,8 @@ fn grasp_heads_and_split_critic_match_cpu_and_the_unsplit_mlp() {
     }
     let lin = |x: &[f32], name: &str, rows: usize, fin: usize, fout: usize, flags: u32| {
         let mut y = vec![0.0; rows * fout];
-        let p = LinearParams {
-            rows: rows as u32,
-            fin: fin as u32,
-            fout: fout as u32,
-            flags,
-        };
-        cpu::linear::forward(
-            &p,
-            x,
-            &w.get(&format!("{name}.weight")).data,
-            &w.get(&format!("{name}.bias")).data,
-            None,
-            &mut y,
-        );
+        let p = LinearParams { rows: rows as u32, fin: fin as u32, fout: fout as u32, flags };
+        cpu::linear::forward(&p, x, &w.get(&format!("{name}.weight")).data, &w.get(&format!("{name}.bias")).data, None, &mut y);
         y
     };
     let h1 = lin(&cat, "critic.mlp.0", np, 2 * d, k.hidden[0], RELU_OUT);

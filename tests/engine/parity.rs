@@ -21,20 +21,11 @@ fn read(s: &Stream, t: &GpuTensor) -> Vec<f32> {
 #[test]
 fn vn_linear_matches_cpu() {
     let mut rng = SplitMix64::new(1);
-    for &(n, cin, cout, add) in &[
-        (37usize, 5usize, 11usize, false),
-        (301, 33, 17, true),
-        (5, 1, 34, false),
-    ] {
+    for &(n, cin, cout, add) in &[(37usize, 5usize, 11usize, false), (301, 33, 17, true), (5, 1, 34, false)] {
         let x = rand_vec(&mut rng, n * cin * 3);
         let w = rand_vec(&mut rng, cout * cin);
         let a = rand_vec(&mut rng, n * cout * 3);
-        let p = vn_linear::VnLinearParams {
-            n: n as u32,
-            cin: cin as u32,
-            cout: cout as u32,
-            add: add as u32,
-        };
+        let p = vn_linear::VnLinearParams { n: n as u32, cin: cin as u32, cout: cout as u32, add: add as u32 };
         let mut want = vec![0.0; n * cout * 3];
         cpu::vn_linear::forward(&p, &x, &w, add.then_some(&a[..]), &mut want);
         let s = Stream::new(gpu());
@@ -54,10 +45,7 @@ fn vn_leaky_relu_matches_cpu() {
     cpu::vn_leaky_relu::forward(&x, &d, &mut want);
     let s = Stream::new(gpu());
     let y = poison(want.len());
-    let p = vn_leaky_relu::VnLeakyReluParams {
-        count: count as u32,
-        _p: [0; 3],
-    };
+    let p = vn_leaky_relu::VnLeakyReluParams { count: count as u32, _p: [0; 3] };
     vn_leaky_relu::record(&s, &p, &up(&x), &up(&d), &y).unwrap();
     assert_close("vn_leaky_relu", &read(&s, &y), &want, 1e-6, 1e-5);
 }
@@ -65,40 +53,19 @@ fn vn_leaky_relu_matches_cpu() {
 #[test]
 fn linear_matches_cpu_for_every_flag() {
     let mut rng = SplitMix64::new(3);
-    for (i, &(rows, fin, fout)) in [(67usize, 3usize, 33usize), (129, 45, 1), (1001, 65, 70)]
-        .iter()
-        .enumerate()
-    {
+    for (i, &(rows, fin, fout)) in [(67usize, 3usize, 33usize), (129, 45, 1), (1001, 65, 70)].iter().enumerate() {
         for flags in 0..8u32 {
             let x = rand_vec(&mut rng, rows * fin);
             let w = rand_vec(&mut rng, fout * fin);
             let b = rand_vec(&mut rng, fout);
             let a = rand_vec(&mut rng, rows * fout);
-            let p = linear::LinearParams {
-                rows: rows as u32,
-                fin: fin as u32,
-                fout: fout as u32,
-                flags,
-            };
+            let p = linear::LinearParams { rows: rows as u32, fin: fin as u32, fout: fout as u32, flags };
             let mut want = vec![0.0; rows * fout];
-            cpu::linear::forward(
-                &p,
-                &x,
-                &w,
-                &b,
-                (flags & linear::ADD != 0).then_some(&a[..]),
-                &mut want,
-            );
+            cpu::linear::forward(&p, &x, &w, &b, (flags & linear::ADD != 0).then_some(&a[..]), &mut want);
             let s = Stream::new(gpu());
             let y = poison(want.len());
             linear::record(&s, &p, &up(&x), &up(&w), &up(&b), &up(&a), &y).unwrap();
-            assert_close(
-                &format!("linear case {i} flags {flags}"),
-                &read(&s, &y),
-                &want,
-                1e-5,
-                1e-4,
-            );
+            assert_close(&format!("linear case {i} flags {flags}"), &read(&s, &y), &want, 1e-5, 1e-4);
         }
     }
 }
@@ -106,11 +73,9 @@ fn linear_matches_cpu_for_every_flag() {
 #[test]
 fn conv2d_matches_cpu() {
     let mut rng = SplitMix64::new(4);
-    for &(batch, cin, cout, h, w, k, relu) in &[
-        (3usize, 5usize, 7usize, 9usize, 11usize, 3usize, 1u32),
-        (2, 17, 33, 13, 13, 3, 0),
-        (5, 9, 3, 7, 5, 1, 0),
-    ] {
+    for &(batch, cin, cout, h, w, k, relu) in
+        &[(3usize, 5usize, 7usize, 9usize, 11usize, 3usize, 1u32), (2, 17, 33, 13, 13, 3, 0), (5, 9, 3, 7, 5, 1, 0)]
+    {
         let x = rand_vec(&mut rng, batch * cin * h * w);
         let wt = rand_vec(&mut rng, cout * cin * k * k);
         let b = rand_vec(&mut rng, cout);
@@ -136,8 +101,7 @@ fn conv2d_matches_cpu() {
 #[test]
 fn conv_transpose_matches_cpu() {
     let mut rng = SplitMix64::new(5);
-    for &(batch, cin, cout, h, w) in &[(3usize, 7usize, 5usize, 5usize, 3usize), (2, 33, 17, 8, 9)]
-    {
+    for &(batch, cin, cout, h, w) in &[(3usize, 7usize, 5usize, 5usize, 3usize), (2, 33, 17, 8, 9)] {
         let x = rand_vec(&mut rng, batch * cin * h * w);
         let wt = rand_vec(&mut rng, cin * cout * 4);
         let b = rand_vec(&mut rng, cout);
@@ -163,12 +127,7 @@ fn max_pool_and_concat_match_cpu() {
     let mut rng = SplitMix64::new(6);
     let (planes, h, w) = (13usize, 9usize, 7usize);
     let x = rand_vec(&mut rng, planes * h * w);
-    let p = max_pool::MaxPoolParams {
-        planes: planes as u32,
-        h: h as u32,
-        w: w as u32,
-        _pad: 0,
-    };
+    let p = max_pool::MaxPoolParams { planes: planes as u32, h: h as u32, w: w as u32, _pad: 0 };
     let mut want = vec![0.0; planes * (h / 2) * (w / 2)];
     cpu::max_pool::forward(&p, &x, &mut want);
     let s = Stream::new(gpu());
@@ -179,12 +138,7 @@ fn max_pool_and_concat_match_cpu() {
     let (outer, na, nb) = (19usize, 37usize, 5usize);
     let a = rand_vec(&mut rng, outer * na);
     let b = rand_vec(&mut rng, outer * nb);
-    let p = concat::ConcatParams {
-        outer: outer as u32,
-        na: na as u32,
-        nb: nb as u32,
-        _pad: 0,
-    };
+    let p = concat::ConcatParams { outer: outer as u32, na: na as u32, nb: nb as u32, _pad: 0 };
     let mut want = vec![0.0; outer * (na + nb)];
     cpu::concat::forward(&p, &a, &b, &mut want);
     let y = poison(want.len());
@@ -200,19 +154,10 @@ fn cloud(rng: &mut SplitMix64, n: usize) -> Vec<f32> {
 #[test]
 fn plane_index_and_scatter_kernels_match_cpu() {
     let mut rng = SplitMix64::new(7);
-    for &(batch, n, res, f) in &[
-        (1usize, 1237usize, 8usize, 7usize),
-        (3, 301, 5, 12),
-        (2, 2000, 16, 3),
-    ] {
+    for &(batch, n, res, f) in &[(1usize, 1237usize, 8usize, 7usize), (3, 301, 5, 12), (2, 2000, 16, 3)] {
         let pts = cloud(&mut rng, batch * n);
         let feat = rand_vec(&mut rng, batch * n * f);
-        let pp = plane_index::PlaneIndexParams {
-            n: n as u32,
-            batch: batch as u32,
-            res: res as u32,
-            _pad: 0,
-        };
+        let pp = plane_index::PlaneIndexParams { n: n as u32, batch: batch as u32, res: res as u32, _pad: 0 };
         let mut idx = vec![0u32; batch * 3 * n];
         cpu::plane_index::forward(&pp, &pts, &mut idx);
         let s = Stream::new(gpu());
@@ -223,12 +168,7 @@ fn plane_index_and_scatter_kernels_match_cpu() {
         let off = gpu().read_u32(&cells.offsets).unwrap();
         assert_eq!(*off.last().unwrap() as usize, batch * 3 * n, "csr total");
 
-        let sp = scatter_max::ScatterParams {
-            n: n as u32,
-            batch: batch as u32,
-            res: res as u32,
-            f: f as u32,
-        };
+        let sp = scatter_max::ScatterParams { n: n as u32, batch: batch as u32, res: res as u32, f: f as u32 };
         let mut want = vec![0.0; batch * n * f];
         cpu::scatter_max::forward(&sp, &feat, &idx, &mut want);
         let y = poison(want.len());
@@ -249,12 +189,7 @@ fn scatter_mean_is_deterministic_on_the_gpu() {
     let (n, res, f) = (4001usize, 4usize, 5usize);
     let pts = cloud(&mut rng, n);
     let feat = rand_vec(&mut rng, n * f);
-    let pp = plane_index::PlaneIndexParams {
-        n: n as u32,
-        batch: 1,
-        res: res as u32,
-        _pad: 0,
-    };
+    let pp = plane_index::PlaneIndexParams { n: n as u32, batch: 1, res: res as u32, _pad: 0 };
     let run = || {
         let s = Stream::new(gpu());
         let cells = csr::build(gpu(), &s, &pp, &up(&pts)).unwrap();
@@ -264,10 +199,7 @@ fn scatter_mean_is_deterministic_on_the_gpu() {
     };
     let a = run();
     let b = run();
-    assert!(
-        a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
-        "two runs differ bitwise"
-    );
+    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "two runs differ bitwise");
 }
 
 #[test]
@@ -276,12 +208,7 @@ fn triplane_query_matches_cpu() {
     for &(batch, q, res, c) in &[(1usize, 777usize, 13usize, 9usize), (3, 129, 32, 24)] {
         let planes = rand_vec(&mut rng, batch * 3 * c * res * res);
         let pts = cloud(&mut rng, batch * q);
-        let p = triplane_query::TriplaneQueryParams {
-            q: q as u32,
-            batch: batch as u32,
-            res: res as u32,
-            c: c as u32,
-        };
+        let p = triplane_query::TriplaneQueryParams { q: q as u32, batch: batch as u32, res: res as u32, c: c as u32 };
         let mut want = vec![0.0; batch * q * c];
         cpu::triplane_query::forward(&p, &planes, &pts, &mut want);
         let s = Stream::new(gpu());
@@ -293,8 +220,7 @@ fn triplane_query_matches_cpu() {
 
 /// A random rotation (from a random unit quaternion) as row-major 3×3.
 pub fn rand_rot(rng: &mut SplitMix64) -> [f32; 9] {
-    let q =
-        glam::Quat::from_xyzw(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalize();
+    let q = glam::Quat::from_xyzw(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalize();
     glam::Mat3::from_quat(q).transpose().to_cols_array()
 }
 
@@ -303,36 +229,22 @@ fn local_residual_matches_cpu() {
     let mut rng = SplitMix64::new(10);
     let (crops, scenes, rl, rg, c) = (7usize, 2usize, 5usize, 9usize, 6usize);
     let global = rand_vec(&mut rng, scenes * 3 * c * rg * rg);
-    let sc: Vec<f32> = (0..scenes)
-        .flat_map(|s| [0.1 * s as f32, -0.2, 0.3, 1.6])
-        .collect();
+    let sc: Vec<f32> = (0..scenes).flat_map(|s| [0.1 * s as f32, -0.2, 0.3, 1.6]).collect();
     let mut rec = Vec::new();
     for k in 0..crops {
         rec.extend(rand_rot(&mut rng));
-        rec.extend([
-            rng.next_f32() - 0.5,
-            rng.next_f32() - 0.5,
-            rng.next_f32() - 0.2,
-        ]);
+        rec.extend([rng.next_f32() - 0.5, rng.next_f32() - 0.5, rng.next_f32() - 0.2]);
         rec.extend([0.24, (k % scenes) as f32, 0.0, 0.0]);
     }
     let local0 = rand_vec(&mut rng, crops * 3 * c * rl * rl);
-    let p = local_residual::LocalResidualParams {
-        crops: crops as u32,
-        res_l: rl as u32,
-        c: c as u32,
-        res_g: rg as u32,
-    };
+    let p = local_residual::LocalResidualParams { crops: crops as u32, res_l: rl as u32, c: c as u32, res_g: rg as u32 };
     let mut want = local0.clone();
     cpu::local_residual::forward(&p, &rec, &sc, &global, &mut want);
     let s = Stream::new(gpu());
     let y = up(&local0);
     local_residual::record(&s, &p, &up(&rec), &up(&sc), &up(&global), &y).unwrap();
     assert_close("local_residual", &read(&s, &y), &want, 1e-5, 1e-4);
-    assert!(
-        want.iter().zip(&local0).any(|(a, b)| (a - b).abs() > 1e-3),
-        "residual changed nothing"
-    );
+    assert!(want.iter().zip(&local0).any(|(a, b)| (a - b).abs() > 1e-3), "residual changed nothing");
 }
 
 #[test]
@@ -348,34 +260,16 @@ fn pose_points_grasp_pose_and_critic_pairs_match_cpu() {
     }
     let trans = rand_vec(&mut rng, m * 3);
     let s = Stream::new(gpu());
-    for (mode, pz) in [
-        (pose_points::MODE_POSE, &poses),
-        (pose_points::MODE_TRANSLATE, &trans),
-    ] {
-        let p = pose_points::PosePointsParams {
-            m: m as u32,
-            nq: nq as u32,
-            mode,
-            _pad: 0,
-        };
+    for (mode, pz) in [(pose_points::MODE_POSE, &poses), (pose_points::MODE_TRANSLATE, &trans)] {
+        let p = pose_points::PosePointsParams { m: m as u32, nq: nq as u32, mode, stride: if mode == 0 { 12 } else { 3 } };
         let mut want = vec![0.0; m * nq * 3];
         cpu::pose_points::forward(&p, pz, &pts, &scene, &mut want);
         let y = poison(want.len());
         pose_points::record(&s, &p, &up(pz), &up(&pts), &up(&scene), &y).unwrap();
-        assert_close(
-            &format!("pose_points mode {mode}"),
-            &read(&s, &y),
-            &want,
-            1e-6,
-            1e-5,
-        );
+        assert_close(&format!("pose_points mode {mode}"), &read(&s, &y), &want, 1e-6, 1e-5);
     }
     let heads = rand_vec(&mut rng, m * 8);
-    let p = grasp_pose::GraspPoseParams {
-        m: m as u32,
-        depth: 0.13,
-        _p: [0; 2],
-    };
+    let p = grasp_pose::GraspPoseParams { m: m as u32, depth: 0.13, _p: [0; 2] };
     let mut want = vec![0.0; m * 16];
     cpu::grasp_pose::forward(&p, &trans, &heads, &mut want);
     let y = poison(want.len());
@@ -385,11 +279,7 @@ fn pose_points_grasp_pose_and_critic_pairs_match_cpu() {
     let (np, hid) = (301usize, 67usize);
     let pairs: Vec<f32> = (0..np * 2).map(|_| rng.below(m) as f32).collect();
     let (u, v) = (rand_vec(&mut rng, m * hid), rand_vec(&mut rng, m * hid));
-    let p = critic_pairs::CriticPairsParams {
-        pairs: np as u32,
-        hid: hid as u32,
-        _p: [0; 2],
-    };
+    let p = critic_pairs::CriticPairsParams { pairs: np as u32, hid: hid as u32, _p: [0; 2] };
     let mut want = vec![0.0; np * hid];
     cpu::critic_pairs::forward(&p, &pairs, &u, &v, &mut want);
     let y = poison(want.len());

@@ -5,10 +5,7 @@ use partialbigrasp::ModelError;
 
 fn bytes_without(cfg: &Config, drop: &str) -> Vec<u8> {
     let mut w = random_weights(cfg, 1);
-    assert!(
-        w.tensors.remove(drop).is_some(),
-        "{drop} is an expected tensor"
-    );
+    assert!(w.tensors.remove(drop).is_some(), "{drop} is an expected tensor");
     w.to_bytes()
 }
 
@@ -26,16 +23,8 @@ fn random_weights_round_trip_and_cover_every_expected_tensor() {
 #[test]
 fn a_missing_tensor_is_named() {
     let cfg = Config::small();
-    let e = Weights::from_bytes(
-        &cfg,
-        &bytes_without(&cfg, "local.unet.up.1.conv2.bias"),
-        "m",
-    )
-    .unwrap_err();
-    assert!(
-        matches!(&e, ModelError::Missing { name, .. } if name == "local.unet.up.1.conv2.bias"),
-        "{e}"
-    );
+    let e = Weights::from_bytes(&cfg, &bytes_without(&cfg, "local.unet.up.1.conv2.bias"), "m").unwrap_err();
+    assert!(matches!(&e, ModelError::Missing { name, .. } if name == "local.unet.up.1.conv2.bias"), "{e}");
     assert!(e.to_string().contains("local.unet.up.1.conv2.bias"));
 }
 
@@ -48,10 +37,7 @@ fn a_misshaped_tensor_is_named_with_both_shapes() {
     let e = Weights::from_bytes(&cfg, &w.to_bytes(), "m").unwrap_err();
     let s = e.to_string();
     assert!(matches!(e, ModelError::Shape { .. }), "{s}");
-    assert!(
-        s.contains("global.encoder.fc_c.weight") && s.contains("[16, 8]") && s.contains("[8, 16]"),
-        "{s}"
-    );
+    assert!(s.contains("global.encoder.fc_c.weight") && s.contains("[16, 8]") && s.contains("[8, 16]"), "{s}");
 }
 
 #[test]
@@ -70,12 +56,8 @@ fn non_finite_weights_and_missing_files_are_errors() {
     let mut w = random_weights(&cfg, 1);
     w.tensors.get_mut("critic.mlp.2.bias").unwrap().data[0] = f32::NAN;
     let e = Weights::from_bytes(&cfg, &w.to_bytes(), "m").unwrap_err();
-    assert!(
-        matches!(&e, ModelError::NonFinite { name } if name == "critic.mlp.2.bias"),
-        "{e}"
-    );
-    let e =
-        Weights::load(&cfg, std::path::Path::new("/nonexistent/model.safetensors")).unwrap_err();
+    assert!(matches!(&e, ModelError::NonFinite { name } if name == "critic.mlp.2.bias"), "{e}");
+    let e = Weights::load(&cfg, std::path::Path::new("/nonexistent/model.safetensors")).unwrap_err();
     assert!(matches!(e, ModelError::Io { .. }), "{e}");
 }
 

@@ -1,0 +1,70 @@
+// Top-k selection on the device, one workgroup: the k largest non-negative
+// scores, in descending order (lowest index first on ties). sel [k] = indices
+// as f32 (-1 past the count); stats[slot] = count. work [n] scratch copy.
+
+struct Params {
+    n: u32,
+    k: u32,
+    slot: u32,
+    _pad: u32,
+}
+
+@group(0) @binding(0) var<uniform> P: Params;
+@group(0) @binding(1) var<storage, read> scores: array<f32>;
+@group(0) @binding(2) var<storage, read_write> sel: array<f32>;
+@group(0) @binding(3) var<storage, read_write> stats: array<f32>;
+@group(0) @binding(4) var<storage, read_write> work: array<f32>;
+
+var<workgroup> sv: array<f32, 256>;
+var<workgroup> si: array<u32, 256>;
+
+@compute @workgroup_size(256)
+fn main(@builtin(local_invocation_index) lid: u32) {
+    for (var i = lid; i < P.n; i = i + 256u) {
+        work[i] = scores[i];
+    }
+    for (var c = lid; c < P.k; c = c + 256u) {
+        sel[c] = -1.0;
+    }
+    storageBarrier();
+    var count = 0u;
+    for (var c = 0u; c < P.k; c = c + 1u) {
+        var bv = -1.0;
+        var bi = 0xffffffffu;
+        for (var i = lid; i < P.n; i = i + 256u) {
+            let v = work[i];
+            if (v > bv) {
+                bv = v;
+                bi = i;
+            }
+        }
+        sv[lid] = bv;
+        si[lid] = bi;
+        workgroupBarrier();
+        for (var s = 128u; s > 0u; s = s >> 1u) {
+            if (lid < s) {
+                let ov = sv[lid + s];
+                let oi = si[lid + s];
+                if (ov > sv[lid] || (ov == sv[lid] && oi < si[lid])) {
+                    sv[lid] = ov;
+                    si[lid] = oi;
+                }
+            }
+            workgroupBarrier();
+        }
+        let top = workgroupUniformLoad(&sv[0]);
+        if (top < 0.0) {
+            break;
+        }
+        let w = si[0];
+        if (lid == 0u) {
+            sel[c] = f32(w);
+            work[w] = -2.0;
+        }
+        count = c + 1u;
+        storageBarrier();
+    }
+    if (lid == 0u) {
+        stats[P.slot] = f32(count);
+    }
+}

@@ -1,0 +1,46 @@
+//! CPU reference of `shaders/final_pairs.wgsl`.
+pub use crate::kernels::final_pairs::FinalPairsParams;
+
+/// Output records and validated scores; see the shader for the layout.
+pub fn forward(
+    p: &FinalPairsParams,
+    slots: &[f32],
+    scores: &[f32],
+    poses: &[f32],
+    cand: &[f32],
+    uniq: &[f32],
+    evals: &[f32],
+    out: &mut [f32],
+    fscore: &mut [f32],
+) {
+    let ug = p.grasps as usize;
+    for q in 0..p.k as usize {
+        let o = &mut out[40 * q..40 * q + 40];
+        o.fill(0.0);
+        let s = slots[3 * q];
+        if s < 0.0 {
+            fscore[q] = -1.0;
+            continue;
+        }
+        let mut ok = true;
+        for e in 0..2 {
+            let u = slots[3 * q + 1 + e] as usize;
+            let c = uniq[u] as usize;
+            o[12 * e..12 * e + 12].copy_from_slice(&poses[12 * u..12 * u + 12]);
+            o[24 + e] = (2.0 * cand[16 * c + 13].abs()).min(p.max_width);
+            o[26 + e] = cand[16 * c + 12];
+            o[29 + 2 * e] = evals[4 * u];
+            let a = &evals[4 * (ug + u)..4 * (ug + u) + 4];
+            o[30 + 2 * e] = a[0];
+            o[33 + e] = c as f32;
+            o[35 + 2 * e] = a[1];
+            o[36 + 2 * e] = a[2];
+            if !(a[1] < p.max_outer && a[2] > p.min_inner) {
+                ok = false;
+            }
+        }
+        let sc = scores[s as usize];
+        o[28] = sc;
+        fscore[q] = if ok || p.validate == 0 { sc } else { -1.0 };
+    }
+}

@@ -1,0 +1,39 @@
+//! CPU reference of `shaders/mppi_update.wgsl`.
+pub use crate::kernels::mppi_update::MppiUpdateParams;
+
+/// Softmax-weighted mean and covariance per active grasp slot.
+pub fn forward(p: &MppiUpdateParams, cost: &[f32], xi: &[f32], stats: &[f32], mu: &mut [f32], sigma: &mut [f32]) {
+    let s_n = p.samples as usize;
+    for u in 0..p.grasps as usize {
+        if u as f32 >= stats[3] {
+            continue;
+        }
+        let s0 = u * s_n;
+        let jmin = (0..s_n).map(|s| cost[4 * (s0 + s)]).fold(3.0e38f32, f32::min);
+        let w: Vec<f32> = (0..s_n).map(|s| (-(cost[4 * (s0 + s)] - jmin) / p.lambda).exp()).collect();
+        let wsum: f32 = w.iter().sum();
+        let mut m = [0f32; 6];
+        for s in 0..s_n {
+            for d in 0..6 {
+                m[d] += w[s] * xi[6 * (s0 + s) + d];
+            }
+        }
+        m.iter_mut().for_each(|v| *v /= wsum);
+        let mut c = [0f32; 36];
+        for s in 0..s_n {
+            let ws = (-(cost[4 * (s0 + s)] - jmin) / p.lambda).exp() / wsum;
+            for i in 0..6 {
+                let di = xi[6 * (s0 + s) + i] - m[i];
+                for j in 0..6 {
+                    c[6 * i + j] += ws * di * (xi[6 * (s0 + s) + j] - m[j]);
+                }
+            }
+        }
+        mu[6 * u..6 * u + 6].copy_from_slice(&m);
+        for i in 0..6 {
+            for j in 0..6 {
+                sigma[36 * u + 6 * i + j] = p.decay * c[6 * i + j] + if i == j { p.floor } else { 0.0 };
+            }
+        }
+    }
+}

@@ -1,0 +1,26 @@
+//! CPU reference of `shaders/pair_score.wgsl`.
+pub use crate::kernels::pair_score::PairScoreParams;
+
+fn sig(v: f32) -> f32 {
+    1.0 / (1.0 + (-v).exp())
+}
+
+/// Symmetric scores of unordered pairs, −1 when invalid or too close.
+pub fn forward(p: &PairScoreParams, logits: &[f32], pairs: &[f32], rec: &[f32], stats: &[f32], score: &mut [f32]) {
+    let centre = |g: usize| -> [f32; 3] {
+        let b = &rec[16 * g..16 * g + 16];
+        [b[9] + p.depth * b[1], b[10] + p.depth * b[4], b[11] + p.depth * b[7]]
+    };
+    let nc = stats[1] as usize;
+    for q in 0..p.pairs as usize {
+        let (i, j) = (pairs[2 * q] as usize, pairs[2 * q + 1] as usize);
+        score[q] = -1.0;
+        if i < nc && j < nc {
+            let (a, b) = (centre(i), centre(j));
+            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+            if d >= p.min_dist {
+                score[q] = 0.5 * (sig(logits[2 * q]) + sig(logits[2 * q + 1]));
+            }
+        }
+    }
+}
