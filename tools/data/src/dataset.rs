@@ -60,9 +60,23 @@ impl Default for ObjectConfig {
 /// Where an object's geometry comes from.
 pub enum Source {
     /// Procedural primitives of a category.
-    Prims { category: String, prims: Vec<PrimSpec> },
+    Prims {
+        /// Category name.
+        category: String,
+        /// The primitives (world frame).
+        prims: Vec<PrimSpec>,
+    },
     /// Imported mesh (already checked and scaled).
-    Mesh { category: String, path: String, verts: Vec<Vec3>, tris: Vec<[u32; 3]> },
+    Mesh {
+        /// Category name.
+        category: String,
+        /// File the mesh came from.
+        path: String,
+        /// Vertices (world frame, metres).
+        verts: Vec<Vec3>,
+        /// Triangles (outward, counter-clockwise).
+        tris: Vec<[u32; 3]>,
+    },
 }
 
 /// Per-object counts for the manifest and the closing statistics.

@@ -1,4 +1,5 @@
 //! DG16M-style dual-arm grasp dataset generator for PartialBiGrasp (SPEC §6–7).
+#![warn(missing_docs)]
 //!
 //! Modules in pipeline order: [`objects`] (procedural categories) and
 //! [`mesh_import`] (OBJ/STL) give a [`solid::Solid`]; [`grasps`] samples
