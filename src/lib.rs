@@ -19,6 +19,9 @@ pub mod geometry;
 pub mod gpu;
 pub mod kernels;
 pub mod model;
+pub mod pipeline;
 pub mod shaders;
 
 pub use error::{Error, GpuError, ModelError, Result};
+pub use model::Config;
+pub use pipeline::{DeviceChoice, Engine, Grasp, GraspPair, GraspResult};

@@ -13,7 +13,51 @@ use crate::kernels::{
     plane_index::PlaneIndexParams, pose_points::PosePointsParams, scatter_max::ScatterParams, triplane_query::TriplaneQueryParams,
     vn_linear::VnLinearParams,
 };
+use crate::kernels::{
+    crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, gather_rows::GatherRowsParams,
+    mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pair_score::PairScoreParams, topk::TopKParams,
+    unique::UniqueParams,
+};
 use crate::{cpu, kernels};
+
+/// A pipeline kernel with its params and buffers (shader order), for
+/// [`Backend::pipe`]. Outputs are written in place into buffers the caller
+/// allocated with [`Backend::alloc`]; no buffer may appear twice.
+#[allow(missing_docs)]
+pub enum PipeOp<'a, T> {
+    /// `shaders/fps.wgsl`
+    Fps { p: FpsParams, records: &'a T, contacts: &'a T, cand: &'a T, stats: &'a T, dist: &'a T },
+    /// `shaders/gather_rows.wgsl`
+    GatherRows { p: GatherRowsParams, src: &'a T, idx: &'a T, out: &'a T },
+    /// `shaders/pair_score.wgsl`
+    PairScore { p: PairScoreParams, logits: &'a T, pairs: &'a T, rec: &'a T, stats: &'a T, score: &'a T },
+    /// `shaders/topk.wgsl`
+    TopK { p: TopKParams, scores: &'a T, sel: &'a T, stats: &'a T, work: &'a T },
+    /// `shaders/unique.wgsl`
+    Unique { p: UniqueParams, sel: &'a T, pairs: &'a T, slots: &'a T, uniq: &'a T, stats: &'a T, map: &'a T },
+    /// `shaders/mppi_sample.wgsl`
+    MppiSample { p: MppiSampleParams, base: &'a T, mu: &'a T, sigma: &'a T, stats: &'a T, xi: &'a T, pose: &'a T, crop: &'a T },
+    /// `shaders/crop.wgsl` over `crops` crops.
+    Crop { p: CropParams, crops: usize, cloud: &'a T, rec: &'a T, scratch: &'a T, pts: &'a T, counts: &'a T, rec_out: &'a T },
+    /// `shaders/crop_mask.wgsl`
+    CropMask { p: CropMaskParams, counts: &'a T, planes: &'a T },
+    /// `shaders/mppi_cost.wgsl`
+    MppiCost { p: MppiCostParams, logits: &'a T, xi: &'a T, cost: &'a T },
+    /// `shaders/mppi_update.wgsl`
+    MppiUpdate { p: MppiUpdateParams, cost: &'a T, xi: &'a T, stats: &'a T, mu: &'a T, sigma: &'a T },
+    /// `shaders/final_pairs.wgsl`
+    FinalPairs {
+        p: FinalPairsParams,
+        slots: &'a T,
+        scores: &'a T,
+        poses: &'a T,
+        cand: &'a T,
+        uniq: &'a T,
+        evals: &'a T,
+        out: &'a T,
+        fscore: &'a T,
+    },
+}
 
 /// A device the network runs on. Tensors are flat f32 buffers; shapes travel in
 /// the params structs.
@@ -58,6 +102,12 @@ pub trait Backend {
     fn grasp_pose(&self, p: &GraspPoseParams, contacts: &Self::T, heads: &Self::T) -> Result<Self::T>;
     /// [`kernels::critic_pairs`].
     fn critic_pairs(&self, p: &CriticPairsParams, pairs: &Self::T, u: &Self::T, v: &Self::T) -> Result<Self::T>;
+    /// A zero-filled tensor of `n` elements.
+    fn alloc(&self, n: usize) -> Result<Self::T>;
+    /// Run one pipeline kernel in place.
+    fn pipe(&self, op: PipeOp<'_, Self::T>) -> Result<()>;
+    /// Submit recorded work and wait (GPU); nothing on the CPU. For stage timings.
+    fn sync(&self) {}
 }
 
 /// The CPU reference path.
@@ -172,6 +222,68 @@ impl Backend for CpuBackend {
         let mut y = vec![0.0; (p.pairs * p.hid) as usize];
         cpu::critic_pairs::forward(p, &pairs.borrow(), &u.borrow(), &v.borrow(), &mut y);
         Ok(y.into())
+    }
+    fn alloc(&self, n: usize) -> Result<CpuTensor> {
+        Ok(CpuTensor::new(vec![0.0; n]))
+    }
+    fn pipe(&self, op: PipeOp<'_, CpuTensor>) -> Result<()> {
+        use cpu as c;
+        match op {
+            PipeOp::Fps { p, records, contacts, cand, stats, dist: _ } => {
+                c::fps::forward(&p, &records.borrow(), &contacts.borrow(), &mut cand.borrow_mut(), &mut stats.borrow_mut())
+            }
+            PipeOp::GatherRows { p, src, idx, out } => c::gather_rows::forward(&p, &src.borrow(), &idx.borrow(), &mut out.borrow_mut()),
+            PipeOp::PairScore { p, logits, pairs, rec, stats, score } => {
+                c::pair_score::forward(&p, &logits.borrow(), &pairs.borrow(), &rec.borrow(), &stats.borrow(), &mut score.borrow_mut())
+            }
+            PipeOp::TopK { p, scores, sel, stats, work: _ } => {
+                c::topk::forward(&p, &scores.borrow(), &mut sel.borrow_mut(), &mut stats.borrow_mut())
+            }
+            PipeOp::Unique { p, sel, pairs, slots, uniq, stats, map: _ } => c::unique::forward(
+                &p,
+                &sel.borrow(),
+                &pairs.borrow(),
+                &mut slots.borrow_mut(),
+                &mut uniq.borrow_mut(),
+                &mut stats.borrow_mut(),
+            ),
+            PipeOp::MppiSample { p, base, mu, sigma, stats, xi, pose, crop } => c::mppi_sample::forward(
+                &p,
+                &base.borrow(),
+                &mu.borrow(),
+                &sigma.borrow(),
+                &stats.borrow(),
+                &mut xi.borrow_mut(),
+                &mut pose.borrow_mut(),
+                &mut crop.borrow_mut(),
+            ),
+            PipeOp::Crop { p, crops, cloud, rec, scratch: _, pts, counts, rec_out } => c::crop::forward(
+                &p,
+                crops,
+                &cloud.borrow(),
+                &rec.borrow(),
+                &mut pts.borrow_mut(),
+                &mut counts.borrow_mut(),
+                &mut rec_out.borrow_mut(),
+            ),
+            PipeOp::CropMask { p, counts, planes } => c::crop_mask::forward(&p, &counts.borrow(), &mut planes.borrow_mut()),
+            PipeOp::MppiCost { p, logits, xi, cost } => c::mppi_cost::forward(&p, &logits.borrow(), &xi.borrow(), &mut cost.borrow_mut()),
+            PipeOp::MppiUpdate { p, cost, xi, stats, mu, sigma } => {
+                c::mppi_update::forward(&p, &cost.borrow(), &xi.borrow(), &stats.borrow(), &mut mu.borrow_mut(), &mut sigma.borrow_mut())
+            }
+            PipeOp::FinalPairs { p, slots, scores, poses, cand, uniq, evals, out, fscore } => c::final_pairs::forward(
+                &p,
+                &slots.borrow(),
+                &scores.borrow(),
+                &poses.borrow(),
+                &cand.borrow(),
+                &uniq.borrow(),
+                &evals.borrow(),
+                &mut out.borrow_mut(),
+                &mut fscore.borrow_mut(),
+            ),
+        }
+        Ok(())
     }
 }
 
@@ -292,5 +404,49 @@ impl Backend for GpuBackend {
         let y = self.out((p.pairs * p.hid) as usize)?;
         kernels::critic_pairs::record(&self.stream, p, pairs, u, v, &y)?;
         Ok(y)
+    }
+    fn alloc(&self, n: usize) -> Result<GpuTensor> {
+        self.out(n)
+    }
+    fn sync(&self) {
+        self.stream.flush();
+        self.ctx.sync();
+    }
+    fn pipe(&self, op: PipeOp<'_, GpuTensor>) -> Result<()> {
+        use kernels::groups_1d as g1;
+        let s = &self.stream;
+        let one = [1, 1, 1];
+        match op {
+            PipeOp::Fps { p, records, contacts, cand, stats, dist } => {
+                kernels::fps::record(s, &p, &[records, contacts, cand, stats, dist], one)?
+            }
+            PipeOp::GatherRows { p, src, idx, out } => {
+                kernels::gather_rows::record(s, &p, &[src, idx, out], g1((p.rows * p.width) as usize, 256))?
+            }
+            PipeOp::PairScore { p, logits, pairs, rec, stats, score } => {
+                kernels::pair_score::record(s, &p, &[logits, pairs, rec, stats, score], g1(p.pairs as usize, 256))?
+            }
+            PipeOp::TopK { p, scores, sel, stats, work } => kernels::topk::record(s, &p, &[scores, sel, stats, work], one)?,
+            PipeOp::Unique { p, sel, pairs, slots, uniq, stats, map } => {
+                kernels::unique::record(s, &p, &[sel, pairs, slots, uniq, stats, map], one)?
+            }
+            PipeOp::MppiSample { p, base, mu, sigma, stats, xi, pose, crop } => {
+                kernels::mppi_sample::record(s, &p, &[base, mu, sigma, stats, xi, pose, crop], g1((p.grasps * p.samples) as usize, 64))?
+            }
+            PipeOp::Crop { p, crops, cloud, rec, scratch, pts, counts, rec_out } => {
+                kernels::crop::record(s, &p, &[cloud, rec, scratch, pts, counts, rec_out], crate::gpu::split_groups(crops as u32))?
+            }
+            PipeOp::CropMask { p, counts, planes } => {
+                kernels::crop_mask::record(s, &p, &[counts, planes], g1((p.crops * p.per) as usize, 256))?
+            }
+            PipeOp::MppiCost { p, logits, xi, cost } => kernels::mppi_cost::record(s, &p, &[logits, xi, cost], g1(p.crops as usize, 64))?,
+            PipeOp::MppiUpdate { p, cost, xi, stats, mu, sigma } => {
+                kernels::mppi_update::record(s, &p, &[cost, xi, stats, mu, sigma], g1(p.grasps as usize, 64))?
+            }
+            PipeOp::FinalPairs { p, slots, scores, poses, cand, uniq, evals, out, fscore } => {
+                kernels::final_pairs::record(s, &p, &[slots, scores, poses, cand, uniq, evals, out, fscore], g1(p.k as usize, 64))?
+            }
+        }
+        Ok(())
     }
 }

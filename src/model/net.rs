@@ -219,11 +219,27 @@ impl<B: Backend> Net<B> {
     /// Local encoder over `crops` crops at once: `pts [crops][n_local][3]` in local
     /// normalized coords; `crop_rec [crops][16]` (R row-major, crop centre, crop
     /// size, scene index, pad); `scenes [S][4]` (centre, scene size); `global`
-    /// the scenes' `T_global_post`. Returns `T_local_post [crops][3][c_dim][Rl][Rl]`.
-    /// With `cfg.local.residual == false` the global field is not added.
-    pub fn local_encode(&self, pts: &B::T, crops: usize, crop_rec: &B::T, scenes: &B::T, global: &B::T) -> Result<B::T> {
+    /// the scenes' `T_global_post`; `counts [crops]` points in each crop before
+    /// resampling, when known: crops with 0 get zero point features (SPEC §3.6).
+    /// Returns `T_local_post [crops][3][c_dim][Rl][Rl]`. With
+    /// `cfg.local.residual == false` the global field is not added.
+    pub fn local_encode(
+        &self,
+        pts: &B::T,
+        crops: usize,
+        crop_rec: &B::T,
+        scenes: &B::T,
+        global: &B::T,
+        counts: Option<&B::T>,
+    ) -> Result<B::T> {
         let n = self.cfg.local.n_local;
         let pre = self.encode_points(Family::Local, pts, crops, n)?;
+        if let Some(c) = counts {
+            let rl = self.cfg.local.plane_res;
+            let per = (3 * self.cfg.net.c_dim() * rl * rl) as u32;
+            let p = crate::kernels::crop_mask::CropMaskParams { crops: crops as u32, per, ..Default::default() };
+            self.backend.pipe(super::backend::PipeOp::CropMask { p, counts: c, planes: &pre })?;
+        }
         if self.cfg.local.residual {
             let p = LocalResidualParams {
                 crops: crops as u32,

@@ -66,6 +66,7 @@ fn local_encoder_with_residual_matches_cpu_and_the_residual_matters() {
                 &cpu.backend.upload(&rec).unwrap(),
                 &cpu.backend.upload(&scenes).unwrap(),
                 &tc,
+                None,
             )
             .unwrap();
         let lg = g
@@ -75,6 +76,7 @@ fn local_encoder_with_residual_matches_cpu_and_the_residual_matters() {
                 &g.backend.upload(&rec).unwrap(),
                 &g.backend.upload(&scenes).unwrap(),
                 &tg,
+                None,
             )
             .unwrap();
         (cpu.backend.read(&lc).unwrap(), g.backend.read(&lg).unwrap())

@@ -9,5 +9,6 @@ mod analytic;
 mod common;
 mod encoder;
 mod parity;
+mod pipeline;
 mod shaders;
 mod weights;

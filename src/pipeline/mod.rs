@@ -1,0 +1,139 @@
+//! The inference pipeline of SPEC §4–5: a partial cloud in, refined
+//! force-closure grasp pairs out. Every stage after resampling runs as kernels
+//! on the engine's backend (GPU, or the CPU reference path with the same code
+//! and the same counter-based RNG); only the final pairs and a few counters
+//! are read back.
+//!
+//! Entry points: [`Engine::new`] / [`Engine::from_parts`] (weights uploaded
+//! once), [`Engine::grasp`] (one scene), [`Engine::grasp_batch`] (several).
+
+mod input;
+mod result;
+mod stages;
+
+pub use input::{resample, validate_cloud};
+pub use result::{Grasp, GraspPair, GraspResult, StageCounts};
+
+use std::path::Path;
+use std::sync::Arc;
+
+use crate::error::{Error, ModelError, Result};
+use crate::gpu::GpuContext;
+use crate::model::config::InferenceConfig;
+use crate::model::{Config, CpuBackend, GpuBackend, Net, Weights};
+
+/// Which device the engine should use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DeviceChoice {
+    /// A wgpu adapter if one exists, else the CPU reference path (said once, on stderr).
+    Auto,
+    /// A wgpu adapter or an error.
+    Gpu,
+    /// The CPU reference path.
+    Cpu,
+}
+
+enum Dev {
+    Gpu(Net<GpuBackend>, stages::Fixed<GpuBackend>),
+    Cpu(Net<CpuBackend>, stages::Fixed<CpuBackend>),
+}
+
+/// A loaded model on a device, reused across calls.
+pub struct Engine {
+    cfg: Config,
+    dev: Dev,
+    path: String,
+}
+
+impl Engine {
+    /// Load `dir/config.json` and `dir/model.safetensors` (validated) and put them on a device.
+    pub fn new(dir: &Path, device: DeviceChoice) -> Result<Self> {
+        let cpath = dir.join("config.json");
+        let text = std::fs::read_to_string(&cpath).map_err(|source| ModelError::Io { path: cpath.display().to_string(), source })?;
+        let cfg: Config =
+            serde_json::from_str(&text).map_err(|e| ModelError::Config { path: cpath.display().to_string(), reason: e.to_string() })?;
+        cfg.validate().map_err(|reason| ModelError::Config { path: cpath.display().to_string(), reason })?;
+        let w = Weights::load(&cfg, &dir.join("model.safetensors"))?;
+        Self::from_parts(cfg, &w, device)
+    }
+
+    /// Put an in-memory config + weights on a device.
+    pub fn from_parts(cfg: Config, w: &Weights, device: DeviceChoice) -> Result<Self> {
+        cfg.validate().map_err(|reason| ModelError::Config { path: "<memory>".into(), reason })?;
+        let gpu = match device {
+            DeviceChoice::Cpu => None,
+            DeviceChoice::Gpu => Some(GpuContext::from_env()?),
+            DeviceChoice::Auto => match GpuContext::from_env() {
+                Ok(c) => Some(c),
+                Err(e) => {
+                    eprintln!("partialbigrasp: {e}; running the CPU reference path (slow, single-threaded)");
+                    None
+                }
+            },
+        };
+        let (dev, path) = match gpu {
+            Some(ctx) => {
+                let ctx = Arc::new(ctx);
+                let path = format!("GPU: {}", ctx.describe());
+                let net = Net::new(GpuBackend::new(&ctx), &cfg, w)?;
+                let fixed = stages::Fixed::new(&net, &w.get("gripper.outer_points").data, &w.get("gripper.inner_points").data)?;
+                (Dev::Gpu(net, fixed), path)
+            }
+            None => {
+                let net = Net::new(CpuBackend, &cfg, w)?;
+                let fixed = stages::Fixed::new(&net, &w.get("gripper.outer_points").data, &w.get("gripper.inner_points").data)?;
+                (Dev::Cpu(net, fixed), "CPU reference path".to_string())
+            }
+        };
+        Ok(Self { cfg, dev, path })
+    }
+
+    /// The model's config.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    /// What runs: the adapter, or the CPU reference path.
+    pub fn device(&self) -> &str {
+        &self.path
+    }
+
+    /// Grasp pairs for one world-frame cloud (`[N][3]`, metres, +z up), with the
+    /// config's inference settings or `opts` overriding them.
+    pub fn grasp(&self, cloud: &[[f32; 3]], opts: Option<&InferenceConfig>) -> Result<GraspResult> {
+        let o = opts.unwrap_or(&self.cfg.inference);
+        validate_opts(&self.cfg, o)?;
+        validate_cloud(cloud)?;
+        let pts = resample(cloud, o.n_points, o.seed);
+        let mut r = match &self.dev {
+            Dev::Gpu(net, f) => stages::run(net, f, &pts, o)?,
+            Dev::Cpu(net, f) => stages::run(net, f, &pts, o)?,
+        };
+        r.device = self.path.clone();
+        r.input_points = cloud.len();
+        Ok(r)
+    }
+
+    /// Several scenes, one after another on the same device buffers and pipelines.
+    pub fn grasp_batch(&self, clouds: &[Vec<[f32; 3]>], opts: Option<&InferenceConfig>) -> Result<Vec<GraspResult>> {
+        clouds.iter().map(|c| self.grasp(c, opts)).collect()
+    }
+}
+
+fn validate_opts(cfg: &Config, o: &InferenceConfig) -> Result<()> {
+    let bad = |m: String| Err(Error::Input(m));
+    if o.n_points < 64 {
+        return bad(format!("n_points = {} must be ≥ 64", o.n_points));
+    }
+    if o.n_candidates < 2 || o.n_candidates > 4096 {
+        return bad(format!("n_candidates = {} must be in 2..=4096", o.n_candidates));
+    }
+    if o.k_pairs == 0 || o.n_pairs_out == 0 || o.mppi_samples == 0 {
+        return bad("k_pairs, n_pairs_out and mppi_samples must be ≥ 1".into());
+    }
+    if !(o.lambda > 0.0) {
+        return bad(format!("lambda = {} must be > 0", o.lambda));
+    }
+    let _ = cfg;
+    Ok(())
+}

@@ -1,0 +1,70 @@
+//! What the pipeline returns.
+use serde::Serialize;
+
+/// One refined grasp of a pair (world frame, SPEC §1 gripper frame).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Grasp {
+    /// 4×4 row-major pose: columns of R are baseline, approach, baseline × approach; t at the palm.
+    pub pose: [[f32; 4]; 4],
+    /// Opening width (m): 2·|predicted offset|, at most the gripper's max width.
+    pub width: f32,
+    /// Graspability p_g of the contact it came from.
+    pub graspability: f32,
+    /// Refinement cost J at the initial pose.
+    pub cost_before: f32,
+    /// Refinement cost J at the refined pose.
+    pub cost_after: f32,
+    /// Max predicted occupancy at the outer (collision) points, refined pose.
+    pub max_outer_occupancy: f32,
+    /// Max predicted occupancy at the inner (contact) points, refined pose.
+    pub max_inner_occupancy: f32,
+    /// Index of the contact in the resampled cloud.
+    pub contact_index: usize,
+}
+
+/// A bimanual grasp pair.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct GraspPair {
+    /// Symmetric critic score in [0, 1].
+    pub score: f32,
+    /// First grasp.
+    pub a: Grasp,
+    /// Second grasp.
+    pub b: Grasp,
+}
+
+/// How many items each stage kept.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct StageCounts {
+    /// Contacts with p_g above the threshold.
+    pub graspable_contacts: usize,
+    /// Candidates after farthest-point sampling.
+    pub candidates: usize,
+    /// Pairs kept after the critic (top k_pairs of those far enough apart).
+    pub top_pairs: usize,
+    /// Unique grasps refined.
+    pub refined_grasps: usize,
+    /// Pairs whose two grasps pass the occupancy validation (before the final cut).
+    pub valid_pairs: usize,
+}
+
+/// The pipeline's answer for one scene.
+#[derive(Clone, Debug, Serialize)]
+pub struct GraspResult {
+    /// Pairs, best first.
+    pub pairs: Vec<GraspPair>,
+    /// Per-stage counts.
+    pub counts: StageCounts,
+    /// Why fewer pairs than requested came out, if so.
+    pub reason: Option<String>,
+    /// Per-stage wall time (s), stages synchronized at their boundaries.
+    pub timings: Vec<(String, f64)>,
+    /// What ran.
+    pub device: String,
+    /// Points in the input cloud.
+    pub input_points: usize,
+    /// MPPI samples evaluated (grasps × samples × iterations).
+    pub mppi_samples: usize,
+    /// Refinement mode that ran.
+    pub refine: String,
+}

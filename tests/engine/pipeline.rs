@@ -1,0 +1,112 @@
+//! The pipeline end to end on random weights: GPU vs CPU reference agree,
+//! determinism, and the shape of the answer.
+use partialbigrasp::model::config::Refine;
+use partialbigrasp::model::rng::SplitMix64;
+use partialbigrasp::model::weights::random_weights;
+use partialbigrasp::{Config, DeviceChoice, Engine, GraspResult};
+
+/// A 0.5 × 0.3 × 0.4 m box's visible faces (top, front, one side), 1500 points.
+pub fn box_cloud(seed: u64) -> Vec<[f32; 3]> {
+    let mut r = SplitMix64::new(seed);
+    let (sx, sy, sz) = (0.5f32, 0.3f32, 0.4f32);
+    (0..1500)
+        .map(|i| {
+            let (u, v) = (r.next_f32(), r.next_f32());
+            match i % 3 {
+                0 => [(u - 0.5) * sx, (v - 0.5) * sy, sz],
+                1 => [(u - 0.5) * sx, -0.5 * sy, v * sz],
+                _ => [0.5 * sx, (u - 0.5) * sy, v * sz],
+            }
+        })
+        .collect()
+}
+
+/// Small settings: every stage runs, fast on 2 cores.
+pub fn small() -> Config {
+    let mut c = Config::small();
+    c.plane_res = 16;
+    c.local.plane_res = 8;
+    c.local.n_local = 64;
+    let i = &mut c.inference;
+    i.n_points = 384;
+    i.n_candidates = 24;
+    i.k_pairs = 30;
+    i.n_pairs_out = 10;
+    i.mppi_samples = 4;
+    i.mppi_iters = 2;
+    // random weights: accept every contact and every pose, so pairs come out
+    i.grasp_threshold = 0.0;
+    i.max_outer_occ = 1.01;
+    i.min_inner_occ = -0.01;
+    c
+}
+
+fn run(dev: DeviceChoice, cfg: &Config, refine: Refine) -> GraspResult {
+    let w = random_weights(cfg, 5);
+    let e = Engine::from_parts(cfg.clone(), &w, dev).unwrap();
+    let mut o = cfg.inference.clone();
+    o.refine = refine;
+    e.grasp(&box_cloud(1), Some(&o)).unwrap()
+}
+
+#[test]
+fn gpu_and_cpu_paths_select_the_same_pairs_with_close_poses() {
+    crate::common::gpu();
+    let cfg = small();
+    for refine in [Refine::Local, Refine::Global, Refine::None] {
+        let g = run(DeviceChoice::Gpu, &cfg, refine);
+        let c = run(DeviceChoice::Cpu, &cfg, refine);
+        assert_eq!(g.counts, c.counts, "{refine:?}: stage counts");
+        assert_eq!(g.pairs.len(), cfg.inference.n_pairs_out, "{refine:?}: {:?}", g.reason);
+        for (i, (pg, pc)) in g.pairs.iter().zip(&c.pairs).enumerate() {
+            assert_eq!((pg.a.contact_index, pg.b.contact_index), (pc.a.contact_index, pc.b.contact_index), "{refine:?} pair {i}");
+            assert!((pg.score - pc.score).abs() < 1e-3, "{refine:?} pair {i} score {} vs {}", pg.score, pc.score);
+            for (x, y) in [(&pg.a, &pc.a), (&pg.b, &pc.b)] {
+                for r in 0..3 {
+                    for k in 0..4 {
+                        let tol = if k == 3 { 2e-3 } else { 1e-2 };
+                        assert!(
+                            (x.pose[r][k] - y.pose[r][k]).abs() < tol,
+                            "{refine:?} pair {i} pose[{r}][{k}]: {} vs {}",
+                            x.pose[r][k],
+                            y.pose[r][k]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_same_input_and_seed_give_identical_results_and_orthonormal_poses() {
+    crate::common::gpu();
+    let cfg = small();
+    let a = run(DeviceChoice::Gpu, &cfg, Refine::Local);
+    let b = run(DeviceChoice::Gpu, &cfg, Refine::Local);
+    assert_eq!(serde_json::to_string(&a.pairs).unwrap(), serde_json::to_string(&b.pairs).unwrap());
+    assert!(a.mppi_samples > 0);
+    for p in &a.pairs {
+        assert!(p.score >= 0.0 && p.score <= 1.0);
+        for g in [&p.a, &p.b] {
+            let m = glam::Mat3::from_cols_array(&[
+                g.pose[0][0],
+                g.pose[1][0],
+                g.pose[2][0],
+                g.pose[0][1],
+                g.pose[1][1],
+                g.pose[2][1],
+                g.pose[0][2],
+                g.pose[1][2],
+                g.pose[2][2],
+            ]);
+            assert!((m.determinant() - 1.0).abs() < 1e-4);
+            assert!((m.transpose() * m - glam::Mat3::IDENTITY).to_cols_array().iter().all(|e| e.abs() < 1e-4));
+        }
+        let ca = glam::Vec3::new(p.a.pose[0][3], p.a.pose[1][3], p.a.pose[2][3]);
+        let cb = glam::Vec3::new(p.b.pose[0][3], p.b.pose[1][3], p.b.pose[2][3]);
+        assert!(ca.is_finite() && cb.is_finite());
+    }
+    // refinement moved the grasps
+    assert!(a.pairs.iter().any(|p| (p.a.cost_before - p.a.cost_after).abs() > 1e-6));
+}
