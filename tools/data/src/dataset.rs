@@ -15,7 +15,7 @@ use partialbigrasp::geometry::gripper::GripperConfig;
 use partialbigrasp::geometry::se3::{rigid_inverse, to_row_major};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
@@ -175,7 +175,7 @@ pub fn generate_object(id: &str, dir: &Path, source: Source, n_views: usize, see
     }
     t.vec3("surface_points", &surface_pts);
     t.vec3("surface_normals", &surface.iter().map(|s| s.1).collect::<Vec<_>>());
-    let meta = HashMap::from([
+    let meta = BTreeMap::from([
         ("object".to_string(), id.to_string()),
         ("frame".to_string(), "world, z up, metres".to_string()),
     ]);

@@ -3,7 +3,7 @@
 use anyhow::{Context, Result};
 use glam::Vec3;
 use safetensors::tensor::{Dtype, TensorView};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::io::Write;
 use std::path::Path;
 
@@ -39,8 +39,11 @@ impl Tensors {
         assert_eq!(shape.iter().product::<usize>(), n, "tensor {name}: shape {shape:?} vs {n} values");
         self.items.push((name.to_string(), dt, shape.to_vec(), bytes));
     }
-    /// Writes the file with string metadata.
-    pub fn write(&self, path: &Path, meta: HashMap<String, String>) -> Result<()> {
+    /// Writes the file. The metadata goes into one `__metadata__` entry,
+    /// `info`, as a JSON object with sorted keys, so the bytes are
+    /// reproducible (a multi-key header would follow HashMap order).
+    pub fn write(&self, path: &Path, meta: BTreeMap<String, String>) -> Result<()> {
+        let meta = HashMap::from([("info".to_string(), serde_json::to_string(&meta)?)]);
         let views: Vec<(String, TensorView)> = self
             .items
             .iter()

@@ -11,6 +11,7 @@
 pub mod force;
 pub mod grasps;
 pub mod objects;
+pub mod primitive;
 pub mod rng;
 pub mod solid;
 pub mod dataset;

@@ -107,6 +107,10 @@ fn generate(out: &Path, n: usize, views: usize, seed: u64, threads: usize, cats:
     let total = if cats.is_empty() { 0 } else { n } + mesh_sources.len();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
     let pb = ProgressBar::new(total as u64);
+    // without a terminal the bar is hidden: print a line every ~5 % instead
+    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let step = (total / 20).max(1);
     pb.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} objects, eta {eta} {msg}")?.progress_chars("=> "));
     let t0 = Instant::now();
     let jobs: Vec<usize> = (0..total).collect();
@@ -125,6 +129,10 @@ fn generate(out: &Path, n: usize, views: usize, seed: u64, threads: usize, cats:
                 };
                 let r = generate_object(&id, &out.join("objects").join(&id), source, views, seed, i as u64, cfg);
                 pb.inc(1);
+                let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                if !tty && (k % step == 0 || k == total) {
+                    eprintln!("{k}/{total} objects, {:.0} s", t0.elapsed().as_secs_f32());
+                }
                 if let Ok(s) = &r {
                     pb.set_message(format!("last: {} {} grasps {} pairs", s.category, s.n_grasps, s.n_pairs));
                 }

@@ -239,3 +239,25 @@ fn imported_mesh_plate_gives_grasps_across_its_thickness() {
         assert!((g.width - 0.02).abs() < 1e-3, "width {}", g.width);
     }
 }
+
+#[test]
+fn same_seed_same_files() {
+    let base = std::env::temp_dir().join(format!("pbg-data-det-{}", std::process::id()));
+    let mut cfg = GenConfig::default();
+    cfg.grasp.n_pairs = 100;
+    cfg.grasp.n_surface = 1500;
+    cfg.label.n_occ = 1000;
+    let mut out = Vec::new();
+    for run in 0..2 {
+        let dir = base.join(format!("run{run}"));
+        let prims = build("toolbox", &mut Rng::new(4, 4)).unwrap();
+        generate_object("obj", &dir, Source::Prims { category: "toolbox".into(), prims }, 1, 4, 4, &cfg).unwrap();
+        out.push((
+            std::fs::read(dir.join("grasps.safetensors")).unwrap(),
+            std::fs::read(dir.join("views/view_000.safetensors")).unwrap(),
+        ));
+    }
+    assert!(out[0].0 == out[1].0, "grasps.safetensors differs between runs");
+    assert!(out[0].1 == out[1].1, "view_000.safetensors differs between runs");
+    std::fs::remove_dir_all(&base).ok();
+}
