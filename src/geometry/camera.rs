@@ -4,6 +4,9 @@
 //! A pixel `(u, v)` (column, row; centre of pixel `(i, j)` is `(i + 0.5, j + 0.5)`)
 //! at depth `z` is `p_cam = ((u − cx)/fx · z, (v − cy)/fy · z, z)`, and
 //! `p_world = T_cam_to_world · p_cam`. Depth is the z coordinate, not the ray length.
+//!
+//! Entry points: [`Intrinsics`], [`look_at`], [`backproject`], [`backproject_mm`]
+//! (16-bit millimetre depth + mask), [`Camera::from_json`] (the dataset's camera JSON).
 
 use glam::{Mat3, Mat4, Vec3};
 use serde::{Deserialize, Serialize};
@@ -75,6 +78,48 @@ pub fn backproject(depth: &[f32], k: &Intrinsics, cam_to_world: Mat4) -> (Vec<Ve
     (pts, idx)
 }
 
+/// Back-projects a 16-bit depth image in millimetres (the dataset's and a
+/// RealSense's PNG format; 0 = no return), keeping only pixels whose `mask`
+/// value is non-zero when a mask is given. Returns world points and pixel indices.
+pub fn backproject_mm(depth_mm: &[u16], mask: Option<&[u8]>, k: &Intrinsics, cam_to_world: Mat4) -> (Vec<Vec3>, Vec<u32>) {
+    let depth: Vec<f32> = depth_mm
+        .iter()
+        .enumerate()
+        .map(|(i, &d)| if mask.is_none_or(|m| m.get(i).copied().unwrap_or(0) > 0) { d as f32 * 1e-3 } else { 0.0 })
+        .collect();
+    backproject(&depth, k, cam_to_world)
+}
+
+/// A camera as written in the dataset's `view_VVV_camera.json`: the intrinsics
+/// fields plus `cam_to_world` (row-major 4×4, OpenCV camera axes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Intrinsics.
+    pub k: Intrinsics,
+    /// Camera-to-world transform.
+    pub cam_to_world: Mat4,
+}
+
+impl Camera {
+    /// Parses the camera JSON (`width`, `height`, `fx`, `fy`, `cx`, `cy`,
+    /// `cam_to_world`); other fields are ignored.
+    pub fn from_json(text: &str) -> Result<Self, String> {
+        #[derive(Deserialize)]
+        struct Raw {
+            #[serde(flatten)]
+            k: Intrinsics,
+            cam_to_world: [[f32; 4]; 4],
+        }
+        let raw: Raw = serde_json::from_str(text).map_err(|e| format!("camera JSON: {e}"))?;
+        let m = crate::geometry::se3::from_row_major(raw.cam_to_world);
+        let r = Mat3::from_mat4(m);
+        if !m.is_finite() || (r.determinant() - 1.0).abs() > 1e-3 || !(r.transpose() * r - Mat3::IDENTITY).abs_diff_eq(Mat3::ZERO, 1e-3) {
+            return Err("camera JSON: cam_to_world is not a rigid transform (rotation must be orthonormal, det +1)".into());
+        }
+        Ok(Self { k: raw.k, cam_to_world: m })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -92,5 +137,29 @@ mod tests {
         // image up is world up: a point above the target projects above the centre
         let above = crate::geometry::se3::rigid_inverse(t).transform_point3(Vec3::new(0.0, 0.0, 0.3));
         assert!(k.project(above).unwrap().1 < k.cy);
+    }
+
+    #[test]
+    fn camera_json_and_mm_depth() {
+        let k = Intrinsics::d455(4);
+        let t = look_at(Vec3::new(0.0, -2.0, 0.5), Vec3::ZERO, Vec3::Z).unwrap();
+        let rows = crate::geometry::se3::to_row_major(t);
+        let text = serde_json::json!({"width": k.width, "height": k.height, "fx": k.fx, "fy": k.fy,
+            "cx": k.cx, "cy": k.cy, "cam_to_world": rows, "depth_unit_m": 0.001}).to_string();
+        let cam = Camera::from_json(&text).unwrap();
+        assert_eq!(cam.k, k);
+        assert!((cam.cam_to_world - t).abs_diff_eq(Mat4::ZERO, 1e-6));
+        let mut depth = vec![0u16; (k.width * k.height) as usize];
+        let centre = (k.height / 2 * k.width + k.width / 2) as usize;
+        depth[centre] = 2000;
+        depth[0] = 1500;
+        let mut mask = vec![0u8; depth.len()];
+        mask[centre] = 255;
+        let (pts, idx) = backproject_mm(&depth, Some(&mask), &k, t);
+        assert_eq!(idx, vec![centre as u32]);
+        assert!(((pts[0] - Vec3::new(0.0, -2.0, 0.5)).length() - 2.0).abs() < 0.01);
+        assert_eq!(backproject_mm(&depth, None, &k, t).0.len(), 2);
+        let bad = text.replace("\"fx\"", "\"fz\"");
+        assert!(Camera::from_json(&bad).is_err());
     }
 }
