@@ -1,0 +1,21 @@
+//! `partialbigrasp-train`: the trainer of PartialBiGrasp (paper §4.1,
+//! Appendix B; SPEC §3, §8) on burn's `flex` CPU backend with autodiff.
+//!
+//! - [`model`]: the network of SPEC §3, an implementation independent of the engine's.
+//! - [`weights_io`]: init / save / load through the engine's weights contract.
+//! - [`data`]: the dataset of `tools/data` (views, labels, grasps, pairs).
+//! - [`train`]: the three stages, checkpoints, loss logs and plots.
+//! - [`metrics`]: validation metrics on the val split.
+//! - [`fixture`]: the parity fixture the engine's test reads.
+#![warn(missing_docs)]
+
+pub mod data;
+pub mod fixture;
+pub mod geom;
+pub mod layers;
+pub mod metrics;
+pub mod model;
+pub mod plot;
+pub mod rng;
+pub mod train;
+pub mod weights_io;

@@ -1,0 +1,200 @@
+//! `partialbigrasp-train`: train PartialBiGrasp's three stages, evaluate, and
+//! write the parity fixture. Thin CLI over the library.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use burn::tensor::Device;
+use clap::{Parser, Subcommand};
+use partialbigrasp::model::config::Config;
+use partialbigrasp_train::data::{Dataset, LoadParams};
+use partialbigrasp_train::metrics::evaluate;
+use partialbigrasp_train::train::{run, State, TrainConfig};
+use partialbigrasp_train::weights_io::{init_model, load_dir, save_dir};
+use serde_json::json;
+
+#[derive(Parser)]
+#[command(name = "partialbigrasp-train", about = "Trainer of PartialBiGrasp (burn flex CPU backend)")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Train the three stages (SPEC §8) and write config.json + model.safetensors + metrics.json.
+    Train {
+        /// Dataset root (with dataset.json), from `partialbigrasp-data generate`.
+        #[arg(long)]
+        data: PathBuf,
+        /// Output model directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Network config: `small`, `paper` or a config.json path.
+        #[arg(long, default_value = "small")]
+        config: String,
+        /// Trainer config: `small`, `paper` or a JSON path.
+        #[arg(long, default_value = "small")]
+        train_config: String,
+        /// Override the steps of the three stages, e.g. `1500,600,800`.
+        #[arg(long)]
+        steps: Option<String>,
+        /// Train without the local residual (the paper's "No Residual" ablation).
+        #[arg(long)]
+        no_residual: bool,
+        /// Resume from `out/checkpoint` when it exists.
+        #[arg(long)]
+        resume: bool,
+        /// Start from this model dir (e.g. to retrain only stage 3 on trained global weights).
+        #[arg(long)]
+        init: Option<PathBuf>,
+        /// First stage to run (with --init), 1..=3.
+        #[arg(long, default_value_t = 1)]
+        from_stage: usize,
+        /// Seed (weights, batches).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Use at most this many objects per split (0 = all).
+        #[arg(long, default_value_t = 0)]
+        max_objects: usize,
+        /// Val views evaluated after each stage (0 = all).
+        #[arg(long, default_value_t = 0)]
+        eval_views: usize,
+    },
+    /// Evaluate a model dir (or the untrained init with --random) on a split.
+    Eval {
+        /// Dataset root.
+        #[arg(long)]
+        data: PathBuf,
+        /// Model dir.
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Evaluate the seeded random init of the small config instead.
+        #[arg(long)]
+        random: bool,
+        /// Split.
+        #[arg(long, default_value = "val")]
+        split: String,
+        /// Views (0 = all).
+        #[arg(long, default_value_t = 0)]
+        views: usize,
+    },
+    /// Write the parity fixture (tiny config, trainer-initialised weights, burn forward outputs).
+    Fixture {
+        /// Output directory.
+        #[arg(long, default_value = "tests/fixtures/parity")]
+        out: PathBuf,
+        /// Seed of the weights and the synthetic cloud.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+    },
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(p: &str) -> Result<T> {
+    serde_json::from_str(&std::fs::read_to_string(p).with_context(|| format!("reading {p}"))?).with_context(|| format!("parsing {p}"))
+}
+
+fn load_params(cfg: &Config, seed: u64, max_objects: usize) -> LoadParams {
+    LoadParams { n_points: cfg.inference.n_points, crop_size: cfg.local.crop_size, contact_radius: 0.0075, max_gt: 16, seed, max_objects }
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().cmd {
+        Cmd::Fixture { out, seed } => partialbigrasp_train::fixture::write_fixture(&out, seed),
+        Cmd::Eval { data, model, random, split, views } => {
+            let dev = Device::flex();
+            let (cfg, m, canon) = match (model, random) {
+                (Some(dir), false) => load_dir(&dir, &dev)?,
+                _ => {
+                    let cfg = Config::small();
+                    let (m, c) = init_model(&cfg, 0, &dev);
+                    (cfg, m, c)
+                }
+            };
+            let ds = Dataset::load(&data, &split, &load_params(&cfg, 1, 0))?;
+            let met = evaluate(&m, &cfg, &canon, &ds, views, &dev);
+            println!("{}", serde_json::to_string_pretty(&met)?);
+            Ok(())
+        }
+        Cmd::Train { data, out, config, train_config, steps, no_residual, resume, init, from_stage, seed, max_objects, eval_views } => {
+            let mut cfg = match config.as_str() {
+                "small" => Config::small(),
+                "paper" => Config::paper(),
+                p => read_json(p)?,
+            };
+            let mut tc = match train_config.as_str() {
+                "small" => TrainConfig::small(),
+                "paper" => TrainConfig::paper(),
+                p => read_json(p)?,
+            };
+            tc.seed = seed;
+            if let Some(s) = steps {
+                let v: Vec<usize> = s.split(',').map(|x| x.trim().parse()).collect::<Result<_, _>>().context("--steps: three integers, e.g. 1500,600,800")?;
+                anyhow::ensure!(v.len() == 3, "--steps: three integers, e.g. 1500,600,800");
+                tc.steps = [v[0], v[1], v[2]];
+            }
+            if no_residual {
+                cfg.local.residual = false;
+                cfg.name = format!("{}-no-residual", cfg.name);
+            }
+            cfg.validate().map_err(anyhow::Error::msg)?;
+            train(&data, &out, &cfg, &tc, resume, init.as_deref(), from_stage, max_objects, eval_views)
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, resume: bool, init: Option<&Path>, from_stage: usize, max_objects: usize, eval_views: usize) -> Result<()> {
+    let dev = Device::flex().autodiff();
+    let t0 = Instant::now();
+    let lp = load_params(cfg, tc.seed, max_objects);
+    let train_ds = Dataset::load(data, "train", &lp)?;
+    let val_ds = Dataset::load(data, "val", &LoadParams { seed: 1, ..lp.clone() })?;
+    let load_s = t0.elapsed().as_secs_f64();
+    eprintln!("loaded {} train views ({} objects), {} val views in {load_s:.1} s", train_ds.views.len(), train_ds.objects.len(), val_ds.views.len());
+    std::fs::create_dir_all(out)?;
+    std::fs::write(out.join("train_config.json"), serde_json::to_string_pretty(tc)?)?;
+    let ck = out.join("checkpoint");
+    let metrics_path = out.join("metrics.json");
+    let mut report: serde_json::Value = if resume && metrics_path.exists() { read_json(&metrics_path.display().to_string())? } else { json!({}) };
+    let (mut model, canon, mut st) = if resume && ck.join("state.json").exists() {
+        let (_, m, c) = load_dir(&ck, &dev)?;
+        let st: State = read_json(&ck.join("state.json").display().to_string())?;
+        eprintln!("resuming stage {} at step {}", st.stage, st.step);
+        (m, c, st)
+    } else if let Some(dir) = init {
+        let (_, m, c) = load_dir(dir, &dev)?;
+        (m, c, State { stage: from_stage, step: 0, seconds: [0.0; 3], final_loss: [f32::NAN; 3] })
+    } else {
+        let (m, c) = init_model(cfg, tc.seed, &dev);
+        (m, c, State { stage: 1, step: 0, seconds: [0.0; 3], final_loss: [f32::NAN; 3] })
+    };
+    if report.get("untrained").is_none() && init.is_none() {
+        let (m0, c0) = init_model(cfg, tc.seed, &Device::flex());
+        let met = evaluate(&m0, cfg, &c0, &val_ds, eval_views, &Device::flex());
+        eprintln!("untrained: {}", serde_json::to_string(&met)?);
+        report["untrained"] = serde_json::to_value(&met)?;
+    }
+    for stage in st.stage..=3 {
+        let (m, s) = run(out, cfg, tc, &canon, &train_ds, model, st, Some(stage), &dev)?;
+        model = m;
+        st = s;
+        let met = evaluate(&model, cfg, &canon, &val_ds, eval_views, &Device::flex());
+        eprintln!("after stage {stage}: {}", serde_json::to_string(&met)?);
+        report[format!("after_stage{stage}")] = serde_json::to_value(&met)?;
+        report["seconds_per_stage"] = json!(st.seconds);
+        report["final_running_loss"] = json!(st.final_loss);
+        std::fs::write(&metrics_path, serde_json::to_string_pretty(&report)?)?;
+        save_dir(out, cfg, &model)?;
+    }
+    report["dataset"] = json!({"root": data.display().to_string(), "train_views": train_ds.views.len(), "train_objects": train_ds.objects.len(), "val_views": val_ds.views.len(), "val_objects": val_ds.objects.len()});
+    report["steps"] = json!(tc.steps);
+    report["batch"] = json!(tc.batch);
+    report["residual"] = json!(cfg.local.residual);
+    report["total_seconds"] = json!(t0.elapsed().as_secs_f64());
+    std::fs::write(&metrics_path, serde_json::to_string_pretty(&report)?)?;
+    save_dir(out, cfg, &model)?;
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}

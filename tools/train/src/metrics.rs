@@ -1,0 +1,197 @@
+//! Validation metrics on a split (the val split after each stage):
+//! occupancy IoU (global and local, logit > 0), graspability precision /
+//! recall at p_g > 0.8, control-point error of the predicted poses at
+//! positive contacts (mm, min over the GT grasps at that contact, mean over
+//! the control points), critic accuracy (score > 0.5) and average precision
+//! with the inference score (mean of both orders, SPEC §3.5).
+
+use burn::module::Module;
+use burn::tensor::{Device, Tensor};
+use glam::Vec3;
+use partialbigrasp::model::config::Config;
+use serde::Serialize;
+
+use crate::data::{Dataset, View};
+use crate::geom::pose_from_heads;
+use crate::model::Model;
+use crate::rng::Rng;
+use crate::train::{batch_points, make_crop};
+use crate::weights_io::Canon;
+
+/// The metrics JSON.
+#[derive(Serialize, Debug, Clone, Default)]
+pub struct Metrics {
+    /// Views evaluated.
+    pub views: usize,
+    /// Global occupancy IoU.
+    pub occ_iou_global: f32,
+    /// Local occupancy IoU (crops around true and perturbed grasps).
+    pub occ_iou_local: f32,
+    /// Graspability precision at p_g > 0.8.
+    pub gsp_precision: f32,
+    /// Graspability recall at p_g > 0.8.
+    pub gsp_recall: f32,
+    /// Fraction of labelled points that are positive (the precision of a constant "yes").
+    pub gsp_positive_rate: f32,
+    /// Mean control-point error at positive contacts (mm).
+    pub cp_error_mm_mean: f32,
+    /// Median control-point error at positive contacts (mm).
+    pub cp_error_mm_median: f32,
+    /// Critic accuracy (score > 0.5) on visible pairs.
+    pub critic_accuracy: f32,
+    /// Critic average precision on visible pairs.
+    pub critic_ap: f32,
+    /// Fraction of visible pairs that are force-closure positives.
+    pub critic_positive_rate: f32,
+}
+
+fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32")
+}
+
+fn iou(tp: usize, fp: usize, fne: usize) -> f32 {
+    tp as f32 / (tp + fp + fne).max(1) as f32
+}
+
+/// Average precision (area under the precision-recall steps) of scores vs labels.
+pub fn average_precision(scores: &[f32], labels: &[bool]) -> f32 {
+    let mut idx: Vec<usize> = (0..scores.len()).collect();
+    idx.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]));
+    let npos = labels.iter().filter(|&&l| l).count();
+    if npos == 0 {
+        return 0.0;
+    }
+    let (mut tp, mut ap) = (0usize, 0.0f32);
+    for (k, &i) in idx.iter().enumerate() {
+        if labels[i] {
+            tp += 1;
+            ap += tp as f32 / (k + 1) as f32;
+        }
+    }
+    ap / npos as f32
+}
+
+fn sig(x: f32) -> f32 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+/// Evaluates `model` on every view of `ds` (no gradients; seeded subsampling).
+pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_views: usize, dev: &Device) -> Metrics {
+    let model = model.valid();
+    let mut rng = Rng::new(1234, 99);
+    let (mut otp, mut ofp, mut ofn) = (0, 0, 0);
+    let (mut ltp, mut lfp, mut lfn) = (0, 0, 0);
+    let (mut gtp, mut gfp, mut gfn, mut gpos, mut glab) = (0, 0, 0, 0, 0);
+    let mut cp_err = Vec::new();
+    let (mut cs, mut cl) = (Vec::new(), Vec::new());
+    let thr = (0.8f32 / 0.2).ln();
+    let nviews = ds.views.len().min(if max_views == 0 { usize::MAX } else { max_views });
+    for v in ds.views.iter().take(nviews) {
+        let views: Vec<&View> = vec![v];
+        let (pts, s, centers) = batch_points(cfg, &views);
+        let planes = model.global.encode(&pts, &s, dev);
+        // global occupancy
+        let oi = rng.choose(v.occ_points.len(), 4096);
+        let q: Vec<[f32; 3]> = oi.iter().map(|&i| ((v.occ_points[i] - v.center) / cfg.scene_size).to_array()).collect();
+        let lg = to_vec(model.global.decode(&planes, &q, &vec![0; q.len()]));
+        for (k, &i) in oi.iter().enumerate() {
+            match (lg[k] > 0.0, v.occ_labels[i]) {
+                (true, true) => otp += 1,
+                (true, false) => ofp += 1,
+                (false, true) => ofn += 1,
+                _ => {}
+            }
+        }
+        // graspability on labelled points, and poses at positives
+        let labelled: Vec<usize> = (0..v.cloud.len()).filter(|&i| v.gsp[i] != 255).collect();
+        let pick: Vec<usize> = rng.choose(labelled.len(), 1024).into_iter().map(|k| labelled[k]).collect();
+        let contacts: Vec<Vec3> = pick.iter().map(|&i| v.cloud[i]).collect();
+        if !contacts.is_empty() {
+            let h = model.grasp.forward(&planes, &contacts, &vec![0; contacts.len()], &centers, &canon.query_offsets, cfg.scene_size);
+            let (l, ap, bs, of) = (to_vec(h.logit), to_vec(h.approach), to_vec(h.baseline), to_vec(h.offset));
+            for (k, &i) in pick.iter().enumerate() {
+                let pos = v.gsp[i] == 1;
+                glab += 1;
+                gpos += pos as usize;
+                match (l[k] > thr, pos) {
+                    (true, true) => gtp += 1,
+                    (true, false) => gfp += 1,
+                    (false, true) => gfn += 1,
+                    _ => {}
+                }
+            }
+            let obj = &ds.objects[v.object];
+            for p in &v.positives {
+                if let Some(k) = pick.iter().position(|&i| i == p.point) {
+                    let pose = pose_from_heads(contacts[k], Vec3::from_slice(&ap[3 * k..]), Vec3::from_slice(&bs[3 * k..]), of[k], cfg.gripper.depth);
+                    let e = p
+                        .grasps
+                        .iter()
+                        .map(|&g| {
+                            let gt = obj.grasps[g];
+                            canon.control_points.iter().map(|c| pose.apply(*c).distance(gt.apply(*c))).sum::<f32>() / canon.control_points.len() as f32
+                        })
+                        .fold(f32::INFINITY, f32::min);
+                    cp_err.push(e * 1000.0);
+                }
+            }
+        }
+        // critic on visible pairs (GT poses)
+        let obj = &ds.objects[v.object];
+        let mut prs: Vec<(usize, bool)> = v.pairs_pos.iter().map(|&p| (p, true)).chain(v.pairs_neg.iter().map(|&p| (p, false))).collect();
+        if prs.len() > 256 {
+            let keep = rng.choose(prs.len(), 256);
+            prs = keep.into_iter().map(|k| prs[k]).collect();
+        }
+        if !prs.is_empty() {
+            let poses: Vec<_> = prs.iter().flat_map(|&(p, _)| [obj.grasps[obj.pairs[p][0]], obj.grasps[obj.pairs[p][1]]]).collect();
+            let desc = model.critic.descriptors(&planes, &poses, &vec![0; poses.len()], &centers, &canon.critic_points, cfg.scene_size);
+            let a: Vec<usize> = (0..prs.len()).map(|k| 2 * k).collect();
+            let b: Vec<usize> = (0..prs.len()).map(|k| 2 * k + 1).collect();
+            let ab = to_vec(model.critic.pair_logits(&desc, &a, &b));
+            let ba = to_vec(model.critic.pair_logits(&desc, &b, &a));
+            for (k, &(_, lab)) in prs.iter().enumerate() {
+                cs.push(0.5 * (sig(ab[k]) + sig(ba[k])));
+                cl.push(lab);
+            }
+        }
+        // local occupancy
+        let ci = rng.choose(v.crops.len(), 8);
+        if !ci.is_empty() {
+            let crops: Vec<_> = ci.iter().map(|&c| make_crop(cfg, v, &v.crops[c].pose, 0, &mut rng)).collect();
+            let lp = crate::model::local_encode(&model.local, cfg, &crops, &planes, &centers, cfg.local.residual, dev);
+            let (mut q, mut qb, mut y) = (Vec::new(), Vec::new(), Vec::new());
+            for (k, &c) in ci.iter().enumerate() {
+                for (p, l) in v.crops[c].query.iter().zip(&v.crops[c].labels) {
+                    q.push(*p);
+                    qb.push(k);
+                    y.push(*l);
+                }
+            }
+            let ll = to_vec(model.local.decode(&lp, &q, &qb));
+            for (k, &t) in y.iter().enumerate() {
+                match (ll[k] > 0.0, t) {
+                    (true, true) => ltp += 1,
+                    (true, false) => lfp += 1,
+                    (false, true) => lfn += 1,
+                    _ => {}
+                }
+            }
+        }
+    }
+    cp_err.sort_by(|a, b| a.total_cmp(b));
+    let acc = cs.iter().zip(&cl).filter(|(s, l)| (**s > 0.5) == **l).count() as f32 / cs.len().max(1) as f32;
+    Metrics {
+        views: nviews,
+        occ_iou_global: iou(otp, ofp, ofn),
+        occ_iou_local: iou(ltp, lfp, lfn),
+        gsp_precision: gtp as f32 / (gtp + gfp).max(1) as f32,
+        gsp_recall: gtp as f32 / (gtp + gfn).max(1) as f32,
+        gsp_positive_rate: gpos as f32 / glab.max(1) as f32,
+        cp_error_mm_mean: cp_err.iter().sum::<f32>() / cp_err.len().max(1) as f32,
+        cp_error_mm_median: cp_err.get(cp_err.len() / 2).copied().unwrap_or(f32::NAN),
+        critic_accuracy: acc,
+        critic_ap: average_precision(&cs, &cl),
+        critic_positive_rate: cl.iter().filter(|&&l| l).count() as f32 / cl.len().max(1) as f32,
+    }
+}

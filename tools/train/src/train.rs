@@ -1,0 +1,426 @@
+//! The three training stages of SPEC §8 / paper §4.1 and Appendix B:
+//!
+//! 1. `global` encoder + decoder + grasp heads: occupancy BCE, balanced
+//!    graspability BCE, control-point L1 (min over the GT grasps at that
+//!    contact) and offset L1, pose terms only at positive contacts;
+//! 2. dual-grasp critic on visible pairs, pos/neg balanced, order swapped
+//!    with p = 0.5, global frozen;
+//! 3. `local` encoder + decoder on local occupancy around true and perturbed
+//!    grasps, global frozen (with or without the residual).
+//!
+//! Adam; every step draws its batch from an RNG seeded by (seed, stage,
+//! step), so a run resumed from a checkpoint continues the same sequence.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::activation::relu;
+use burn::tensor::{Device, Tensor, TensorData};
+use glam::Vec3;
+use indicatif::{ProgressBar, ProgressStyle};
+use partialbigrasp::model::config::Config;
+use serde::{Deserialize, Serialize};
+
+use crate::data::{Dataset, View};
+use crate::geom::{crop_points, Pose};
+use crate::model::{local_encode, pose_tensors, transform_points, Crop, Model, Splat};
+use crate::rng::{resample_indices, Rng};
+use crate::weights_io::{save_dir, Canon};
+
+/// Hyper-parameters of the trainer (not of the network: those are [`Config`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TrainConfig {
+    /// Steps of stage 1, 2, 3.
+    pub steps: [usize; 3],
+    /// Views per batch.
+    pub batch: usize,
+    /// Adam learning rate per stage.
+    pub lr: [f64; 3],
+    /// Global occupancy queries per view.
+    pub n_occ: usize,
+    /// Graspability samples per class per view (balanced).
+    pub n_gsp: usize,
+    /// Positive contacts per view with pose losses (≤ n_gsp).
+    pub n_pose: usize,
+    /// Pairs per class per view (stage 2).
+    pub n_pairs: usize,
+    /// Crops per view (stage 3).
+    pub n_crops: usize,
+    /// Local queries per crop (stage 3).
+    pub n_local_q: usize,
+    /// λ_occ, λ_g, λ_cp, λ_off.
+    pub lambda: [f32; 4],
+    /// Seed.
+    pub seed: u64,
+    /// Checkpoint every this many steps.
+    pub ckpt_every: usize,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self::small()
+    }
+}
+
+impl TrainConfig {
+    /// Trains on 2 CPU cores in about an hour (with `Config::small`).
+    pub fn small() -> Self {
+        Self {
+            steps: [1500, 600, 800],
+            batch: 4,
+            lr: [1e-3, 5e-4, 1e-3],
+            n_occ: 1024,
+            n_gsp: 32,
+            n_pose: 24,
+            n_pairs: 16,
+            n_crops: 8,
+            n_local_q: 256,
+            lambda: [1.0, 1.0, 10.0, 10.0],
+            seed: 0,
+            ckpt_every: 250,
+        }
+    }
+    /// The paper's scale (with `Config::paper`), for a machine with a GPU.
+    pub fn paper() -> Self {
+        Self { steps: [60000, 20000, 30000], batch: 16, n_occ: 2048, n_gsp: 128, n_pose: 64, n_pairs: 64, n_crops: 16, n_local_q: 512, ckpt_every: 2000, ..Self::small() }
+    }
+}
+
+/// Numerically stable BCE with logits, mean: `max(x,0) − x·y + log(1 + e^{−|x|})`.
+pub fn bce_logits(x: Tensor<1>, y: &[f32]) -> Tensor<1> {
+    let dev = x.device();
+    let t = Tensor::<1>::from_data(TensorData::new(y.to_vec(), [y.len()]), &dev);
+    (relu(x.clone()) - x.clone() * t + x.abs().neg().exp().log1p()).mean()
+}
+
+fn scalar(t: &Tensor<1>) -> f32 {
+    t.clone().into_data().convert::<f32>().try_to_vec::<f32>().expect("f32")[0]
+}
+
+fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32")
+}
+
+/// Normalized clouds of a batch of views and their splat.
+pub fn batch_points(cfg: &Config, views: &[&View]) -> (Vec<[f32; 3]>, Splat, Vec<Vec3>) {
+    let n = cfg.inference.n_points;
+    let mut pts = Vec::with_capacity(views.len() * n);
+    let mut centers = Vec::new();
+    for v in views {
+        assert_eq!(v.cloud.len(), n);
+        pts.extend(v.cloud.iter().map(|p| ((*p - v.center) / cfg.scene_size).to_array()));
+        centers.push(v.center);
+    }
+    let s = Splat::new(&pts, views.len(), n, cfg.plane_res, &vec![true; views.len()]);
+    (pts, s, centers)
+}
+
+/// Losses of one stage-1 batch (each a scalar tensor).
+pub struct Stage1Loss {
+    /// Total.
+    pub total: Tensor<1>,
+    /// Parts: occ, gsp, cp, off.
+    pub parts: [f32; 4],
+}
+
+/// Stage 1 loss on a batch.
+pub fn stage1_loss(model: &Model, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Dataset, views: &[&View], rng: &mut Rng, dev: &Device) -> Stage1Loss {
+    let (pts, s, centers) = batch_points(cfg, views);
+    let planes = model.global.encode(&pts, &s, dev);
+    // occupancy
+    let mut q = Vec::new();
+    let mut qb = Vec::new();
+    let mut y = Vec::new();
+    for (b, v) in views.iter().enumerate() {
+        for i in rng.choose(v.occ_points.len(), tc.n_occ) {
+            q.push(((v.occ_points[i] - v.center) / cfg.scene_size).to_array());
+            qb.push(b);
+            y.push(v.occ_labels[i] as u8 as f32);
+        }
+    }
+    let l_occ = bce_logits(model.global.decode(&planes, &q, &qb), &y);
+    // graspability, balanced: as many negatives as positives per view
+    let mut contacts = Vec::new();
+    let mut cb = Vec::new();
+    let mut gy = Vec::new();
+    let mut pose_of = Vec::new(); // (contact row, view, positive index)
+    for (b, v) in views.iter().enumerate() {
+        let np = v.positives.len().min(tc.n_gsp);
+        let pos = rng.choose(v.positives.len(), np);
+        for (k, &pi) in pos.iter().enumerate() {
+            if k < tc.n_pose {
+                pose_of.push((contacts.len(), b, pi));
+            }
+            contacts.push(v.cloud[v.positives[pi].point]);
+            cb.push(b);
+            gy.push(1.0);
+        }
+        let nn = if np > 0 { np } else { tc.n_gsp / 4 };
+        for &ni in &rng.choose(v.negatives.len(), nn) {
+            contacts.push(v.cloud[v.negatives[ni]]);
+            cb.push(b);
+            gy.push(0.0);
+        }
+    }
+    let h = model.grasp.forward(&planes, &contacts, &cb, &centers, &canon.query_offsets, cfg.scene_size);
+    let npos = gy.iter().filter(|&&x| x == 1.0).count();
+    let nneg = gy.len() - npos;
+    // balanced BCE: mean over positives + mean over negatives, halved
+    let l_gsp = if npos > 0 && nneg > 0 {
+        let w: Vec<f32> = gy.iter().map(|&t| if t == 1.0 { 0.5 / npos as f32 } else { 0.5 / nneg as f32 } * gy.len() as f32).collect();
+        let dev2 = h.logit.device();
+        let x = h.logit.clone();
+        let t = Tensor::<1>::from_data(TensorData::new(gy.clone(), [gy.len()]), &dev2);
+        let wt = Tensor::<1>::from_data(TensorData::new(w, [gy.len()]), &dev2);
+        ((relu(x.clone()) - x.clone() * t + x.abs().neg().exp().log1p()) * wt).mean()
+    } else {
+        bce_logits(h.logit.clone(), &gy)
+    };
+    let mut total = l_occ.clone() * tc.lambda[0] + l_gsp.clone() * tc.lambda[1];
+    let (mut cp_v, mut off_v) = (0.0, 0.0);
+    if !pose_of.is_empty() {
+        let rows: Vec<i64> = pose_of.iter().map(|x| x.0 as i64).collect();
+        let mp = rows.len();
+        let ridx = Tensor::<1, burn::tensor::Int>::from_data(TensorData::new(rows, [mp]), dev);
+        let sub = crate::model::HeadOut {
+            logit: h.logit.clone().select(0, ridx.clone()),
+            approach: h.approach.clone().select(0, ridx.clone()),
+            baseline: h.baseline.clone().select(0, ridx.clone()),
+            offset: h.offset.clone().select(0, ridx),
+        };
+        let cvec: Vec<f32> = pose_of.iter().flat_map(|&(r, _, _)| contacts[r].to_array()).collect();
+        let ct = Tensor::<2>::from_data(TensorData::new(cvec, [mp, 3]), dev);
+        let (cols, t) = pose_tensors(&sub, &ct, cfg.gripper.depth);
+        let pred = transform_points(&cols, &t, &canon.control_points); // [mp, nc, 3]
+        let nc = canon.control_points.len();
+        let kmax = pose_of.iter().map(|&(_, b, pi)| views[b].positives[pi].grasps.len()).max().unwrap_or(1);
+        let mut gt = vec![0f32; mp * kmax * nc * 3];
+        let mut pen = vec![0f32; mp * kmax];
+        for (m, &(_, b, pi)) in pose_of.iter().enumerate() {
+            let obj = &ds.objects[views[b].object];
+            let gs = &views[b].positives[pi].grasps;
+            for k in 0..kmax {
+                if k >= gs.len() {
+                    pen[m * kmax + k] = 1e3;
+                    continue;
+                }
+                let g = obj.grasps[gs[k]];
+                for (i, cpt) in canon.control_points.iter().enumerate() {
+                    let w = g.apply(*cpt);
+                    gt[((m * kmax + k) * nc + i) * 3..][..3].copy_from_slice(&w.to_array());
+                }
+            }
+        }
+        let gt_t = Tensor::<4>::from_data(TensorData::new(gt, [mp, kmax, nc, 3]), dev);
+        let pen_t = Tensor::<2>::from_data(TensorData::new(pen, [mp, kmax]), dev);
+        let d = (pred.unsqueeze_dim::<4>(1) - gt_t).abs().sum_dim(3).mean_dim(2).reshape([mp, kmax]) + pen_t;
+        let dv = to_vec(d.clone());
+        let l_cp = d.min_dim(1).mean();
+        // offset target of the matched GT grasp, signed along the predicted baseline
+        let bv = to_vec(sub.baseline.clone());
+        let mut tgt = Vec::with_capacity(mp);
+        for (m, &(r, b, pi)) in pose_of.iter().enumerate() {
+            let obj = &ds.objects[views[b].object];
+            let gs = &views[b].positives[pi].grasps;
+            let kbest = (0..gs.len()).min_by(|&i, &j| dv[m * kmax + i].total_cmp(&dv[m * kmax + j])).unwrap_or(0);
+            let g: Pose = obj.grasps[gs[kbest]];
+            let (bg, ag) = (g.r.x_axis, g.r.y_axis);
+            let o = (contacts[r] - g.t - cfg.gripper.depth * ag).dot(bg);
+            let sgn = if Vec3::from_slice(&bv[3 * m..]).dot(bg) >= 0.0 { 1.0 } else { -1.0 };
+            tgt.push(sgn * o);
+        }
+        let tt = Tensor::<1>::from_data(TensorData::new(tgt, [mp]), dev);
+        let l_off = (sub.offset - tt).abs().mean();
+        cp_v = scalar(&l_cp);
+        off_v = scalar(&l_off);
+        total = total + l_cp * tc.lambda[2] + l_off * tc.lambda[3];
+    }
+    Stage1Loss { parts: [scalar(&l_occ), scalar(&l_gsp), cp_v, off_v], total }
+}
+
+/// Stage 2 loss (critic BCE) on a batch; returns (loss, accuracy).
+pub fn stage2_loss(model: &Model, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Dataset, views: &[&View], rng: &mut Rng, dev: &Device) -> Option<(Tensor<1>, f32)> {
+    let (pts, s, centers) = batch_points(cfg, views);
+    let planes = model.global.encode(&pts, &s, dev).detach();
+    let mut poses = Vec::new();
+    let mut pb = Vec::new();
+    let (mut a, mut b, mut y) = (Vec::new(), Vec::new(), Vec::new());
+    for (bi, v) in views.iter().enumerate() {
+        if v.pairs_pos.is_empty() || v.pairs_neg.is_empty() {
+            continue;
+        }
+        let obj = &ds.objects[v.object];
+        for (list, label) in [(&v.pairs_pos, 1.0f32), (&v.pairs_neg, 0.0)] {
+            for _ in 0..tc.n_pairs {
+                let pr = obj.pairs[list[rng.below(list.len())]];
+                let (i, j) = (poses.len(), poses.len() + 1);
+                poses.push(obj.grasps[pr[0]]);
+                poses.push(obj.grasps[pr[1]]);
+                pb.push(bi);
+                pb.push(bi);
+                if rng.chance(0.5) {
+                    a.push(j);
+                    b.push(i);
+                } else {
+                    a.push(i);
+                    b.push(j);
+                }
+                y.push(label);
+            }
+        }
+    }
+    if y.is_empty() {
+        return None;
+    }
+    let desc = model.critic.descriptors(&planes, &poses, &pb, &centers, &canon.critic_points, cfg.scene_size);
+    let logits = model.critic.pair_logits(&desc, &a, &b);
+    let lv = to_vec(logits.clone());
+    let acc = lv.iter().zip(&y).filter(|(l, t)| (**l >= 0.0) == (**t == 1.0)).count() as f32 / y.len() as f32;
+    Some((bce_logits(logits, &y), acc))
+}
+
+/// Crops of a view for the local encoder: points of the resampled cloud in
+/// the crop, resampled to `n_local` (or empty).
+pub fn make_crop(cfg: &Config, v: &View, pose: &Pose, batch: usize, rng: &mut Rng) -> Crop {
+    let inside = crop_points(&v.cloud, pose, cfg.local.d_crop, cfg.local.crop_size);
+    let idx = resample_indices(inside.len(), cfg.local.n_local, rng);
+    Crop { pose: *pose, batch, pts: idx.iter().map(|&i| inside[i].to_array()).collect() }
+}
+
+/// Stage 3 loss (local occupancy BCE) on a batch.
+pub fn stage3_loss(model: &Model, cfg: &Config, tc: &TrainConfig, views: &[&View], rng: &mut Rng, dev: &Device) -> Option<Tensor<1>> {
+    let (pts, s, centers) = batch_points(cfg, views);
+    let planes = model.global.encode(&pts, &s, dev).detach();
+    let mut crops = Vec::new();
+    let (mut q, mut qb, mut y) = (Vec::new(), Vec::new(), Vec::new());
+    for (bi, v) in views.iter().enumerate() {
+        for ci in rng.choose(v.crops.len(), tc.n_crops) {
+            let c = &v.crops[ci];
+            let k = crops.len();
+            crops.push(make_crop(cfg, v, &c.pose, bi, rng));
+            for qi in rng.choose(c.query.len(), tc.n_local_q) {
+                q.push(c.query[qi]);
+                qb.push(k);
+                y.push(c.labels[qi] as u8 as f32);
+            }
+        }
+    }
+    if crops.is_empty() {
+        return None;
+    }
+    let lp = local_encode(&model.local, cfg, &crops, &planes, &centers, cfg.local.residual, dev);
+    Some(bce_logits(model.local.decode(&lp, &q, &qb), &y))
+}
+
+/// Where a run writes: `out/` gets the model dir, `out/logs/stage{k}.csv|png`,
+/// `out/checkpoint/` (model + `state.json`).
+#[derive(Serialize, Deserialize, Debug, Clone)]
+pub struct State {
+    /// Stage being trained (1..=3).
+    pub stage: usize,
+    /// Steps done in that stage.
+    pub step: usize,
+    /// Wall time per stage so far (s).
+    pub seconds: [f64; 3],
+    /// Last running losses per stage.
+    pub final_loss: [f32; 3],
+}
+
+fn write_ckpt(dir: &Path, cfg: &Config, model: &Model, st: &State) -> Result<()> {
+    let ck = dir.join("checkpoint");
+    save_dir(&ck, cfg, model)?;
+    std::fs::write(ck.join("state.json"), serde_json::to_string_pretty(st)?)?;
+    Ok(())
+}
+
+/// Runs the stages from `state` on: trains `model` in place, logs, checkpoints.
+#[allow(clippy::too_many_arguments)]
+pub fn run(out: &Path, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Dataset, mut model: Model, mut st: State, only: Option<usize>, dev: &Device) -> Result<(Model, State)> {
+    let logs = out.join("logs");
+    std::fs::create_dir_all(&logs)?;
+    for stage in st.stage..=3 {
+        if only.is_some_and(|o| o != stage) {
+            continue;
+        }
+        let steps = tc.steps[stage - 1];
+        let start = if stage == st.stage { st.step } else { 0 };
+        st.stage = stage;
+        let csv_path: PathBuf = logs.join(format!("stage{stage}.csv"));
+        let mut csv = std::fs::OpenOptions::new().create(true).append(true).open(&csv_path).with_context(|| format!("opening {}", csv_path.display()))?;
+        if start == 0 {
+            csv.set_len(0)?;
+            let head = match stage {
+                1 => "step,loss,occ,gsp,cp,off,seconds",
+                2 => "step,loss,acc,seconds",
+                _ => "step,loss,seconds",
+            };
+            writeln!(csv, "{head}")?;
+        }
+        let mut optim = AdamConfig::new().init();
+        let pb = ProgressBar::new(steps as u64);
+        pb.set_style(ProgressStyle::with_template(&format!("stage {stage} {{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} eta {{eta}} {{msg}}"))?.progress_chars("=> "));
+        pb.set_position(start as u64);
+        let t0 = Instant::now();
+        let base = st.seconds[stage - 1];
+        let mut run_loss: Option<f32> = None;
+        for step in start..steps {
+            let mut rng = Rng::new(tc.seed, (stage as u64) << 32 | step as u64);
+            let vi: Vec<usize> = (0..tc.batch).map(|_| rng.below(ds.views.len())).collect();
+            let views: Vec<&View> = vi.iter().map(|&i| &ds.views[i]).collect();
+            let (loss, line) = match stage {
+                1 => {
+                    let l = stage1_loss(&model, cfg, tc, canon, ds, &views, &mut rng, dev);
+                    let p = l.parts;
+                    let v = scalar(&l.total);
+                    (Some(l.total), format!("{v},{},{},{},{}", p[0], p[1], p[2], p[3]))
+                }
+                2 => match stage2_loss(&model, cfg, tc, canon, ds, &views, &mut rng, dev) {
+                    Some((l, acc)) => {
+                        let v = scalar(&l);
+                        (Some(l), format!("{v},{acc}"))
+                    }
+                    None => (None, String::new()),
+                },
+                _ => match stage3_loss(&model, cfg, tc, &views, &mut rng, dev) {
+                    Some(l) => {
+                        let v = scalar(&l);
+                        (Some(l), format!("{v}"))
+                    }
+                    None => (None, String::new()),
+                },
+            };
+            if let Some(loss) = loss {
+                let v = scalar(&loss);
+                run_loss = Some(match run_loss {
+                    None => v,
+                    Some(r) => 0.98 * r + 0.02 * v,
+                });
+                let grads = GradientsParams::from_grads(loss.backward(), &model);
+                model = optim.step(tc.lr[stage - 1], model, grads);
+                let secs = base + t0.elapsed().as_secs_f64();
+                writeln!(csv, "{step},{line},{secs:.2}")?;
+            }
+            pb.set_message(format!("loss {:.4}", run_loss.unwrap_or(f32::NAN)));
+            pb.inc(1);
+            st.step = step + 1;
+            st.seconds[stage - 1] = base + t0.elapsed().as_secs_f64();
+            st.final_loss[stage - 1] = run_loss.unwrap_or(f32::NAN);
+            if (step + 1) % tc.ckpt_every == 0 {
+                write_ckpt(out, cfg, &model, &st)?;
+            }
+        }
+        pb.finish();
+        drop(csv);
+        crate::plot::plot_csv(&csv_path, &logs.join(format!("stage{stage}.png")))?;
+        if stage < 3 {
+            st.stage = stage + 1;
+            st.step = 0;
+        }
+        write_ckpt(out, cfg, &model, &st)?;
+    }
+    Ok((model, st))
+}
