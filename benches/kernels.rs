@@ -360,6 +360,43 @@ fn main() {
             cpu_s: c,
         });
     }
+    // local encoder + decoder on one chunk of 128 crops (the MPPI inner loop)
+    {
+        let cfg = Config::small();
+        let w = random_weights(&cfg, 4);
+        let (crops, nl) = (128usize, cfg.local.n_local);
+        let gpts: Vec<f32> = (0..cfg.inference.n_points * 3).map(|_| (rng.next_f32() - 0.5) * 0.9).collect();
+        let lpts: Vec<f32> = (0..crops * nl * 3).map(|_| rng.next_f32() - 0.5).collect();
+        let mut rec = Vec::new();
+        for _ in 0..crops {
+            rec.extend([1.0f32, 0., 0., 0., 1., 0., 0., 0., 1., 0.0, 0.0, 0.0, cfg.local.crop_size, 0.0, 0.0, 0.0]);
+        }
+        let nq = 105usize;
+        let q: Vec<f32> = (0..crops * nq * 3).map(|_| rng.next_f32() - 0.5).collect();
+        let sc = [0.0f32, 0.0, 0.0, cfg.scene_size];
+        let pb = GpuBackend { ctx: ctx.clone(), stream: Stream::profiling(&ctx) };
+        let pnet = Net::new(pb, &cfg, &w).unwrap();
+        let b = &pnet.backend;
+        let tg = pnet.global_encode(&b.upload(&gpts).unwrap(), 1, cfg.inference.n_points).unwrap();
+        b.read(&tg).unwrap();
+        let pnet2 = Net::new(GpuBackend { ctx: ctx.clone(), stream: Stream::profiling(&ctx) }, &cfg, &w).unwrap();
+        let b2 = &pnet2.backend;
+        let tg2 = pnet2.global_encode(&b2.upload(&gpts).unwrap(), 1, cfg.inference.n_points).unwrap();
+        b2.read(&tg2).unwrap();
+        let before: std::collections::BTreeMap<_, _> = b2.stream.profile().into_iter().map(|(k, c, s)| (k, (c, s))).collect();
+        let t = Instant::now();
+        let post = pnet2.local_encode(&b2.upload(&lpts).unwrap(), crops, &b2.upload(&rec).unwrap(), &b2.upload(&sc).unwrap(), &tg2, None).unwrap();
+        let logits = pnet2.decode(partialbigrasp::model::Family::Local, &post, &b2.upload(&q).unwrap(), crops, nq).unwrap();
+        b2.read(&logits).unwrap();
+        let total = t.elapsed().as_secs_f64();
+        println!("local encoder + decoder, {crops} crops × {nl} points, per shader (each dispatch alone), total {:.1} ms:", total * 1e3);
+        for (k, c, s) in b2.stream.profile() {
+            let (c0, s0) = before.get(k).copied().unwrap_or((0, 0.0));
+            if c > c0 {
+                println!("  {k:>16}: {:3} dispatches, {:8.3} ms", c - c0, (s - s0) * 1e3);
+            }
+        }
+    }
     let _: Option<GpuTensor> = None;
 
     println!();

@@ -106,6 +106,9 @@ pub enum Error {
     /// Input data is unusable.
     #[error("invalid input: {0}")]
     Input(String),
+    /// A file could not be read or written.
+    #[error(transparent)]
+    Io(#[from] crate::io::IoError),
 }
 
 /// Result alias for the engine.

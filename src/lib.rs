@@ -17,6 +17,7 @@ pub mod cpu;
 pub mod error;
 pub mod geometry;
 pub mod gpu;
+pub mod io;
 pub mod kernels;
 pub mod model;
 pub mod pipeline;

@@ -3,6 +3,7 @@
 
 pub mod backend;
 pub mod config;
+pub mod count;
 pub mod net;
 pub mod rng;
 pub mod weights;

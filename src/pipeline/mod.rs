@@ -137,3 +137,25 @@ fn validate_opts(cfg: &Config, o: &InferenceConfig) -> Result<()> {
     let _ = cfg;
     Ok(())
 }
+
+/// Exact FLOP and byte counts of each pipeline stage for `cfg` with `opts`
+/// (worst case: every candidate slot and every pair in use), by running the
+/// stages on the counting backend. Returns (stage name, work) in order.
+pub fn stage_work(cfg: &Config, w: &Weights, opts: &InferenceConfig) -> Result<Vec<(String, crate::model::count::Work)>> {
+    use crate::model::count::{CountBackend, Work};
+    let net = Net::new(CountBackend::default(), cfg, w)?;
+    let fixed = stages::Fixed::new(&net, &w.get("gripper.outer_points").data, &w.get("gripper.inner_points").data)?;
+    let pts = vec![[0.0f32; 3]; opts.n_points];
+    let r = stages::run(&net, &fixed, &pts, opts)?;
+    let marks = net.backend.marks();
+    let mut prev = Work::default();
+    Ok(r.timings
+        .iter()
+        .zip(marks)
+        .map(|((name, _), m)| {
+            let d = Work { flops: m.flops - prev.flops, bytes: m.bytes - prev.bytes };
+            prev = m;
+            (name.clone(), d)
+        })
+        .collect())
+}

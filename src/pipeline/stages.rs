@@ -252,8 +252,10 @@ pub fn run<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, pts: &[[f32; 3]], o: &Inf
         Ok((cand_rec, score, slots, uniq, base))
     })?;
 
-    // MPPI refinement (SPEC §5), every grasp slot batched.
-    let u = k;
+    // MPPI refinement (SPEC §5), every unique grasp batched. The one readback
+    // before the end: the unique-grasp count (4 bytes), which sizes the batch so
+    // no crop is encoded for an unused slot. The grasps stay on the device.
+    let u = (b.read(&stats)?[3] as usize).max(1);
     let mut sigma0 = vec![0f32; 36];
     for d in 0..3 {
         sigma0[7 * d] = o.sigma_t[d] * o.sigma_t[d];

@@ -1,0 +1,256 @@
+//! Point-cloud readers: PLY (ascii, binary little/big endian; float or double
+//! x, y, z), NPY (`<f4` / `<f8`, shape `[N, 3]` or `[N, k ≥ 3]`, C order) and
+//! XYZ text (whitespace- or comma-separated, first three columns, `#` comments).
+use std::path::Path;
+
+use super::IoError;
+
+/// Read a cloud, choosing the format by extension (`.ply`, `.npy`, else text).
+pub fn read_cloud(path: &Path) -> Result<Vec<[f32; 3]>, IoError> {
+    let bytes = std::fs::read(path).map_err(|e| IoError::file(path, e))?;
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    match ext.as_str() {
+        "ply" => parse_ply(&bytes).map_err(|r| IoError::format(path, r)),
+        "npy" => parse_npy(&bytes).map_err(|r| IoError::format(path, r)),
+        _ => parse_xyz(&bytes).map_err(|r| IoError::format(path, r)),
+    }
+}
+
+/// Parse XYZ text.
+pub fn parse_xyz(bytes: &[u8]) -> Result<Vec<[f32; 3]>, String> {
+    let text = std::str::from_utf8(bytes).map_err(|_| "not UTF-8 text (expected x y z per line, or use .ply / .npy)".to_string())?;
+    let mut out = Vec::new();
+    for (ln, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') || line.starts_with("//") {
+            continue;
+        }
+        let vals: Vec<&str> = line.split(|c: char| c.is_whitespace() || c == ',').filter(|s| !s.is_empty()).collect();
+        if vals.len() < 3 {
+            return Err(format!("line {}: expected at least 3 numbers, got '{line}'", ln + 1));
+        }
+        let mut p = [0f32; 3];
+        for a in 0..3 {
+            p[a] = vals[a].parse().map_err(|_| format!("line {}: '{}' is not a number", ln + 1, vals[a]))?;
+        }
+        out.push(p);
+    }
+    Ok(out)
+}
+
+/// Parse NPY (version 1–3 headers).
+pub fn parse_npy(b: &[u8]) -> Result<Vec<[f32; 3]>, String> {
+    if b.len() < 10 || &b[..6] != b"\x93NUMPY" {
+        return Err("not an NPY file (bad magic)".into());
+    }
+    let (hlen, start) = if b[6] == 1 { (u16::from_le_bytes([b[8], b[9]]) as usize, 10) } else {
+        if b.len() < 12 {
+            return Err("truncated NPY header".into());
+        }
+        (u32::from_le_bytes([b[8], b[9], b[10], b[11]]) as usize, 12)
+    };
+    let header = std::str::from_utf8(b.get(start..start + hlen).ok_or("truncated NPY header")?).map_err(|_| "bad NPY header")?;
+    let field = |k: &str| -> Option<String> {
+        let i = header.find(&format!("'{k}'"))? + k.len() + 2;
+        let rest = header[i..].trim_start_matches([' ', ':']);
+        Some(rest.to_string())
+    };
+    let descr = field("descr").ok_or("NPY header lacks descr")?;
+    let dtype = descr.trim_start_matches('\'').split('\'').next().unwrap_or("").to_string();
+    if field("fortran_order").map_or(false, |f| f.starts_with("True")) {
+        return Err("Fortran-order NPY is not supported; save with np.ascontiguousarray".into());
+    }
+    let shape_s = field("shape").ok_or("NPY header lacks shape")?;
+    let inner = shape_s.trim_start_matches('(').split(')').next().unwrap_or("");
+    let shape: Vec<usize> = inner.split(',').map(str::trim).filter(|s| !s.is_empty()).map(|s| s.parse().map_err(|_| "bad shape")).collect::<Result<_, _>>()?;
+    if shape.len() != 2 || shape[1] < 3 {
+        return Err(format!("NPY shape {shape:?}: expected [N, 3] (or [N, k ≥ 3], first three columns used)"));
+    }
+    let (n, k) = (shape[0], shape[1]);
+    let data = &b[start + hlen..];
+    let (size, f): (usize, fn(&[u8]) -> f32) = match dtype.as_str() {
+        "<f4" | "=f4" => (4, |x| f32::from_le_bytes([x[0], x[1], x[2], x[3]])),
+        "<f8" | "=f8" => (8, |x| f64::from_le_bytes([x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]]) as f32),
+        ">f4" => (4, |x| f32::from_be_bytes([x[0], x[1], x[2], x[3]])),
+        ">f8" => (8, |x| f64::from_be_bytes([x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]]) as f32),
+        d => return Err(format!("NPY dtype '{d}' is not supported; use float32 or float64")),
+    };
+    if data.len() < n * k * size {
+        return Err(format!("NPY data truncated: {} bytes for shape [{n}, {k}] of {dtype}", data.len()));
+    }
+    Ok((0..n).map(|i| std::array::from_fn(|a| f(&data[(i * k + a) * size..]))).collect())
+}
+
+#[derive(Clone, Copy)]
+enum Ty {
+    I8,
+    U8,
+    I16,
+    U16,
+    I32,
+    U32,
+    F32,
+    F64,
+}
+
+impl Ty {
+    fn parse(s: &str) -> Option<Ty> {
+        Some(match s {
+            "char" | "int8" => Ty::I8,
+            "uchar" | "uint8" => Ty::U8,
+            "short" | "int16" => Ty::I16,
+            "ushort" | "uint16" => Ty::U16,
+            "int" | "int32" => Ty::I32,
+            "uint" | "uint32" => Ty::U32,
+            "float" | "float32" => Ty::F32,
+            "double" | "float64" => Ty::F64,
+            _ => return None,
+        })
+    }
+    fn size(self) -> usize {
+        match self {
+            Ty::I8 | Ty::U8 => 1,
+            Ty::I16 | Ty::U16 => 2,
+            Ty::I32 | Ty::U32 | Ty::F32 => 4,
+            Ty::F64 => 8,
+        }
+    }
+    fn read(self, b: &[u8], le: bool) -> f64 {
+        macro_rules! rd {
+            ($t:ty, $n:expr) => {{
+                let mut a = [0u8; $n];
+                a.copy_from_slice(&b[..$n]);
+                (if le { <$t>::from_le_bytes(a) } else { <$t>::from_be_bytes(a) }) as f64
+            }};
+        }
+        match self {
+            Ty::I8 => b[0] as i8 as f64,
+            Ty::U8 => b[0] as f64,
+            Ty::I16 => rd!(i16, 2),
+            Ty::U16 => rd!(u16, 2),
+            Ty::I32 => rd!(i32, 4),
+            Ty::U32 => rd!(u32, 4),
+            Ty::F32 => rd!(f32, 4),
+            Ty::F64 => rd!(f64, 8),
+        }
+    }
+}
+
+/// Parse PLY: the `vertex` element's `x`, `y`, `z`; other elements are skipped
+/// when they come after the vertices (lists are allowed there).
+pub fn parse_ply(b: &[u8]) -> Result<Vec<[f32; 3]>, String> {
+    let end = b.windows(10).position(|w| w == b"end_header").ok_or("not a PLY file (no end_header)")?;
+    let header = std::str::from_utf8(&b[..end]).map_err(|_| "PLY header is not text")?;
+    let mut lines = header.lines();
+    if lines.next().map(str::trim) != Some("ply") {
+        return Err("not a PLY file (first line is not 'ply')".into());
+    }
+    let mut format = "";
+    let mut n_vert = None;
+    let mut props: Vec<(String, Ty)> = Vec::new();
+    let mut in_vertex = false;
+    let mut before_vertex = false;
+    for l in lines {
+        let t: Vec<&str> = l.split_whitespace().collect();
+        match t.as_slice() {
+            ["format", f, ..] => format = f,
+            ["element", name, count] => {
+                in_vertex = *name == "vertex";
+                if in_vertex {
+                    n_vert = Some(count.parse::<usize>().map_err(|_| "bad vertex count")?);
+                } else if n_vert.is_none() {
+                    before_vertex = true;
+                }
+            }
+            ["property", "list", ..] if in_vertex => return Err("list properties on vertices are not supported".into()),
+            ["property", ty, name] if in_vertex => props.push((name.to_string(), Ty::parse(ty).ok_or(format!("unknown PLY type '{ty}'"))?)),
+            _ => {}
+        }
+    }
+    if before_vertex {
+        return Err("PLY elements before 'vertex' are not supported".into());
+    }
+    let n = n_vert.ok_or("PLY has no vertex element")?;
+    let pos = |k: &str| props.iter().position(|(p, _)| p == k).ok_or(format!("PLY vertices lack property '{k}'"));
+    let (ix, iy, iz) = (pos("x")?, pos("y")?, pos("z")?);
+    let mut body = &b[end + 10..];
+    if body.first() == Some(&b'\r') {
+        body = &body[1..];
+    }
+    if body.first() == Some(&b'\n') {
+        body = &body[1..];
+    }
+    match format {
+        "ascii" => {
+            let text = std::str::from_utf8(body).map_err(|_| "PLY ascii body is not text")?;
+            let mut out = Vec::with_capacity(n);
+            for (i, l) in text.lines().filter(|l| !l.trim().is_empty()).take(n).enumerate() {
+                let v: Vec<&str> = l.split_whitespace().collect();
+                if v.len() < props.len() {
+                    return Err(format!("vertex {i}: {} values for {} properties", v.len(), props.len()));
+                }
+                let g = |k: usize| v[k].parse::<f32>().map_err(|_| format!("vertex {i}: '{}' is not a number", v[k]));
+                out.push([g(ix)?, g(iy)?, g(iz)?]);
+            }
+            if out.len() < n {
+                return Err(format!("PLY declares {n} vertices but has {}", out.len()));
+            }
+            Ok(out)
+        }
+        "binary_little_endian" | "binary_big_endian" => {
+            let le = format == "binary_little_endian";
+            let offs: Vec<usize> = props.iter().scan(0, |o, (_, t)| { let r = *o; *o += t.size(); Some(r) }).collect();
+            let stride: usize = props.iter().map(|(_, t)| t.size()).sum();
+            if body.len() < n * stride {
+                return Err(format!("PLY binary body truncated: {} bytes for {n} vertices of {stride}", body.len()));
+            }
+            Ok((0..n)
+                .map(|i| {
+                    let r = &body[i * stride..];
+                    [ix, iy, iz].map(|k| props[k].1.read(&r[offs[k]..], le) as f32)
+                })
+                .collect())
+        }
+        f => Err(format!("unknown PLY format '{f}'")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ply_ascii_binary_and_xyz_npy_agree() {
+        let pts = [[1.0f32, 2.0, 3.0], [-0.5, 0.25, 4.0]];
+        let ascii = b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nend_header\n1 2 3 255\n-0.5 0.25 4 0\n";
+        assert_eq!(parse_ply(ascii).unwrap(), pts);
+        let mut bin = b"ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty double x\nproperty double y\nproperty double z\nend_header\n".to_vec();
+        for p in pts {
+            for c in p {
+                bin.extend((c as f64).to_le_bytes());
+            }
+        }
+        assert_eq!(parse_ply(&bin).unwrap(), pts);
+        assert_eq!(parse_xyz(b"# c\n1 2 3\n-0.5,0.25,4\n").unwrap(), pts);
+        let header = "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }";
+        let mut npy = b"\x93NUMPY\x01\x00".to_vec();
+        let pad = 64 - (10 + header.len() + 1) % 64;
+        let h = format!("{header}{}\n", " ".repeat(pad));
+        npy.extend((h.len() as u16).to_le_bytes());
+        npy.extend(h.as_bytes());
+        for p in pts {
+            for c in p {
+                npy.extend(c.to_le_bytes());
+            }
+        }
+        assert_eq!(parse_npy(&npy).unwrap(), pts);
+    }
+
+    #[test]
+    fn malformed_clouds_are_errors_not_panics() {
+        assert!(parse_ply(b"ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n").unwrap_err().contains("declares 5"));
+        assert!(parse_ply(b"hello").is_err());
+        assert!(parse_xyz(b"1 2\n").unwrap_err().contains("line 1"));
+        assert!(parse_npy(b"\x93NUMPY\x01\x00\x10\x00{'descr': '<i4'").is_err());
+    }
+}
