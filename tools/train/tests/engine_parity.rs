@@ -1,12 +1,17 @@
-//! The engine's CPU reference against the trainer's fixture (the engine's own
-//! test does the same for the GPU path, `tests/engine/`). Both sides read the
+//! The engine (CPU reference, and the GPU path on whatever adapter wgpu
+//! finds — lavapipe in CI) against the trainer's fixture. Both sides read the
 //! same `tests/fixtures/parity` weights; the expected values come from the
-//! trainer's burn forward, so a convention change on either side fails here.
+//! trainer's burn forward, so a convention change on either side fails here
+//! (flipping the xz plane's axis order in the trainer fails `global_planes`).
+//! Like the engine's tests, the GPU test fails (never skips) without an adapter.
 
 use std::path::PathBuf;
 
 use partialbigrasp::model::config::Config;
-use partialbigrasp::model::{Backend, CpuBackend, Net, Weights};
+use std::sync::Arc;
+
+use partialbigrasp::gpu::GpuContext;
+use partialbigrasp::model::{Backend, CpuBackend, GpuBackend, Net, Weights};
 use safetensors::SafeTensors;
 
 fn dir() -> PathBuf {
@@ -25,13 +30,26 @@ fn close(what: &str, got: &[f32], want: &[f32]) {
 
 #[test]
 fn engine_cpu_matches_trainer_fixture() {
+    check(CpuBackend);
+}
+
+#[test]
+fn engine_gpu_matches_trainer_fixture() {
+    let ctx = GpuContext::from_env().unwrap_or_else(|e| {
+        panic!("the GPU parity test needs a wgpu adapter and found none: {e}. Install lavapipe (apt-get install -y mesa-vulkan-drivers libvulkan1).")
+    });
+    eprintln!("GPU parity on: {}", ctx.describe());
+    check(GpuBackend::new(&Arc::new(ctx)));
+}
+
+fn check<B: Backend>(backend: B) {
     let d = dir();
     let cfg: Config = serde_json::from_str(&std::fs::read_to_string(d.join("config.json")).unwrap()).unwrap();
     let w = Weights::load(&cfg, &d.join("model.safetensors")).expect("weights");
     let bytes = std::fs::read(d.join("case.safetensors")).unwrap();
     let st = SafeTensors::deserialize(&bytes).unwrap();
     let get = |n: &str| -> Vec<f32> { st.tensor(n).unwrap_or_else(|_| panic!("{n}")).data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect() };
-    let net = Net::new(CpuBackend, &cfg, &w).expect("net");
+    let net = Net::new(backend, &cfg, &w).expect("net");
     let be = &net.backend;
     let cloud = get("cloud");
     let center = get("center");
