@@ -406,6 +406,10 @@ pub fn run(out: &Path, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Datas
             }
             pb.set_message(format!("loss {:.4}", run_loss.unwrap_or(f32::NAN)));
             pb.inc(1);
+            if pb.is_hidden() && (step + 1) % 250 == 0 {
+                // no terminal (a log file): a plain progress line instead of the bar
+                eprintln!("stage {stage} step {}/{steps} running loss {:.4} ({:.0} s)", step + 1, run_loss.unwrap_or(f32::NAN), base + t0.elapsed().as_secs_f64());
+            }
             st.step = step + 1;
             st.seconds[stage - 1] = base + t0.elapsed().as_secs_f64();
             st.final_loss[stage - 1] = run_loss.unwrap_or(f32::NAN);
