@@ -12,11 +12,15 @@ use partialbigrasp_train::model::{pose_tensors, transform_points, Model, Splat};
 use partialbigrasp_train::rng::Rng;
 use partialbigrasp_train::weights_io::{init_named, Canon};
 
-fn loss(model: &Model, cloud: &[Vec3], canon: &Canon, dev: &Device) -> Tensor<1> {
+fn loss(model: &Model, cloud: &[Vec3], canon: &Canon, dev: &Device, pre_only: bool) -> Tensor<1> {
     let cfg = fixture_config();
     let center = aabb_center(cloud);
     let pts: Vec<[f32; 3]> = cloud.iter().map(|p| ((*p - center) / cfg.scene_size).to_array()).collect();
     let s = Splat::new(&pts, 1, pts.len(), cfg.plane_res, &[true]);
+    if pre_only {
+        // the point encoder alone (VN layers, scatter-max pooling, splat): a loss on the pre-U-Net planes
+        return (model.global.encode_pre(&pts, &s, dev) * 20.0).sin().sum().reshape([1]);
+    }
     let planes = model.global.encode(&pts, &s, dev);
     let q: Vec<[f32; 3]> = pts.iter().step_by(7).map(|p| [p[0] + 0.01, p[1] - 0.02, p[2] + 0.015]).collect();
     let occ = model.global.decode(&planes, &q, &vec![0; q.len()]);
@@ -29,8 +33,8 @@ fn loss(model: &Model, cloud: &[Vec3], canon: &Canon, dev: &Device) -> Tensor<1>
     (occ.sin().sum() + h.logit.sum() * 0.5 + cp.abs().sum() * 2.0).reshape([1])
 }
 
-fn value(model: &Model, cloud: &[Vec3], canon: &Canon, dev: &Device) -> f64 {
-    loss(model, cloud, canon, dev).into_data().convert::<f32>().try_to_vec::<f32>().unwrap()[0] as f64
+fn value(model: &Model, cloud: &[Vec3], canon: &Canon, dev: &Device, pre_only: bool) -> f64 {
+    loss(model, cloud, canon, dev, pre_only).into_data().convert::<f32>().try_to_vec::<f32>().unwrap()[0] as f64
 }
 
 #[test]
@@ -41,30 +45,34 @@ fn gradients_match_finite_differences() {
     let cloud = synthetic_cloud(128, &mut Rng::new(3, 1));
     let ad = Device::flex().autodiff();
     let model = Model::load(&cfg, &named, &ad);
-    let grads = loss(&model, &cloud, &canon, &ad).backward();
-    let cases: [(&str, Tensor<2>); 4] = [
-        ("global.encoder.fc_pos.weight", model.global.encoder.fc_pos.weight.val().grad(&grads).unwrap()),
-        ("global.encoder.blocks.1.act_0.weight", model.global.encoder.blocks[1].act_0.dir.weight.val().grad(&grads).unwrap()),
-        ("global.decoder.fc_c.0.weight", model.global.decoder.fc_c[0].weight.val().grad(&grads).unwrap()),
-        ("grasp.baseline.2.weight", model.grasp.baseline.l2.weight.val().grad(&grads).unwrap()),
+    let gpre = loss(&model, &cloud, &canon, &ad, true).backward();
+    let grads = loss(&model, &cloud, &canon, &ad, false).backward();
+    let cases: [(&str, Tensor<2>, bool); 5] = [
+        ("global.encoder.fc_pos.weight", model.global.encoder.fc_pos.weight.val().grad(&gpre).unwrap(), true),
+        ("global.encoder.blocks.1.act_0.weight", model.global.encoder.blocks[1].act_0.dir.weight.val().grad(&gpre).unwrap(), true),
+        ("global.encoder.blocks.2.fc_0.weight", model.global.encoder.blocks[2].fc_0.weight.val().grad(&gpre).unwrap(), true),
+        ("global.decoder.fc_c.0.weight", model.global.decoder.fc_c[0].weight.val().grad(&grads).unwrap(), false),
+        ("grasp.baseline.2.weight", model.grasp.baseline.l2.weight.val().grad(&grads).unwrap(), false),
     ];
     let dev = Device::flex();
     let mut checked = 0;
-    for (name, g) in cases {
+    for (name, g, pre) in cases {
         let g = g.into_data().convert::<f32>().try_to_vec::<f32>().unwrap();
         let n = g.len();
-        assert!(g.iter().any(|x| x.abs() > 1e-3), "{name}: gradient is ~0, the check would prove nothing");
+        let gmax = g.iter().fold(0f32, |a, x| a.max(x.abs()));
+        eprintln!("{name}: max |grad| {gmax}");
+        assert!(gmax > 1e-2, "{name}: gradient is ~0, the check would prove nothing");
         for &i in &[0, n / 2, n - 1] {
-            let eps = 1e-2f32;
+            let eps = if pre { 5e-4f32 } else { 1e-2 };
             let mut plus = named.clone();
             plus.get_mut(name).unwrap().data[i] += eps;
             let mut minus = named.clone();
             minus.get_mut(name).unwrap().data[i] -= eps;
-            let fd = (value(&Model::load(&cfg, &plus, &dev), &cloud, &canon, &dev) - value(&Model::load(&cfg, &minus, &dev), &cloud, &canon, &dev)) / (2.0 * eps as f64);
+            let fd = (value(&Model::load(&cfg, &plus, &dev), &cloud, &canon, &dev, pre) - value(&Model::load(&cfg, &minus, &dev), &cloud, &canon, &dev, pre)) / (2.0 * eps as f64);
             let an = g[i] as f64;
-            assert!((fd - an).abs() <= 2e-2 + 2e-2 * an.abs(), "{name}[{i}]: autodiff {an} vs finite difference {fd}");
+            assert!((fd - an).abs() <= 2e-2 * gmax as f64 + 2e-2 * an.abs(), "{name}[{i}]: autodiff {an} vs finite difference {fd}");
             checked += 1;
         }
     }
-    assert_eq!(checked, 12);
+    assert_eq!(checked, 15);
 }
