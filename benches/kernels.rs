@@ -385,7 +385,8 @@ fn main() {
         b2.read(&tg2).unwrap();
         let before: std::collections::BTreeMap<_, _> = b2.stream.profile().into_iter().map(|(k, c, s)| (k, (c, s))).collect();
         let t = Instant::now();
-        let post = pnet2.local_encode(&b2.upload(&lpts).unwrap(), crops, &b2.upload(&rec).unwrap(), &b2.upload(&sc).unwrap(), &tg2, None).unwrap();
+        let post =
+            pnet2.local_encode(&b2.upload(&lpts).unwrap(), crops, &b2.upload(&rec).unwrap(), &b2.upload(&sc).unwrap(), &tg2, None).unwrap();
         let logits = pnet2.decode(partialbigrasp::model::Family::Local, &post, &b2.upload(&q).unwrap(), crops, nq).unwrap();
         b2.read(&logits).unwrap();
         let total = t.elapsed().as_secs_f64();

@@ -210,7 +210,8 @@ fn random(config: &str, seed: u64, out: &Path) -> anyhow::Result<()> {
     let cfg = match config {
         "small" => Config::small(),
         "paper" => Config::paper(),
-        p => serde_json::from_str(&std::fs::read_to_string(p).with_context(|| format!("reading {p}"))?).with_context(|| format!("parsing {p}"))?,
+        p => serde_json::from_str(&std::fs::read_to_string(p).with_context(|| format!("reading {p}"))?)
+            .with_context(|| format!("parsing {p}"))?,
     };
     cfg.validate().map_err(anyhow::Error::msg)?;
     write_model_dir(out, &cfg, &random_weights(&cfg, seed))?;
@@ -359,7 +360,11 @@ fn bench(a: BenchArgs) -> anyhow::Result<()> {
             s["gb_per_s"].as_f64().unwrap()
         );
     }
-    println!("end to end: p50 {p50:.3} s, p95 {p95:.3} s, {:.3} scenes/s, {:.0} MPPI samples/s", dev.len() as f64 / total, samples as f64 / total);
+    println!(
+        "end to end: p50 {p50:.3} s, p95 {p95:.3} s, {:.3} scenes/s, {:.0} MPPI samples/s",
+        dev.len() as f64 / total,
+        samples as f64 / total
+    );
     if let Some(c) = cpu_mean {
         println!("CPU reference path: {c:.3} s/scene = {:.2}× the device", c / (total / dev.len() as f64));
     }

@@ -145,7 +145,8 @@ mod tests {
         let t = look_at(Vec3::new(0.0, -2.0, 0.5), Vec3::ZERO, Vec3::Z).unwrap();
         let rows = crate::geometry::se3::to_row_major(t);
         let text = serde_json::json!({"width": k.width, "height": k.height, "fx": k.fx, "fy": k.fy,
-            "cx": k.cx, "cy": k.cy, "cam_to_world": rows, "depth_unit_m": 0.001}).to_string();
+            "cx": k.cx, "cy": k.cy, "cam_to_world": rows, "depth_unit_m": 0.001})
+        .to_string();
         let cam = Camera::from_json(&text).unwrap();
         assert_eq!(cam.k, k);
         assert!((cam.cam_to_world - t).abs_diff_eq(Mat4::ZERO, 1e-6));

@@ -43,7 +43,9 @@ pub fn parse_npy(b: &[u8]) -> Result<Vec<[f32; 3]>, String> {
     if b.len() < 10 || &b[..6] != b"\x93NUMPY" {
         return Err("not an NPY file (bad magic)".into());
     }
-    let (hlen, start) = if b[6] == 1 { (u16::from_le_bytes([b[8], b[9]]) as usize, 10) } else {
+    let (hlen, start) = if b[6] == 1 {
+        (u16::from_le_bytes([b[8], b[9]]) as usize, 10)
+    } else {
         if b.len() < 12 {
             return Err("truncated NPY header".into());
         }
@@ -62,7 +64,8 @@ pub fn parse_npy(b: &[u8]) -> Result<Vec<[f32; 3]>, String> {
     }
     let shape_s = field("shape").ok_or("NPY header lacks shape")?;
     let inner = shape_s.trim_start_matches('(').split(')').next().unwrap_or("");
-    let shape: Vec<usize> = inner.split(',').map(str::trim).filter(|s| !s.is_empty()).map(|s| s.parse().map_err(|_| "bad shape")).collect::<Result<_, _>>()?;
+    let shape: Vec<usize> =
+        inner.split(',').map(str::trim).filter(|s| !s.is_empty()).map(|s| s.parse().map_err(|_| "bad shape")).collect::<Result<_, _>>()?;
     if shape.len() != 2 || shape[1] < 3 {
         return Err(format!("NPY shape {shape:?}: expected [N, 3] (or [N, k ≥ 3], first three columns used)"));
     }
@@ -199,7 +202,14 @@ pub fn parse_ply(b: &[u8]) -> Result<Vec<[f32; 3]>, String> {
         }
         "binary_little_endian" | "binary_big_endian" => {
             let le = format == "binary_little_endian";
-            let offs: Vec<usize> = props.iter().scan(0, |o, (_, t)| { let r = *o; *o += t.size(); Some(r) }).collect();
+            let offs: Vec<usize> = props
+                .iter()
+                .scan(0, |o, (_, t)| {
+                    let r = *o;
+                    *o += t.size();
+                    Some(r)
+                })
+                .collect();
             let stride: usize = props.iter().map(|(_, t)| t.size()).sum();
             if body.len() < n * stride {
                 return Err(format!("PLY binary body truncated: {} bytes for {n} vertices of {stride}", body.len()));
@@ -248,7 +258,11 @@ mod tests {
 
     #[test]
     fn malformed_clouds_are_errors_not_panics() {
-        assert!(parse_ply(b"ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n").unwrap_err().contains("declares 5"));
+        assert!(parse_ply(
+            b"ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n"
+        )
+        .unwrap_err()
+        .contains("declares 5"));
         assert!(parse_ply(b"hello").is_err());
         assert!(parse_xyz(b"1 2\n").unwrap_err().contains("line 1"));
         assert!(parse_npy(b"\x93NUMPY\x01\x00\x10\x00{'descr': '<i4'").is_err());

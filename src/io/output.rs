@@ -48,8 +48,22 @@ pub fn score_colour(s: f32) -> [u8; 3] {
 /// World-frame corner boxes of a gripper at `g`'s pose and opening: (centre, half extents, axes).
 pub fn gripper_boxes(cfg: &GripperConfig, g: &Grasp) -> Vec<[glam::Vec3; 8]> {
     let m = glam::Mat4::from_cols_array(&[
-        g.pose[0][0], g.pose[1][0], g.pose[2][0], 0.0, g.pose[0][1], g.pose[1][1], g.pose[2][1], 0.0, g.pose[0][2], g.pose[1][2], g.pose[2][2],
-        0.0, g.pose[0][3], g.pose[1][3], g.pose[2][3], 1.0,
+        g.pose[0][0],
+        g.pose[1][0],
+        g.pose[2][0],
+        0.0,
+        g.pose[0][1],
+        g.pose[1][1],
+        g.pose[2][1],
+        0.0,
+        g.pose[0][2],
+        g.pose[1][2],
+        g.pose[2][2],
+        0.0,
+        g.pose[0][3],
+        g.pose[1][3],
+        g.pose[2][3],
+        1.0,
     ]);
     let opening = cfg.max_width;
     cfg.collision_boxes(opening)
@@ -58,7 +72,11 @@ pub fn gripper_boxes(cfg: &GripperConfig, g: &Grasp) -> Vec<[glam::Vec3; 8]> {
             let h = c.half_extents;
             let t = glam::Vec3::new(p.translation.x, p.translation.y, p.translation.z);
             std::array::from_fn(|k| {
-                let s = glam::Vec3::new(if k & 1 == 0 { -1.0 } else { 1.0 }, if k & 2 == 0 { -1.0 } else { 1.0 }, if k & 4 == 0 { -1.0 } else { 1.0 });
+                let s = glam::Vec3::new(
+                    if k & 1 == 0 { -1.0 } else { 1.0 },
+                    if k & 2 == 0 { -1.0 } else { 1.0 },
+                    if k & 4 == 0 { -1.0 } else { 1.0 },
+                );
                 m.transform_point3(t + s * glam::Vec3::new(h.x, h.y, h.z))
             })
         })

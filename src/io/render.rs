@@ -33,7 +33,14 @@ fn line(img: &mut RgbImage, zbuf: &mut [f32], a: (f32, f32, f32), b: (f32, f32, 
 }
 
 /// Render `cloud` and the pairs of `r` to a PNG of `width × height` pixels.
-pub fn render_png(path: &Path, cloud: &[[f32; 3]], r: &GraspResult, gripper: &GripperConfig, width: u32, height: u32) -> Result<(), IoError> {
+pub fn render_png(
+    path: &Path,
+    cloud: &[[f32; 3]],
+    r: &GraspResult,
+    gripper: &GripperConfig,
+    width: u32,
+    height: u32,
+) -> Result<(), IoError> {
     let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
     for p in cloud {
         lo = lo.min(Vec3::from(*p));

@@ -85,14 +85,20 @@ pub fn parse_camera(text: &str) -> Result<Camera, String> {
     }
     let m4 = |k: &str| -> Option<Result<Mat4, String>> {
         let m = flat(v.get(k)?)?;
-        Some(if m.len() == 16 { Ok(Mat4::from_cols_slice(&m).transpose()) } else { Err(format!("{k} has {} numbers, expected 16", m.len())) })
+        Some(if m.len() == 16 {
+            Ok(Mat4::from_cols_slice(&m).transpose())
+        } else {
+            Err(format!("{k} has {} numbers, expected 16", m.len()))
+        })
     };
     let cam_to_world = if let Some(m) = m4("cam_to_world").or_else(|| m4("camera_to_world")) {
         m?
     } else if let Some(m) = m4("world_to_cam") {
         m?.inverse()
     } else {
-        return Err("camera JSON needs cam_to_world (4×4 row-major): the pipeline needs points in a gravity-aligned (+z up) world frame".into());
+        return Err(
+            "camera JSON needs cam_to_world (4×4 row-major): the pipeline needs points in a gravity-aligned (+z up) world frame".into()
+        );
     };
     if !cam_to_world.is_finite() || (cam_to_world.row(3) - Vec4::W).length() > 1e-5 {
         return Err("cam_to_world is not a rigid transform (last row must be 0 0 0 1)".into());

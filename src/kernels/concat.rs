@@ -19,6 +19,6 @@ pub struct ConcatParams {
 
 /// Record the concatenation.
 pub fn record(s: &Stream, p: &ConcatParams, a: &GpuTensor, b: &GpuTensor, y: &GpuTensor) -> Result<(), GpuError> {
-    let n = (p.outer * (p.na + p.nb)) as usize;
+    let n = p.outer as usize * (p.na + p.nb).div_ceil(4) as usize;
     s.dispatch(Shader::Concat, "main", p, &[a, b, y], super::groups_1d(n, 256))
 }

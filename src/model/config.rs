@@ -90,7 +90,9 @@ pub struct LocalConfig {
     pub crop_size: f32,
     /// Crop centre along the approach axis from the palm (m); default depth − 0.03.
     pub d_crop: f32,
-    /// Points per crop.
+    /// Points per crop (SPEC default 512, kept by [`Config::paper`]; the small
+    /// config uses 256 so that the 12 × 4 MPPI refinement of up to 200 grasps
+    /// fits a CPU adapter's budget — it is the largest cost of the pipeline).
     pub n_local: usize,
     /// Local plane resolution R_l.
     pub plane_res: usize,
@@ -100,7 +102,7 @@ pub struct LocalConfig {
 
 impl Default for LocalConfig {
     fn default() -> Self {
-        Self { crop_size: 0.24, d_crop: 0.10, n_local: 512, plane_res: 8, residual: true }
+        Self { crop_size: 0.24, d_crop: 0.10, n_local: 256, plane_res: 8, residual: true }
     }
 }
 
@@ -240,7 +242,7 @@ impl Config {
             net: NetConfig { vn_hidden: 32, n_blocks: 5, c_vec: 11, unet_depth: 4, unet_filters: 32, dec_hidden: 32, dec_blocks: 5 },
             grasp: GraspConfig { g_lat: 16, head_hidden: 256, ..GraspConfig::default() },
             critic: CriticConfig { f_lat: 16, ..CriticConfig::default() },
-            local: LocalConfig { plane_res: 32, ..LocalConfig::default() },
+            local: LocalConfig { plane_res: 32, n_local: 512, ..LocalConfig::default() },
             ..Self::small()
         }
     }

@@ -147,9 +147,13 @@ impl Backend for CountBackend {
             PipeOp::TopK { p, .. } => (f(p.n) * f(p.k), f(p.n) * f(p.k)),
             PipeOp::Unique { p, .. } => (0.0, 6.0 * f(p.k)),
             PipeOp::MppiSample { p, .. } => (f(p.grasps * p.samples) * 400.0, f(p.grasps * p.samples) * 100.0),
-            PipeOp::Crop { p, crops, cloud, .. } => (crops as f64 * f(p.n) * 30.0, crops as f64 * (*cloud as f64 * 2.0 + f(p.n_local) * 3.0)),
+            PipeOp::Crop { p, crops, cloud, .. } => {
+                (crops as f64 * f(p.n) * 30.0, crops as f64 * (*cloud as f64 * 2.0 + f(p.n_local) * 3.0))
+            }
             PipeOp::CropMask { p, .. } => (0.0, 2.0 * f(p.crops * p.per)),
-            PipeOp::MppiCost { p, .. } => (f(p.crops) * f(p.n_inner * p.n_inner + 10 * (p.n_outer + p.n_inner)), f(p.crops * (p.n_outer + p.n_inner + 10))),
+            PipeOp::MppiCost { p, .. } => {
+                (f(p.crops) * f(p.n_inner * p.n_inner + 10 * (p.n_outer + p.n_inner)), f(p.crops * (p.n_outer + p.n_inner + 10)))
+            }
             PipeOp::MppiUpdate { p, .. } => (f(p.grasps * p.samples) * 120.0, f(p.grasps * p.samples) * 10.0 + f(p.grasps) * 84.0),
             PipeOp::FinalPairs { p, .. } => (f(p.k) * 20.0, f(p.k) * 80.0),
         };

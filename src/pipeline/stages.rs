@@ -13,7 +13,7 @@ use crate::model::config::{InferenceConfig, Refine};
 use crate::model::{Backend, Family, Net};
 
 /// Crops per local-encoder batch (bounds the largest intermediate tensor).
-pub const CROP_CHUNK: usize = 128;
+pub const CROP_CHUNK: usize = 256;
 const REC: usize = 40;
 
 /// Per-engine constant buffers.

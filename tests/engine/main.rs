@@ -6,6 +6,7 @@
 //! message saying how to get one; they are never skipped silently.
 
 mod analytic;
+mod bad_input;
 mod common;
 mod encoder;
 mod parity;
