@@ -87,6 +87,11 @@ impl Pose {
     pub fn apply(&self, p: Vec3) -> Vec3 {
         self.r * p + self.t
     }
+    /// The same parallel-jaw grasp with the jaws swapped: `R·diag(−1, 1, −1)`
+    /// (b → −b, b×a → −b×a), same palm origin.
+    pub fn jaw_flipped(&self) -> Self {
+        Self { r: Mat3::from_cols(-self.r.x_axis, self.r.y_axis, -self.r.z_axis), t: self.t }
+    }
     /// Crop centre `t + d_crop·a` (SPEC §1).
     pub fn crop_centre(&self, d_crop: f32) -> Vec3 {
         self.t + d_crop * self.r.y_axis

@@ -80,6 +80,12 @@ enum Cmd {
         #[arg(long, default_value_t = 0)]
         views: usize,
     },
+    /// Print the metrics.json of model dirs as a markdown table (untrained vs after each stage).
+    Report {
+        /// Model dirs with a metrics.json.
+        #[arg(num_args = 1..)]
+        dirs: Vec<PathBuf>,
+    },
     /// Write the parity fixture (tiny config, trainer-initialised weights, burn forward outputs).
     Fixture {
         /// Output directory.
@@ -102,6 +108,7 @@ fn load_params(cfg: &Config, seed: u64, max_objects: usize) -> LoadParams {
 fn main() -> Result<()> {
     match Cli::parse().cmd {
         Cmd::Fixture { out, seed } => partialbigrasp_train::fixture::write_fixture(&out, seed),
+        Cmd::Report { dirs } => report(&dirs),
         Cmd::Eval { data, model, random, split, views } => {
             let dev = Device::flex();
             let (cfg, m, canon) = match (model, random) {
@@ -196,5 +203,33 @@ fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, resume: bool, 
     std::fs::write(&metrics_path, serde_json::to_string_pretty(&report)?)?;
     save_dir(out, cfg, &model)?;
     eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
+fn report(dirs: &[PathBuf]) -> Result<()> {
+    let keys = [
+        ("occ_iou_global", "occupancy IoU, global"),
+        ("occ_iou_local", "occupancy IoU, local"),
+        ("gsp_precision", "graspability precision @ 0.8"),
+        ("gsp_recall", "graspability recall @ 0.8"),
+        ("gsp_positive_rate", "(positive rate of labelled points)"),
+        ("cp_error_mm_mean", "control-point error at positives, mean (mm)"),
+        ("cp_error_mm_median", "control-point error at positives, median (mm)"),
+        ("critic_accuracy", "critic accuracy"),
+        ("critic_ap", "critic average precision"),
+        ("critic_positive_rate", "(FC-positive rate of visible pairs)"),
+    ];
+    for d in dirs {
+        let j: serde_json::Value = read_json(&d.join("metrics.json").display().to_string())?;
+        let cols: Vec<&str> = ["untrained", "after_stage1", "after_stage2", "after_stage3"].into_iter().filter(|c| j.get(*c).is_some()).collect();
+        println!("### {}\n", d.display());
+        println!("| metric | {} |", cols.join(" | "));
+        println!("| --- |{}", " --- |".repeat(cols.len()));
+        for (k, label) in keys {
+            let vals: Vec<String> = cols.iter().map(|c| j[*c][k].as_f64().map(|v| format!("{v:.3}")).unwrap_or_default()).collect();
+            println!("| {label} | {} |", vals.join(" | "));
+        }
+        println!("\nseconds per stage: {}; final running losses: {}\n", j["seconds_per_stage"], j["final_running_loss"]);
+    }
     Ok(())
 }

@@ -1,8 +1,8 @@
 //! Validation metrics on a split (the val split after each stage):
 //! occupancy IoU (global and local, logit > 0), graspability precision /
 //! recall at p_g > 0.8, control-point error of the predicted poses at
-//! positive contacts (mm, min over the GT grasps at that contact, mean over
-//! the control points), critic accuracy (score > 0.5) and average precision
+//! positive contacts (mm, min over the GT grasps at that contact and their
+//! jaw-swapped twins, mean over the control points), critic accuracy (score > 0.5) and average precision
 //! with the inference score (mean of both orders, SPEC §3.5).
 
 use burn::module::Module;
@@ -127,10 +127,8 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
                     let e = p
                         .grasps
                         .iter()
-                        .map(|&g| {
-                            let gt = obj.grasps[g];
-                            canon.control_points.iter().map(|c| pose.apply(*c).distance(gt.apply(*c))).sum::<f32>() / canon.control_points.len() as f32
-                        })
+                        .flat_map(|&g| [obj.grasps[g], obj.grasps[g].jaw_flipped()])
+                        .map(|gt| canon.control_points.iter().map(|c| pose.apply(*c).distance(gt.apply(*c))).sum::<f32>() / canon.control_points.len() as f32)
                         .fold(f32::INFINITY, f32::min);
                     cp_err.push(e * 1000.0);
                 }

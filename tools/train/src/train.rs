@@ -197,18 +197,21 @@ pub fn stage1_loss(model: &Model, cfg: &Config, tc: &TrainConfig, canon: &Canon,
         let (cols, t) = pose_tensors(&sub, &ct, cfg.gripper.depth);
         let pred = transform_points(&cols, &t, &canon.control_points); // [mp, nc, 3]
         let nc = canon.control_points.len();
-        let kmax = pose_of.iter().map(|&(_, b, pi)| views[b].positives[pi].grasps.len()).max().unwrap_or(1);
+        // GT candidates of each positive: its grasps and their jaw-symmetric twins
+        // G·diag(−1, 1, −1) (the same physical parallel-jaw grasp, b → −b).
+        let cands: Vec<Vec<Pose>> = pose_of.iter().map(|&(_, b, pi)| {
+            let obj = &ds.objects[views[b].object];
+            views[b].positives[pi].grasps.iter().flat_map(|&g| { let p = obj.grasps[g]; [p, p.jaw_flipped()] }).collect()
+        }).collect();
+        let kmax = cands.iter().map(|c| c.len()).max().unwrap_or(1);
         let mut gt = vec![0f32; mp * kmax * nc * 3];
         let mut pen = vec![0f32; mp * kmax];
-        for (m, &(_, b, pi)) in pose_of.iter().enumerate() {
-            let obj = &ds.objects[views[b].object];
-            let gs = &views[b].positives[pi].grasps;
+        for (m, cs) in cands.iter().enumerate() {
             for k in 0..kmax {
-                if k >= gs.len() {
+                let Some(g) = cs.get(k) else {
                     pen[m * kmax + k] = 1e3;
                     continue;
-                }
-                let g = obj.grasps[gs[k]];
+                };
                 for (i, cpt) in canon.control_points.iter().enumerate() {
                     let w = g.apply(*cpt);
                     gt[((m * kmax + k) * nc + i) * 3..][..3].copy_from_slice(&w.to_array());
@@ -223,11 +226,10 @@ pub fn stage1_loss(model: &Model, cfg: &Config, tc: &TrainConfig, canon: &Canon,
         // offset target of the matched GT grasp, signed along the predicted baseline
         let bv = to_vec(sub.baseline.clone());
         let mut tgt = Vec::with_capacity(mp);
-        for (m, &(r, b, pi)) in pose_of.iter().enumerate() {
-            let obj = &ds.objects[views[b].object];
-            let gs = &views[b].positives[pi].grasps;
-            let kbest = (0..gs.len()).min_by(|&i, &j| dv[m * kmax + i].total_cmp(&dv[m * kmax + j])).unwrap_or(0);
-            let g: Pose = obj.grasps[gs[kbest]];
+        for (m, &(r, _, _)) in pose_of.iter().enumerate() {
+            let cs = &cands[m];
+            let kbest = (0..cs.len()).min_by(|&i, &j| dv[m * kmax + i].total_cmp(&dv[m * kmax + j])).unwrap_or(0);
+            let g: Pose = cs[kbest];
             let (bg, ag) = (g.r.x_axis, g.r.y_axis);
             let o = (contacts[r] - g.t - cfg.gripper.depth * ag).dot(bg);
             let sgn = if Vec3::from_slice(&bv[3 * m..]).dot(bg) >= 0.0 { 1.0 } else { -1.0 };
