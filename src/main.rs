@@ -286,11 +286,13 @@ fn pct(v: &mut [f64], q: f64) -> f64 {
 fn bench(a: BenchArgs) -> anyhow::Result<()> {
     let (pts, _) = demo_cloud()?;
     let dir = weights_dir(&a.common);
-    let e = engine(&a.common, device(a.common.device))?;
+    if !dir.join("model.safetensors").exists() {
+        bail!("no model at '{}': pass --weights DIR", dir.display());
+    }
+    let e = Engine::with_device_timing(&dir, device(a.common.device))?;
     let cfg = e.config().clone();
     let o = options(&cfg, &a.common);
     let w = partialbigrasp::model::Weights::load(&cfg, &dir.join("model.safetensors"))?;
-    let work = partialbigrasp::pipeline::stage_work(&cfg, &w, &o)?;
     let run = |e: &Engine, n: usize, seed0: u64| -> anyhow::Result<Vec<(f64, GraspResult)>> {
         (0..n)
             .map(|i| {
@@ -311,7 +313,23 @@ fn bench(a: BenchArgs) -> anyhow::Result<()> {
         None
     };
     let stage_names: Vec<String> = dev[0].1.timings.iter().map(|(k, _)| k.clone()).collect();
+    // exact work of each timed scene (the refinement depends on how many grasps it refined), averaged
+    let mut work: Vec<(String, partialbigrasp::model::count::Work)> = Vec::new();
+    for (_, r) in &dev {
+        for (i, (k, wk)) in partialbigrasp::pipeline::stage_work(&cfg, &w, &o, r.counts.refined_grasps)?.into_iter().enumerate() {
+            if work.len() <= i {
+                work.push((k, Default::default()));
+            }
+            work[i].1.flops += wk.flops / dev.len() as f64;
+            work[i].1.bytes += wk.bytes / dev.len() as f64;
+        }
+    }
     let mean_stage = |rs: &[(f64, GraspResult)], i: usize| rs.iter().map(|(_, r)| r.timings[i].1).sum::<f64>() / rs.len() as f64;
+    let mean_device = |rs: &[(f64, GraspResult)], name: &str| -> Option<f64> {
+        let v: Option<Vec<f64>> =
+            rs.iter().map(|(_, r)| r.device_times.as_ref().and_then(|d| d.iter().find(|(k, _)| k == name).map(|e| e.1))).collect();
+        v.map(|v| v.iter().sum::<f64>() / v.len().max(1) as f64)
+    };
     let mut lat: Vec<f64> = dev.iter().map(|(t, _)| *t).collect();
     let total: f64 = lat.iter().sum();
     let samples: usize = dev.iter().map(|(_, r)| r.mppi_samples).sum();
@@ -322,8 +340,9 @@ fn bench(a: BenchArgs) -> anyhow::Result<()> {
         let t = mean_stage(&dev, i);
         let wk = work.iter().find(|(n, _)| n == name).map(|(_, w)| *w).unwrap_or_default();
         let ct = cpu.as_ref().map(|c| mean_stage(c, i));
+        let dtime = mean_device(&dev, name);
         stages.push(serde_json::json!({
-            "stage": name, "seconds": t, "gflop": wk.flops / 1e9, "gb": wk.bytes / 1e9,
+            "stage": name, "seconds": t, "device_seconds": dtime, "gflop": wk.flops / 1e9, "gb": wk.bytes / 1e9,
             "gflop_per_s": wk.flops / 1e9 / t, "gb_per_s": wk.bytes / 1e9 / t,
             "cpu_seconds": ct, "cpu_over_device": ct.map(|c| c / t),
         }));
@@ -345,13 +364,14 @@ fn bench(a: BenchArgs) -> anyhow::Result<()> {
     }
     println!("device: {}", e.device());
     println!("scene: shipped demo, {} points → {}; {} scenes after {} warm-up", pts.len(), o.n_points, dev.len(), a.warmup);
-    println!("| stage | device s | GFLOP | GB | GFLOP/s | GB/s | CPU-ref s | CPU/device |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| stage | wall s | kernel s (timestamps) | GFLOP | GB | GFLOP/s (wall) | GB/s (wall) | CPU-ref s | CPU/device |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for s in doc["stages"].as_array().unwrap() {
         let c = s["cpu_seconds"].as_f64().map_or("—".into(), |v| format!("{v:.3}"));
         let r = s["cpu_over_device"].as_f64().map_or("—".into(), |v| format!("{v:.2}×"));
+        let dk = s["device_seconds"].as_f64().map_or("—".into(), |v| format!("{v:.3}"));
         println!(
-            "| {} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {c} | {r} |",
+            "| {} | {:.3} | {dk} | {:.3} | {:.3} | {:.2} | {:.2} | {c} | {r} |",
             s["stage"].as_str().unwrap(),
             s["seconds"].as_f64().unwrap(),
             s["gflop"].as_f64().unwrap(),

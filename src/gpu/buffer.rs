@@ -127,12 +127,100 @@ pub struct Stream {
     enc: RefCell<Option<wgpu::CommandEncoder>>,
     count: RefCell<usize>,
     profile: Option<RefCell<std::collections::BTreeMap<&'static str, (usize, f64)>>>,
+    ts: Option<RefCell<Timestamps>>,
 }
+
+/// Device-side timing with timestamp queries: every compute pass writes a begin
+/// and an end timestamp; the elapsed device time is summed per stage label.
+struct Timestamps {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    next: u32,
+    labels: Vec<String>,
+    stage: String,
+    totals: Vec<(String, f64)>,
+}
+
+const TS_PAIRS: u32 = 2048;
 
 impl Stream {
     /// A new, empty stream.
     pub fn new(ctx: &Arc<GpuContext>) -> Self {
-        Self { ctx: ctx.clone(), enc: RefCell::new(None), count: RefCell::new(0), profile: None }
+        Self { ctx: ctx.clone(), enc: RefCell::new(None), count: RefCell::new(0), profile: None, ts: None }
+    }
+
+    /// A stream that times every dispatch on the device with timestamp queries,
+    /// when the adapter has them (else it behaves like [`Stream::new`]); read the
+    /// per-stage sums with [`Stream::device_times`], label stages with [`Stream::set_stage`].
+    pub fn timed(ctx: &Arc<GpuContext>) -> Self {
+        let mut s = Self::new(ctx);
+        if ctx.timestamps {
+            let set = ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2 * TS_PAIRS,
+            });
+            let resolve = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamps"),
+                size: 16 * TS_PAIRS as u64,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            s.ts =
+                Some(RefCell::new(Timestamps { set, resolve, next: 0, labels: Vec::new(), stage: String::from("-"), totals: Vec::new() }));
+        }
+        s
+    }
+
+    /// Label the dispatches recorded from now on (for [`Stream::device_times`]).
+    pub fn set_stage(&self, name: &str) {
+        if let Some(ts) = &self.ts {
+            ts.borrow_mut().stage = name.to_string();
+        }
+    }
+
+    /// Device time per stage label (seconds), from timestamp queries; `None`
+    /// when the adapter has no timestamp queries. Submits pending work.
+    pub fn device_times(&self) -> Option<Vec<(String, f64)>> {
+        self.flush_timestamps();
+        self.ts.as_ref().map(|t| t.borrow().totals.clone())
+    }
+
+    fn flush_timestamps(&self) {
+        let Some(ts) = &self.ts else { return };
+        self.flush();
+        let mut t = ts.borrow_mut();
+        if t.next == 0 {
+            return;
+        }
+        let n = t.next;
+        let bytes = 16 * n as u64;
+        let staging = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("timestamps readback"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        enc.resolve_query_set(&t.set, 0..2 * n, &t.resolve, 0);
+        enc.copy_buffer_to_buffer(&t.resolve, 0, &staging, 0, bytes);
+        self.ctx.queue.submit([enc.finish()]);
+        staging.map_async(wgpu::MapMode::Read, .., |_| {});
+        self.ctx.sync();
+        let period = self.ctx.queue.get_timestamp_period() as f64 * 1e-9;
+        if let Ok(view) = staging.get_mapped_range(..) {
+            let v: &[u64] = bytemuck::cast_slice(&view);
+            for i in 0..n as usize {
+                let dt = v[2 * i + 1].saturating_sub(v[2 * i]) as f64 * period;
+                let label = t.labels[i].clone();
+                match t.totals.iter_mut().find(|(k, _)| *k == label) {
+                    Some(e) => e.1 += dt,
+                    None => t.totals.push((label, dt)),
+                }
+            }
+        }
+        t.next = 0;
+        t.labels.clear();
     }
 
     /// A stream that submits and waits for every dispatch on its own and adds
@@ -176,10 +264,26 @@ impl Stream {
             entries.push(wgpu::BindGroupEntry { binding: 1 + i as u32, resource: b.buf.as_entire_binding() });
         }
         let bg = self.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout: &kernel.layout, entries: &entries });
+        if self.ts.as_ref().is_some_and(|t| t.borrow().next >= TS_PAIRS) {
+            self.flush_timestamps();
+        }
+        let mut tsb = self.ts.as_ref().map(|t| t.borrow_mut());
+        let tw = tsb.as_mut().map(|t| {
+            let i = t.next;
+            t.next += 1;
+            let label = t.stage.clone();
+            t.labels.push(label);
+            i
+        });
         let mut slot = self.enc.borrow_mut();
         let enc = slot.get_or_insert_with(|| self.ctx.device.create_command_encoder(&Default::default()));
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(entry), timestamp_writes: None });
+            let writes = tsb.as_ref().zip(tw).map(|(t, i)| wgpu::ComputePassTimestampWrites {
+                query_set: &t.set,
+                beginning_of_pass_write_index: Some(2 * i),
+                end_of_pass_write_index: Some(2 * i + 1),
+            });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(entry), timestamp_writes: writes });
             pass.set_pipeline(&kernel.pipeline);
             pass.set_bind_group(0, &bg, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
@@ -195,6 +299,7 @@ impl Stream {
             v.0 += 1;
             v.1 += t.elapsed().as_secs_f64();
         }
+        drop(tsb);
         let mut c = self.count.borrow_mut();
         *c += 1;
         // Keep command buffers bounded: submit every 256 dispatches.

@@ -108,6 +108,12 @@ pub trait Backend {
     fn pipe(&self, op: PipeOp<'_, Self::T>) -> Result<()>;
     /// Submit recorded work and wait (GPU); nothing on the CPU. For stage timings.
     fn sync(&self) {}
+    /// Name the pipeline stage whose work is recorded next (device timing labels).
+    fn stage(&self, _name: &str) {}
+    /// Device time per stage from timestamp queries, where the backend has them.
+    fn device_times(&self) -> Option<Vec<(String, f64)>> {
+        None
+    }
 }
 
 /// The CPU reference path.
@@ -301,6 +307,12 @@ impl GpuBackend {
     pub fn new(ctx: &Arc<GpuContext>) -> Self {
         Self { ctx: ctx.clone(), stream: Stream::new(ctx) }
     }
+
+    /// A backend whose stream times every dispatch with timestamp queries (when
+    /// the adapter has them), for per-stage device times.
+    pub fn timed(ctx: &Arc<GpuContext>) -> Self {
+        Self { ctx: ctx.clone(), stream: Stream::timed(ctx) }
+    }
     fn out(&self, n: usize) -> Result<GpuTensor> {
         Ok(self.ctx.zeros(n)?)
     }
@@ -411,6 +423,12 @@ impl Backend for GpuBackend {
     fn sync(&self) {
         self.stream.flush();
         self.ctx.sync();
+    }
+    fn stage(&self, name: &str) {
+        self.stream.set_stage(name);
+    }
+    fn device_times(&self) -> Option<Vec<(String, f64)>> {
+        self.stream.device_times()
     }
     fn pipe(&self, op: PipeOp<'_, GpuTensor>) -> Result<()> {
         use kernels::groups_1d as g1;

@@ -23,11 +23,18 @@ pub struct Work {
 /// The counting backend; tensors are their lengths.
 #[derive(Default)]
 pub struct CountBackend {
+    /// The value every element of a [`Backend::read`] has (the pipeline reads
+    /// back only counters, so this sets e.g. the number of refined grasps).
+    pub read_value: f32,
     w: RefCell<Work>,
     marks: RefCell<Vec<Work>>,
 }
 
 impl CountBackend {
+    /// A counter whose reads return `read_value` in every element.
+    pub fn with_reads(read_value: f32) -> Self {
+        Self { read_value, w: Default::default(), marks: Default::default() }
+    }
     /// Work so far.
     pub fn work(&self) -> Work {
         *self.w.borrow()
@@ -58,7 +65,7 @@ impl Backend for CountBackend {
         Ok(data.len())
     }
     fn read(&self, t: &usize) -> Result<Vec<f32>> {
-        Ok(vec![0.0; *t])
+        Ok(vec![self.read_value; *t])
     }
     fn vn_linear(&self, p: &VnLinearParams, x: &usize, w: &usize, _add: Option<&usize>) -> Result<usize> {
         let out = (p.n * p.cout * 3) as usize;

@@ -48,17 +48,23 @@ pub struct Engine {
 impl Engine {
     /// Load `dir/config.json` and `dir/model.safetensors` (validated) and put them on a device.
     pub fn new(dir: &Path, device: DeviceChoice) -> Result<Self> {
-        let cpath = dir.join("config.json");
-        let text = std::fs::read_to_string(&cpath).map_err(|source| ModelError::Io { path: cpath.display().to_string(), source })?;
-        let cfg: Config =
-            serde_json::from_str(&text).map_err(|e| ModelError::Config { path: cpath.display().to_string(), reason: e.to_string() })?;
-        cfg.validate().map_err(|reason| ModelError::Config { path: cpath.display().to_string(), reason })?;
-        let w = Weights::load(&cfg, &dir.join("model.safetensors"))?;
-        Self::from_parts(cfg, &w, device)
+        let (cfg, w) = load_dir(dir)?;
+        Self::build(cfg, &w, device, false)
     }
 
     /// Put an in-memory config + weights on a device.
     pub fn from_parts(cfg: Config, w: &Weights, device: DeviceChoice) -> Result<Self> {
+        Self::build(cfg, w, device, false)
+    }
+
+    /// As [`Engine::new`], timing every kernel with timestamp queries where the
+    /// adapter has them ([`GraspResult::device_times`]); for benchmarks.
+    pub fn with_device_timing(dir: &Path, device: DeviceChoice) -> Result<Self> {
+        let (cfg, w) = load_dir(dir)?;
+        Self::build(cfg, &w, device, true)
+    }
+
+    fn build(cfg: Config, w: &Weights, device: DeviceChoice, timing: bool) -> Result<Self> {
         cfg.validate().map_err(|reason| ModelError::Config { path: "<memory>".into(), reason })?;
         let gpu = match device {
             DeviceChoice::Cpu => None,
@@ -75,7 +81,8 @@ impl Engine {
             Some(ctx) => {
                 let ctx = Arc::new(ctx);
                 let path = format!("GPU: {}", ctx.describe());
-                let net = Net::new(GpuBackend::new(&ctx), &cfg, w)?;
+                let backend = if timing { GpuBackend::timed(&ctx) } else { GpuBackend::new(&ctx) };
+                let net = Net::new(backend, &cfg, w)?;
                 let fixed = stages::Fixed::new(&net, &w.get("gripper.outer_points").data, &w.get("gripper.inner_points").data)?;
                 (Dev::Gpu(net, fixed), path)
             }
@@ -120,6 +127,17 @@ impl Engine {
     }
 }
 
+/// Read and validate `dir/config.json` and `dir/model.safetensors`.
+pub fn load_dir(dir: &Path) -> Result<(Config, Weights)> {
+    let cpath = dir.join("config.json");
+    let text = std::fs::read_to_string(&cpath).map_err(|source| ModelError::Io { path: cpath.display().to_string(), source })?;
+    let cfg: Config =
+        serde_json::from_str(&text).map_err(|e| ModelError::Config { path: cpath.display().to_string(), reason: e.to_string() })?;
+    cfg.validate().map_err(|reason| ModelError::Config { path: cpath.display().to_string(), reason })?;
+    let w = Weights::load(&cfg, &dir.join("model.safetensors"))?;
+    Ok((cfg, w))
+}
+
 fn validate_opts(cfg: &Config, o: &InferenceConfig) -> Result<()> {
     let bad = |m: String| Err(Error::Input(m));
     if o.n_points < 64 {
@@ -138,12 +156,13 @@ fn validate_opts(cfg: &Config, o: &InferenceConfig) -> Result<()> {
     Ok(())
 }
 
-/// Exact FLOP and byte counts of each pipeline stage for `cfg` with `opts`
-/// (worst case: every candidate slot and every pair in use), by running the
-/// stages on the counting backend. Returns (stage name, work) in order.
-pub fn stage_work(cfg: &Config, w: &Weights, opts: &InferenceConfig) -> Result<Vec<(String, crate::model::count::Work)>> {
+/// Exact FLOP and byte counts of each pipeline stage for `cfg` with `opts` and
+/// `refined` unique grasps in the refinement (the data-dependent size; every
+/// other stage has fixed sizes), by running the stages on the counting
+/// backend. Returns (stage name, work) in order.
+pub fn stage_work(cfg: &Config, w: &Weights, opts: &InferenceConfig, refined: usize) -> Result<Vec<(String, crate::model::count::Work)>> {
     use crate::model::count::{CountBackend, Work};
-    let net = Net::new(CountBackend::default(), cfg, w)?;
+    let net = Net::new(CountBackend::with_reads(refined as f32), cfg, w)?;
     let fixed = stages::Fixed::new(&net, &w.get("gripper.outer_points").data, &w.get("gripper.inner_points").data)?;
     let pts = vec![[0.0f32; 3]; opts.n_points];
     let r = stages::run(&net, &fixed, &pts, opts)?;

@@ -59,6 +59,10 @@ pub struct GraspResult {
     pub reason: Option<String>,
     /// Per-stage wall time (s), stages synchronized at their boundaries.
     pub timings: Vec<(String, f64)>,
+    /// Per-stage device time (s): the sum of every kernel's time between its
+    /// timestamps, when the engine was made with timing on and the adapter has
+    /// timestamp queries ([`crate::pipeline::Engine::with_device_timing`]).
+    pub device_times: Option<Vec<(String, f64)>>,
     /// What ran.
     pub device: String,
     /// Points in the input cloud.

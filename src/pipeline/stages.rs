@@ -163,10 +163,11 @@ impl<B: Backend> Run<'_, B> {
     }
 }
 
-fn timed<T>(timings: &mut Vec<(String, f64)>, name: &str, sync: impl Fn(), f: impl FnOnce() -> Result<T>) -> Result<T> {
+fn timed<T>(timings: &mut Vec<(String, f64)>, name: &str, sync: impl Fn(&str), f: impl FnOnce() -> Result<T>) -> Result<T> {
+    sync(name);
     let t = Instant::now();
     let r = f()?;
-    sync();
+    sync("");
     timings.push((name.to_string(), t.elapsed().as_secs_f64()));
     Ok(r)
 }
@@ -187,7 +188,14 @@ pub fn run<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, pts: &[[f32; 3]], o: &Inf
     let world: Vec<f32> = pts.iter().flatten().copied().collect();
     let norm: Vec<f32> = pts.iter().flat_map(|p| (0..3).map(move |a| (p[a] - centre[a]) / cfg.scene_size)).collect();
     let mut timings = Vec::new();
-    let sync = || b.sync();
+    let dt0 = b.device_times().unwrap_or_default();
+    let sync = |stage: &str| {
+        if stage.is_empty() {
+            b.sync();
+        } else {
+            b.stage(stage);
+        }
+    };
 
     // Global encoding and grasp heads on every contact.
     let (cloud, scene, planes, rec) = timed(&mut timings, "global encode + grasp heads", sync, || {
@@ -255,7 +263,7 @@ pub fn run<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, pts: &[[f32; 3]], o: &Inf
     // MPPI refinement (SPEC §5), every unique grasp batched. The one readback
     // before the end: the unique-grasp count (4 bytes), which sizes the batch so
     // no crop is encoded for an unused slot. The grasps stay on the device.
-    let u = (b.read(&stats)?[3] as usize).max(1);
+    let u = (b.read(&stats)?[3] as usize).clamp(1, k);
     let mut sigma0 = vec![0f32; 36];
     for d in 0..3 {
         sigma0[7 * d] = o.sigma_t[d] * o.sigma_t[d];
@@ -371,7 +379,17 @@ pub fn run<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, pts: &[[f32; 3]], o: &Inf
     } else {
         Some(format!("only {} candidate pairs exist (requested {nout})", counts.top_pairs))
     };
+    let device_times = b.device_times().map(|v| {
+        v.into_iter()
+            .filter(|(k, _)| k != "-")
+            .map(|(k, t)| {
+                let t0 = dt0.iter().find(|(k0, _)| *k0 == k).map_or(0.0, |e| e.1);
+                (k, t - t0)
+            })
+            .collect()
+    });
     Ok(GraspResult {
+        device_times,
         pairs,
         counts,
         reason,

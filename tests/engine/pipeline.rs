@@ -41,21 +41,32 @@ pub fn small() -> Config {
     c
 }
 
-fn run(dev: DeviceChoice, cfg: &Config, refine: Refine) -> GraspResult {
+/// The shipped demo scene (weights/demo), through the RGB-D reader.
+pub fn demo_cloud() -> Vec<[f32; 3]> {
+    let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("weights/demo");
+    partialbigrasp::io::rgbd::cloud_from_rgbd(&d.join("depth.png"), Some(&d.join("mask.png")), &d.join("camera.json")).unwrap()
+}
+
+fn run_on(dev: DeviceChoice, cfg: &Config, refine: Refine, cloud: &[[f32; 3]]) -> GraspResult {
     let w = random_weights(cfg, 5);
     let e = Engine::from_parts(cfg.clone(), &w, dev).unwrap();
     let mut o = cfg.inference.clone();
     o.refine = refine;
-    e.grasp(&box_cloud(1), Some(&o)).unwrap()
+    e.grasp(cloud, Some(&o)).unwrap()
+}
+
+fn run(dev: DeviceChoice, cfg: &Config, refine: Refine) -> GraspResult {
+    run_on(dev, cfg, refine, &box_cloud(1))
 }
 
 #[test]
-fn gpu_and_cpu_paths_select_the_same_pairs_with_close_poses() {
+fn gpu_and_cpu_paths_select_the_same_pairs_with_close_poses_on_the_demo_scene() {
     crate::common::gpu();
     let cfg = small();
+    let demo = demo_cloud();
     for refine in [Refine::Local, Refine::Global, Refine::None] {
-        let g = run(DeviceChoice::Gpu, &cfg, refine);
-        let c = run(DeviceChoice::Cpu, &cfg, refine);
+        let g = run_on(DeviceChoice::Gpu, &cfg, refine, &demo);
+        let c = run_on(DeviceChoice::Cpu, &cfg, refine, &demo);
         assert_eq!(g.counts, c.counts, "{refine:?}: stage counts");
         assert_eq!(g.pairs.len(), cfg.inference.n_pairs_out, "{refine:?}: {:?}", g.reason);
         for (i, (pg, pc)) in g.pairs.iter().zip(&c.pairs).enumerate() {
