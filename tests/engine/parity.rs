@@ -286,3 +286,27 @@ fn pose_points_grasp_pose_and_critic_pairs_match_cpu() {
     critic_pairs::record(&s, &p, &up(&pairs), &up(&u), &up(&v), &y).unwrap();
     assert_close("critic_pairs", &read(&s, &y), &want, 0.0, 0.0);
 }
+
+#[test]
+fn dispatches_past_65535_workgroups_are_split_and_cover_every_element() {
+    use partialbigrasp::gpu::split_groups;
+    for g in [1u32, 65_535, 65_536, 1_000_003] {
+        let [x, y, z] = split_groups(g);
+        assert!(x <= 65_535 && y <= 65_535 && z == 1 && x * y >= g, "{g} → {x}×{y}");
+    }
+    // crop_mask over 2 × 8.5 M floats: 66 407 workgroups of 256, more than one dimension allows
+    let (crops, per) = (2usize, 8_500_001usize);
+    let planes: Vec<f32> = (0..crops * per).map(|i| (i % 97) as f32 + 1.0).collect();
+    let counts = [0.0f32, 3.0];
+    let p = crop_mask::CropMaskParams { crops: crops as u32, per: per as u32, ..Default::default() };
+    let mut want = planes.clone();
+    cpu::crop_mask::forward(&p, &counts, &mut want);
+    let s = Stream::new(gpu());
+    let y = up(&planes);
+    let groups = groups_1d(crops * per, 256);
+    assert!(groups[1] > 1, "the dispatch must need a second dimension");
+    crop_mask::record(&s, &p, &[&up(&counts), &y], groups).unwrap();
+    let got = read(&s, &y);
+    assert!(got[..per].iter().all(|&v| v == 0.0), "empty crop zeroed");
+    assert_eq!(&got[per..], &want[per..], "the last element of the last workgroup row too");
+}
