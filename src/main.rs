@@ -78,6 +78,9 @@ struct Common {
     /// Graspability threshold.
     #[arg(long)]
     threshold: Option<f32>,
+    /// Keep every refined pair (skip the occupancy validation of SPEC §4 step 6).
+    #[arg(long)]
+    no_validation: bool,
 }
 
 #[derive(Args)]
@@ -163,6 +166,10 @@ fn options(cfg: &Config, c: &Common) -> InferenceConfig {
     }
     if let Some(t) = c.threshold {
         o.grasp_threshold = t;
+    }
+    if c.no_validation {
+        o.max_outer_occ = f32::INFINITY;
+        o.min_inner_occ = f32::NEG_INFINITY;
     }
     o
 }
