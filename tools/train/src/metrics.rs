@@ -193,3 +193,19 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
         critic_positive_rate: cl.iter().filter(|&&l| l).count() as f32 / cl.len().max(1) as f32,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::average_precision;
+
+    #[test]
+    fn average_precision_of_known_rankings() {
+        // perfect ranking
+        assert!((average_precision(&[0.9, 0.8, 0.1], &[true, true, false]) - 1.0).abs() < 1e-6);
+        // positives at ranks 1 and 3: (1/1 + 2/3) / 2
+        let ap = average_precision(&[0.9, 0.8, 0.7], &[true, false, true]);
+        assert!((ap - (1.0 + 2.0 / 3.0) / 2.0).abs() < 1e-6, "{ap}");
+        // no positives
+        assert_eq!(average_precision(&[0.5], &[false]), 0.0);
+    }
+}

@@ -430,3 +430,19 @@ pub fn run(out: &Path, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Datas
     }
     Ok((model, st))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::bce_logits;
+    use burn::tensor::{Device, Tensor, TensorData};
+
+    #[test]
+    fn bce_matches_the_formula() {
+        let dev = Device::flex();
+        let x = [-3.0f32, -0.5, 0.0, 2.0, 40.0];
+        let y = [0.0f32, 1.0, 1.0, 0.0, 1.0];
+        let got = bce_logits(Tensor::<1>::from_data(TensorData::new(x.to_vec(), [5]), &dev), &y).into_data().convert::<f32>().try_to_vec::<f32>().unwrap()[0];
+        let want: f32 = x.iter().zip(&y).map(|(&x, &y)| { let p = 1.0 / (1.0 + (-x as f64).exp()); -(y as f64 * p.max(1e-300).ln() + (1.0 - y as f64) * (1.0 - p).max(1e-300).ln()) }).sum::<f64>() as f32 / 5.0;
+        assert!((got - want).abs() < 1e-5, "{got} vs {want}");
+    }
+}
