@@ -1,0 +1,232 @@
+//! Reading the generator's files (tools/data/README.md): the manifest, an
+//! object's exact geometry and physics, its graspable surface points, and a
+//! view's partial cloud and camera.
+
+use anyhow::{bail, Context, Result};
+use glam::{Mat4, Vec3};
+use partialbigrasp::geometry::gripper::GripperConfig;
+use partialbigrasp::geometry::se3::from_row_major;
+use partialbigrasp_data::force::ForceConfig;
+use partialbigrasp_data::solid::{PrimSpec, Solid};
+use safetensors::SafeTensors;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// Reads an f32 tensor.
+pub fn f32s(st: &SafeTensors, name: &str) -> Result<Vec<f32>> {
+    let t = st.tensor(name).with_context(|| format!("tensor {name} missing"))?;
+    Ok(t.data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
+}
+
+/// Reads a u8 tensor.
+pub fn u8s(st: &SafeTensors, name: &str) -> Result<Vec<u8>> {
+    Ok(st.tensor(name).with_context(|| format!("tensor {name} missing"))?.data().to_vec())
+}
+
+/// Row-major 4×4 blocks → matrices.
+pub fn mats(v: &[f32]) -> Vec<Mat4> {
+    v.chunks_exact(16)
+        .map(|c| {
+            let mut r = [[0.0f32; 4]; 4];
+            for i in 0..4 {
+                r[i].copy_from_slice(&c[4 * i..4 * i + 4]);
+            }
+            from_row_major(r)
+        })
+        .collect()
+}
+
+fn vec3s(v: &[f32]) -> Vec<Vec3> {
+    v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect()
+}
+
+/// The dataset manifest (`dataset.json`).
+pub struct Dataset {
+    /// Dataset root.
+    pub root: PathBuf,
+    /// Parsed manifest.
+    pub manifest: Value,
+    /// Force-test parameters the labels were made with.
+    pub force: ForceConfig,
+    /// Graspability-positive radius (m) of the labels (`label.visible_radius`).
+    pub positive_radius: f32,
+}
+
+impl Dataset {
+    /// Opens `root/dataset.json`.
+    pub fn open(root: &Path) -> Result<Self> {
+        let p = root.join("dataset.json");
+        let manifest: Value =
+            serde_json::from_str(&std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?)?;
+        let force: ForceConfig = serde_json::from_value(manifest["config"]["force"].clone()).unwrap_or_default();
+        let positive_radius = manifest["config"]["label"]["visible_radius"].as_f64().unwrap_or(0.005) as f32;
+        Ok(Self { root: root.to_path_buf(), manifest, force, positive_radius })
+    }
+
+    /// Object ids of a split (`train` / `val` / `test`).
+    pub fn split(&self, name: &str) -> Result<Vec<String>> {
+        let Some(v) = self.manifest["splits"][name].as_array() else {
+            bail!("dataset.json has no split {name:?}");
+        };
+        Ok(v.iter().filter_map(|x| x.as_str().map(String::from)).collect())
+    }
+
+    /// Views per object.
+    pub fn views_per_object(&self) -> usize {
+        self.manifest["views_per_object"].as_u64().unwrap_or(4) as usize
+    }
+
+    /// Loads one object.
+    pub fn object(&self, id: &str) -> Result<Object> {
+        Object::load(&self.root.join("objects").join(id), &self.force, self.positive_radius)
+    }
+}
+
+/// An object's ground truth: exact geometry, physics, graspable points.
+pub struct Object {
+    /// Object id.
+    pub id: String,
+    /// Category.
+    pub category: String,
+    /// Exact geometry (primitives union or watertight mesh).
+    pub solid: Solid,
+    /// The primitives (for the physics simulation), `None` for meshes.
+    pub prims: Option<Vec<PrimSpec>>,
+    /// Surface triangles (world), for meshes' convex decomposition and drawing.
+    pub mesh: (Vec<Vec3>, Vec<[u32; 3]>),
+    /// Centre of mass (world).
+    pub com: Vec3,
+    /// Mass (kg).
+    pub mass: f32,
+    /// Friction coefficient μ.
+    pub friction: f32,
+    /// Gripper model.
+    pub gripper: GripperConfig,
+    /// Force test parameters (μ from the object).
+    pub force: ForceConfig,
+    /// Area-weighted surface samples of the whole object.
+    pub surface: Vec<Vec3>,
+    /// `surface[i]` is graspability-positive: a grasp contact of the
+    /// dataset within the label radius (5 mm), as the per-view labels.
+    pub positive: Vec<bool>,
+}
+
+impl Object {
+    /// Loads `dir/object.json` + `dir/grasps.safetensors`.
+    pub fn load(dir: &Path, force: &ForceConfig, radius: f32) -> Result<Self> {
+        let oj: Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join("object.json")).with_context(|| format!("reading {}/object.json", dir.display()))?,
+        )?;
+        let prims: Option<Vec<PrimSpec>> = serde_json::from_value(oj["primitives"].clone()).ok().flatten();
+        let solid = match &prims {
+            Some(p) => Solid::from_prims(p).map_err(anyhow::Error::msg)?,
+            None => {
+                let (v, t) = read_obj(&dir.join(oj["mesh"].as_str().unwrap_or("mesh.obj")))?;
+                Solid::from_mesh(v, t).map_err(anyhow::Error::msg)?
+            }
+        };
+        let mesh = solid.trimesh();
+        let com: [f32; 3] = serde_json::from_value(oj["center_of_mass"].clone()).context("center_of_mass")?;
+        let mass = oj["mass"].as_f64().unwrap_or(6.0) as f32;
+        let friction = oj["friction"].as_f64().unwrap_or(force.friction) as f32;
+        let gripper: GripperConfig = serde_json::from_value(oj["gripper"].clone()).unwrap_or_default();
+        let gb = std::fs::read(dir.join("grasps.safetensors")).with_context(|| format!("reading {}/grasps.safetensors", dir.display()))?;
+        let gst = SafeTensors::deserialize(&gb)?;
+        let surface = vec3s(&f32s(&gst, "surface_points")?);
+        let contacts = vec3s(&f32s(&gst, "contacts")?);
+        let positive = positives(&surface, &contacts, radius);
+        let mut force = force.clone();
+        force.friction = friction as f64;
+        Ok(Self {
+            id: oj["id"].as_str().unwrap_or("?").to_string(),
+            category: oj["category"].as_str().unwrap_or("?").to_string(),
+            solid,
+            prims,
+            mesh,
+            com: Vec3::from(com),
+            mass,
+            friction,
+            gripper,
+            force,
+            surface,
+            positive,
+        })
+    }
+
+    /// Number of graspability-positive surface points.
+    pub fn n_positive(&self) -> usize {
+        self.positive.iter().filter(|&&p| p).count()
+    }
+}
+
+/// `points[i]` has a contact within `radius` (uniform grid, cell = radius).
+pub fn positives(points: &[Vec3], contacts: &[Vec3], radius: f32) -> Vec<bool> {
+    use std::collections::HashMap;
+    let key = |p: Vec3| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64, (p.z / radius).floor() as i64);
+    let mut grid: HashMap<(i64, i64, i64), Vec<Vec3>> = HashMap::new();
+    for &c in contacts {
+        grid.entry(key(c)).or_default().push(c);
+    }
+    let r2 = radius * radius;
+    points
+        .iter()
+        .map(|&p| {
+            let (x, y, z) = key(p);
+            (-1..=1).any(|dx| {
+                (-1..=1).any(|dy| {
+                    (-1..=1).any(|dz| {
+                        grid.get(&(x + dx, y + dy, z + dz)).is_some_and(|v| v.iter().any(|c| c.distance_squared(p) <= r2))
+                    })
+                })
+            })
+        })
+        .collect()
+}
+
+/// Minimal OBJ reader (v / f lines, polygons fanned), for `mesh.obj`.
+pub fn read_obj(path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let (mut v, mut f) = (Vec::new(), Vec::new());
+    for line in text.lines() {
+        let mut it = line.split_whitespace();
+        match it.next() {
+            Some("v") => {
+                let c: Vec<f32> = it.take(3).map(|s| s.parse().unwrap_or(0.0)).collect();
+                if c.len() == 3 {
+                    v.push(Vec3::new(c[0], c[1], c[2]));
+                }
+            }
+            Some("f") => {
+                let idx: Vec<u32> =
+                    it.filter_map(|s| s.split('/').next().and_then(|x| x.parse::<u32>().ok())).map(|i| i - 1).collect();
+                for k in 1..idx.len().saturating_sub(1) {
+                    f.push([idx[0], idx[k], idx[k + 1]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok((v, f))
+}
+
+/// One view's input: the partial cloud (world frame) and its camera.
+pub struct View {
+    /// View index.
+    pub index: usize,
+    /// Partial cloud (world, m).
+    pub cloud: Vec<[f32; 3]>,
+    /// Camera → world.
+    pub cam_to_world: Mat4,
+}
+
+impl View {
+    /// Loads `objects/<id>/views/view_VVV.safetensors`.
+    pub fn load(obj_dir: &Path, index: usize) -> Result<Self> {
+        let p = obj_dir.join("views").join(format!("view_{index:03}.safetensors"));
+        let b = std::fs::read(&p).with_context(|| format!("reading {}", p.display()))?;
+        let st = SafeTensors::deserialize(&b)?;
+        let cloud = f32s(&st, "cloud")?.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let cam_to_world = mats(&f32s(&st, "camera_pose")?)[0];
+        Ok(Self { index, cloud, cam_to_world })
+    }
+}

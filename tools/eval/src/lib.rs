@@ -1,0 +1,18 @@
+//! Evaluator for PartialBiGrasp (SPEC §9, issue 6): runs the engine (or the
+//! analytic baseline) on every view of a split and scores each predicted pair
+//! on the true object — FC%, PC%, coverage and simulated grasp success — then
+//! aggregates runs into the paper's Table 1 / Table 2 layout.
+//!
+//! Modules: [`data`] reads the generator's files; [`score`] FC / PC /
+//! coverage; [`sim`] the rapier3d lift-and-hold trial (GS%); [`baseline`]
+//! antipodal sampling on the partial cloud; [`run`] the per-view records
+//! (JSONL); [`report`] the tables; [`draw`] the pictures.
+#![warn(missing_docs)]
+
+pub mod data;
+pub mod score;
+pub mod sim;
+pub mod baseline;
+pub mod run;
+pub mod report;
+pub mod draw;

@@ -1,0 +1,248 @@
+//! `partialbigrasp-eval`: `run` (a method on a split → JSONL, resumable),
+//! `table` (JSONL runs → markdown + JSON tables), `draw` (a view's pairs
+//! coloured by outcome → PNG), `meshes` (real OBJ/STL meshes: render views
+//! as the generator does, run and score).
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use glam::Mat4;
+use partialbigrasp::geometry::se3::from_row_major;
+use partialbigrasp::model::config::Refine;
+use partialbigrasp::{DeviceChoice, Engine};
+use partialbigrasp_eval::baseline::{baseline_pairs, BaselineConfig};
+use partialbigrasp_eval::data::{Dataset, Object, View};
+use partialbigrasp_eval::report;
+use partialbigrasp_eval::run::{append, done_keys, read_records, score_pairs, sim_object, ViewRecord};
+use partialbigrasp_eval::sim::SimConfig;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "partialbigrasp-eval", about = "FC%, GS%, PC% and coverage on the true objects (SPEC §9)")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Method {
+    /// The engine with a model directory.
+    Model,
+    /// Antipodal sampling on the partial cloud.
+    Baseline,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum RefineArg {
+    Local,
+    Global,
+    None,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DeviceArg {
+    Auto,
+    Gpu,
+    Cpu,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run a method on every view of a split and score it (appends to --out, skips views already there).
+    Run {
+        #[arg(long, default_value = "/work/data/partialbigrasp-v1")]
+        data: PathBuf,
+        #[arg(long, default_value = "test")]
+        split: String,
+        #[arg(long, value_enum, default_value = "model")]
+        method: Method,
+        /// Model directory (config.json + model.safetensors).
+        #[arg(long, default_value = "weights/default")]
+        model: PathBuf,
+        #[arg(long, value_enum, default_value = "local")]
+        refine: RefineArg,
+        /// Row name in the tables.
+        #[arg(long)]
+        name: String,
+        /// Views per object (the first N; default all).
+        #[arg(long)]
+        views_per_object: Option<usize>,
+        /// At most this many objects (0 = all).
+        #[arg(long, default_value_t = 0)]
+        limit: usize,
+        /// Simulate the first N pairs of each view for GS% (0 = none).
+        #[arg(long, default_value_t = 100)]
+        gs_pairs: usize,
+        #[arg(long, value_enum, default_value = "auto")]
+        device: DeviceArg,
+        /// Output JSONL.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Aggregate JSONL runs into tables (markdown + JSON).
+    Table {
+        /// JSONL files.
+        #[arg(long, num_args = 1.., required = true)]
+        runs: Vec<PathBuf>,
+        /// Output directory (tables.md, tables.json).
+        #[arg(long)]
+        out: PathBuf,
+        /// Notes for rows: "Name=note", e.g. "No Residual=not available (weights not trained)".
+        #[arg(long)]
+        note: Vec<String>,
+        /// Heading line.
+        #[arg(long, default_value = "## Results")]
+        title: String,
+    },
+    /// Draw a view's predicted pairs coloured by outcome.
+    Draw {
+        #[arg(long, default_value = "/work/data/partialbigrasp-v1")]
+        data: PathBuf,
+        /// JSONL run.
+        #[arg(long)]
+        run: PathBuf,
+        #[arg(long)]
+        object: String,
+        #[arg(long, default_value_t = 0)]
+        view: usize,
+        /// Pairs drawn (best first).
+        #[arg(long, default_value_t = 20)]
+        pairs: usize,
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().cmd {
+        Cmd::Run { data, split, method, model, refine, name, views_per_object, limit, gs_pairs, device, out } => {
+            let ds = Dataset::open(&data)?;
+            let mut ids = ds.split(&split)?;
+            if limit > 0 {
+                ids.truncate(limit);
+            }
+            let nv = views_per_object.unwrap_or(ds.views_per_object()).min(ds.views_per_object());
+            let engine = match method {
+                Method::Model => {
+                    if !model.join("model.safetensors").exists() {
+                        bail!("{} has no model.safetensors", model.display());
+                    }
+                    let dev = match device {
+                        DeviceArg::Auto => DeviceChoice::Auto,
+                        DeviceArg::Gpu => DeviceChoice::Gpu,
+                        DeviceArg::Cpu => DeviceChoice::Cpu,
+                    };
+                    Some(Engine::new(&model, dev).with_context(|| format!("loading {}", model.display()))?)
+                }
+                Method::Baseline => None,
+            };
+            let opts = engine.as_ref().map(|e| {
+                let mut o = e.config().inference.clone();
+                o.refine = match refine {
+                    RefineArg::Local => Refine::Local,
+                    RefineArg::Global => Refine::Global,
+                    RefineArg::None => Refine::None,
+                };
+                o
+            });
+            let done = done_keys(&out)?;
+            let sim_cfg = SimConfig::default();
+            let t_all = Instant::now();
+            let total = ids.len() * nv;
+            let mut k = 0;
+            for id in &ids {
+                let obj = ds.object(id)?;
+                let sim = sim_object(&obj);
+                for v in 0..nv {
+                    k += 1;
+                    if done.contains(&(id.clone(), v)) {
+                        continue;
+                    }
+                    let view = View::load(&ds.root.join("objects").join(id), v)?;
+                    let t0 = Instant::now();
+                    let (pairs, timings, reason, dev): (Vec<(f32, Mat4, Mat4)>, _, _, String) = match &engine {
+                        Some(e) => {
+                            let r = e.grasp(&view.cloud, opts.as_ref())?;
+                            let p = r.pairs.iter().map(|p| (p.score, from_row_major(p.a.pose), from_row_major(p.b.pose))).collect();
+                            (p, r.timings.clone(), r.reason.clone(), r.device.clone())
+                        }
+                        None => {
+                            let eye = view.cam_to_world.w_axis.truncate();
+                            let cfg = BaselineConfig { mass: obj.mass, ..Default::default() };
+                            let p = baseline_pairs(&view.cloud, eye, &obj.gripper, &ds.force, &cfg);
+                            (p.iter().map(|p| (p.score, p.poses[0], p.poses[1])).collect(), vec![], None, "CPU (analytic)".into())
+                        }
+                    };
+                    let latency_s = t0.elapsed().as_secs_f64();
+                    let t1 = Instant::now();
+                    let (recs, n_enclosed, n_positive) = score_pairs(&obj, &sim, &pairs, gs_pairs, &sim_cfg);
+                    let rec = ViewRecord {
+                        method: name.clone(),
+                        object: id.clone(),
+                        category: obj.category.clone(),
+                        view: v,
+                        n_cloud: view.cloud.len(),
+                        latency_s,
+                        timings,
+                        reason,
+                        device: dev,
+                        pairs: recs,
+                        n_enclosed,
+                        n_positive,
+                        score_s: t1.elapsed().as_secs_f64(),
+                    };
+                    let fc = rec.pairs.iter().filter(|p| p.outcome.fc).count();
+                    let gs = rec.pairs.iter().filter(|p| p.gs == Some(true)).count();
+                    let pc = rec.pairs.iter().filter(|p| p.outcome.pc).count();
+                    eprintln!(
+                        "[{k}/{total}] {id} ({}) view {v}: {} pairs, FC {fc}, GS {gs}, PC {pc}, coverage {:.1} %, {:.1} s + {:.1} s scoring (elapsed {:.0} s)",
+                        obj.category,
+                        rec.pairs.len(),
+                        100.0 * rec.coverage(),
+                        latency_s,
+                        rec.score_s,
+                        t_all.elapsed().as_secs_f64()
+                    );
+                    append(&out, &rec)?;
+                }
+            }
+            Ok(())
+        }
+        Cmd::Table { runs, out, note, title } => {
+            let mut recs = Vec::new();
+            for r in &runs {
+                recs.extend(read_records(r)?);
+            }
+            let notes: BTreeMap<String, String> =
+                note.iter().filter_map(|n| n.split_once('=').map(|(a, b)| (a.to_string(), b.to_string()))).collect();
+            let t1: Vec<String> = ["Analytic baseline", "Ours"].map(String::from).to_vec();
+            let t2: Vec<String> = ["No Refinement", "Global Refinement", "No Residual", "Ours"].map(String::from).to_vec();
+            let mut order = t1.clone();
+            order.extend(t2.iter().filter(|x| !t1.contains(x)).cloned());
+            let rows = report::rows(&recs, &order, &notes);
+            std::fs::create_dir_all(&out)?;
+            let md = report::markdown(&rows, &t1, &t2, &title);
+            std::fs::write(out.join("tables.md"), &md)?;
+            let json = serde_json::json!({
+                "rows": rows,
+                "paper": report::PAPER.iter().map(|(n, v)| serde_json::json!({"method": n, "fc": v[0], "gs": v[1], "pc": v[2], "coverage": v[3]})).collect::<Vec<_>>(),
+                "runs": runs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+            });
+            std::fs::write(out.join("tables.json"), serde_json::to_string_pretty(&json)?)?;
+            print!("{md}");
+            Ok(())
+        }
+        Cmd::Draw { data, run, object, view, pairs, out } => {
+            let ds = Dataset::open(&data)?;
+            let recs = read_records(&run)?;
+            let Some(rec) = recs.iter().find(|r| r.object == object && r.view == view) else {
+                bail!("{} has no record for {object} view {view}", run.display());
+            };
+            let obj: Object = ds.object(&object)?;
+            partialbigrasp_eval::draw::draw(&ds.root.join("objects").join(&object), &obj, rec, pairs, &out)?;
+            println!("{}", out.display());
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! Simulator sanity: a board squeezed from opposite sides by two grippers
+//! lifts; two grippers on the same side, or grippers closing on nothing, drop
+//! it; two runs give identical results.
+
+use glam::{Mat4, Vec3};
+use partialbigrasp::geometry::gripper::GripperConfig;
+use partialbigrasp::geometry::se3::grasp_pose;
+use partialbigrasp_data::solid::PrimSpec;
+use partialbigrasp_eval::sim::{simulate, SimConfig, SimObject};
+
+/// A 0.6 × 0.3 × 0.04 m board standing on its long edge... lying flat would
+/// need a floor-level grasp, so it stands upright: x ∈ ±0.3, y ∈ ±0.02, z ∈ [0, 0.3].
+fn board() -> SimObject {
+    let prims = vec![PrimSpec::Cuboid { center: [0.0, 0.0, 0.15], half_extents: [0.3, 0.02, 0.15], rotation: [0.0, 0.0, 0.0, 1.0] }];
+    SimObject::from_prims(&prims, Vec3::new(0.0, 0.0, 0.15), 6.0, 0.4)
+}
+
+/// A gripper pinching the board's faces y = ±0.02 at (x, z = 0.25), approaching from above.
+fn pinch(x: f32, g: &GripperConfig) -> Mat4 {
+    let c = Vec3::new(x, -0.02, 0.25);
+    grasp_pose(c, Vec3::Y, -Vec3::Z, -0.02, g.depth).unwrap()
+}
+
+#[test]
+fn opposite_pinches_lift_the_board() {
+    let g = GripperConfig::default();
+    let r = simulate(&board(), &g, &[pinch(-0.2, &g), pinch(0.2, &g)], &SimConfig::default());
+    assert!(r.success, "rise {}", r.rise);
+    assert!(r.rise > 0.15, "rise {}", r.rise);
+}
+
+#[test]
+fn one_side_or_empty_drops_it() {
+    let g = GripperConfig::default();
+    let cfg = SimConfig::default();
+    // one gripper alone: 2 · 0.4 · 60 N = 48 N < 58.9 N
+    let r = simulate(&board(), &g, &[pinch(0.2, &g)], &cfg);
+    assert!(!r.success, "single pinch lifted: rise {}", r.rise);
+    // empty grasps: both grippers 0.2 m beside the board
+    let far = Mat4::from_translation(Vec3::new(0.0, 0.3, 0.0));
+    let r = simulate(&board(), &g, &[far * pinch(-0.2, &g), far * pinch(0.2, &g)], &cfg);
+    assert!(!r.success && r.rise.abs() < 0.01, "empty grasp moved it: rise {}", r.rise);
+}
+
+#[test]
+fn same_side_grippers_drop_it() {
+    // both grippers on one end, contacts 0.1 m apart at x = 0.25 and 0.15 near
+    // the top: the board pivots about them and slips (its centre of mass is far away)
+    let g = GripperConfig::default();
+    let r = simulate(&board(), &g, &[pinch(0.28, &g), pinch(0.18, &g)], &SimConfig::default());
+    assert!(!r.success, "same-side pinches lifted: rise {}", r.rise);
+}
+
+#[test]
+fn deterministic() {
+    let g = GripperConfig::default();
+    let poses = [pinch(-0.2, &g), pinch(0.2, &g)];
+    let a = simulate(&board(), &g, &poses, &SimConfig::default());
+    let b = simulate(&board(), &g, &poses, &SimConfig::default());
+    assert_eq!(a.rise.to_bits(), b.rise.to_bits());
+}
+
+#[test]
+#[ignore]
+fn creep_probe() {
+    let g = GripperConfig::default();
+    let poses = [pinch(-0.2, &g), pinch(0.2, &g)];
+    for (dt, it) in [(1.0 / 240.0, 8), (1.0 / 240.0, 16), (1.0 / 480.0, 8), (1.0 / 120.0, 8)] {
+        let cfg = SimConfig { dt, solver_iterations: it, ..Default::default() };
+        let t = std::time::Instant::now();
+        let r = simulate(&board(), &g, &poses, &cfg);
+        let one = simulate(&board(), &g, &poses[1..], &cfg);
+        println!("dt {dt:.5} it {it}: rise {:.4}, single {:.4}, {:.2} s", r.rise, one.rise, t.elapsed().as_secs_f32());
+    }
+}
