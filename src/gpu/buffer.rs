@@ -15,11 +15,46 @@ use crate::shaders::Shader;
 /// Largest workgroup count per dispatch dimension (WebGPU's guaranteed limit).
 pub const MAX_GROUPS: u32 = 65_535;
 
-/// A device buffer of `len` 4-byte elements (f32 or u32).
+/// A device buffer of `len` 4-byte elements (f32 or u32). Buffers from
+/// [`GpuContext::scratch`] go back to the context's pool when dropped.
 pub struct GpuTensor {
     pub(crate) buf: wgpu::Buffer,
     /// Number of 4-byte elements.
     pub len: usize,
+    pool: Option<Arc<BufferPool>>,
+}
+
+impl Drop for GpuTensor {
+    fn drop(&mut self) {
+        if let Some(p) = self.pool.take() {
+            p.put(self.buf.clone());
+        }
+    }
+}
+
+/// Free device buffers by power-of-two size class, for reuse across calls.
+/// Safe because all work goes through one queue in program order: a buffer is
+/// returned only when its tensor is dropped, after the dispatches that use it
+/// were recorded, and any later user is recorded (and runs) after them.
+#[derive(Default)]
+pub struct BufferPool {
+    free: std::sync::Mutex<std::collections::HashMap<u64, Vec<wgpu::Buffer>>>,
+}
+
+impl BufferPool {
+    fn class(bytes: u64) -> u64 {
+        bytes.max(256).next_power_of_two()
+    }
+    fn take(&self, bytes: u64) -> Option<wgpu::Buffer> {
+        self.free.lock().unwrap_or_else(|e| e.into_inner()).get_mut(&Self::class(bytes)).and_then(|v| v.pop())
+    }
+    fn put(&self, b: wgpu::Buffer) {
+        let mut m = self.free.lock().unwrap_or_else(|e| e.into_inner());
+        let v = m.entry(b.size()).or_default();
+        if v.len() < 64 {
+            v.push(b);
+        }
+    }
 }
 
 impl std::fmt::Debug for GpuTensor {
@@ -67,14 +102,31 @@ impl GpuContext {
         self.check_size(len)?;
         let contents: &[u8] = if bytes.is_empty() { &[0u8; 4] } else { bytes };
         let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: None, contents, usage: USAGE });
-        Ok(GpuTensor { buf, len })
+        Ok(GpuTensor { buf, len, pool: None })
     }
 
     /// A zero-filled buffer of `len` elements.
     pub fn zeros(&self, len: usize) -> Result<GpuTensor, GpuError> {
         let size = self.check_size(len)?;
         let buf = self.device.create_buffer(&wgpu::BufferDescriptor { label: None, size, usage: USAGE, mapped_at_creation: false });
-        Ok(GpuTensor { buf, len })
+        Ok(GpuTensor { buf, len, pool: None })
+    }
+
+    /// A buffer of at least `len` elements with UNDEFINED content, from the
+    /// context's pool when one is free (no allocation, no clear); for outputs
+    /// that the kernel writes completely. It returns to the pool when dropped.
+    pub fn scratch(&self, len: usize) -> Result<GpuTensor, GpuError> {
+        let bytes = self.check_size(len)?;
+        let buf = match self.pool.take(bytes) {
+            Some(b) => b,
+            None => self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("pooled"),
+                size: BufferPool::class(bytes),
+                usage: USAGE,
+                mapped_at_creation: false,
+            }),
+        };
+        Ok(GpuTensor { buf, len, pool: Some(self.pool.clone()) })
     }
 
     /// A buffer filled with NaN, so any element a kernel fails to write shows up.

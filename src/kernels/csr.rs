@@ -37,15 +37,18 @@ pub struct Cells {
 pub fn build(ctx: &GpuContext, s: &Stream, p: &PlaneIndexParams, pts: &GpuTensor) -> Result<Cells, GpuError> {
     let total = (p.batch * 3 * p.res * p.res) as usize;
     let entries = (p.batch * 3 * p.n) as usize;
-    let idx = ctx.zeros(entries)?;
-    let counts = ctx.zeros(total)?;
-    let offsets = ctx.zeros(total + 1)?;
+    // Pooled buffers (undefined content): every one is written before it is read,
+    // and `counts` is cleared first.
+    let idx = ctx.scratch(entries)?;
+    let counts = ctx.scratch(total)?;
+    let offsets = ctx.scratch(total + 1)?;
     let nblocks = total.div_ceil(1024);
-    let sums = ctx.zeros(nblocks)?;
-    let list = ctx.zeros(entries)?;
-    plane_index::record(s, p, pts, &idx, &counts)?;
+    let sums = ctx.scratch(nblocks)?;
+    let list = ctx.scratch(entries)?;
     let cp = CsrParams { total: total as u32, n: p.n, entries: entries as u32, nblocks: nblocks as u32 };
     let b: [&GpuTensor; 5] = [&idx, &counts, &offsets, &sums, &list];
+    s.dispatch(Shader::Csr, "clear", &cp, &b, super::groups_1d(total, 256))?;
+    plane_index::record(s, p, pts, &idx, &counts)?;
     s.dispatch(Shader::Csr, "scan_blocks", &cp, &b, crate::gpu::split_groups(nblocks as u32))?;
     s.dispatch(Shader::Csr, "scan_totals", &cp, &b, [1, 1, 1])?;
     s.dispatch(Shader::Csr, "scan_add", &cp, &b, super::groups_1d(total, 256))?;

@@ -24,7 +24,7 @@ pub fn record(ctx: &GpuContext, s: &Stream, cells: &Cells, f: u32, feat: &GpuTen
     let c = &cells.p;
     let p = ScatterParams { n: c.n, batch: c.batch, res: c.res, f };
     let total = (c.batch * 3 * c.res * c.res) as usize;
-    let scratch = ctx.zeros(total * f as usize)?;
+    let scratch = ctx.scratch(total * f as usize)?;
     let b: [&GpuTensor; 6] = [feat, &cells.idx, &cells.offsets, &cells.list, &scratch, pooled];
     s.dispatch(Shader::ScatterMax, "cell_max", &p, &b, super::groups_1d(total * f as usize, 256))?;
     s.dispatch(Shader::ScatterMax, "gather", &p, &b, super::groups_1d((c.batch * c.n * f) as usize, 256))

@@ -313,8 +313,9 @@ impl GpuBackend {
     pub fn timed(ctx: &Arc<GpuContext>) -> Self {
         Self { ctx: ctx.clone(), stream: Stream::timed(ctx) }
     }
+    /// An output buffer from the pool: every kernel writes its whole output.
     fn out(&self, n: usize) -> Result<GpuTensor> {
-        Ok(self.ctx.zeros(n)?)
+        Ok(self.ctx.scratch(n)?)
     }
 }
 
