@@ -153,6 +153,37 @@ impl Object {
         })
     }
 
+    /// An in-memory object from primitives (tests, imported meshes use
+    /// [`Object::from_solid`]): `n_surface` seeded surface samples, positive
+    /// within `radius` of `contacts`.
+    pub fn from_prims(prims: Vec<PrimSpec>, com: Vec3, mass: f32, contacts: &[Vec3], radius: f32) -> Result<Self> {
+        let solid = Solid::from_prims(&prims).map_err(anyhow::Error::msg)?;
+        Ok(Self::from_solid("synthetic", "synthetic", solid, Some(prims), com, mass, contacts, radius))
+    }
+
+    /// An in-memory object from a solid (10 000 seeded surface samples).
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_solid(id: &str, category: &str, solid: Solid, prims: Option<Vec<PrimSpec>>, com: Vec3, mass: f32, contacts: &[Vec3], radius: f32) -> Self {
+        let mut rng = partialbigrasp_data::rng::Rng::new(7, 7);
+        let surface: Vec<Vec3> = solid.sample_surface(&mut rng, 10_000).into_iter().map(|s| s.0).collect();
+        let positive = positives(&surface, contacts, radius);
+        let force = ForceConfig::default();
+        Self {
+            id: id.into(),
+            category: category.into(),
+            mesh: solid.trimesh(),
+            solid,
+            prims,
+            com,
+            mass,
+            friction: force.friction as f32,
+            gripper: GripperConfig::default(),
+            force,
+            surface,
+            positive,
+        }
+    }
+
     /// Number of graspability-positive surface points.
     pub fn n_positive(&self) -> usize {
         self.positive.iter().filter(|&&p| p).count()

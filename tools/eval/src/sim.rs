@@ -11,7 +11,10 @@
 //! along +z over `lift_time` (smooth-step profile), hold `hold_time` (2 s).
 //! Success when the object's centre of mass ends at least `success_rise`
 //! (half the lift) above where it started, i.e. it rose with the grippers
-//! and is still held after the hold. The grippers do not touch the floor.
+//! and is still held after the hold, and it turned by at most `max_tilt_deg`
+//! (20°) — an object that swings down about the contacts is not held stably.
+//! Coulomb friction per contact point (rapier's `FrictionModel::Coulomb`).
+//! The grippers do not touch the floor.
 
 use glam::{Mat4, Quat, Vec3};
 use partialbigrasp::geometry::gripper::{mat4_to_pose, GripperConfig};
@@ -43,6 +46,9 @@ pub struct SimConfig {
     pub finger_mass: f32,
     /// Required rise of the object's centre of mass at the end (m).
     pub success_rise: f32,
+    /// Largest rotation of the object over the trial for a success (degrees):
+    /// an object that swings or twists in the fingers is not held stably.
+    pub max_tilt_deg: f32,
     /// Gravity (m/s²).
     pub gravity: f32,
 }
@@ -60,6 +66,7 @@ impl Default for SimConfig {
             close_speed: 0.15,
             finger_mass: 0.1,
             success_rise: 0.1,
+            max_tilt_deg: 20.0,
             gravity: 9.81,
         }
     }
@@ -120,6 +127,8 @@ pub struct SimResult {
     pub success: bool,
     /// Rise of the centre of mass at the end (m).
     pub rise: f32,
+    /// Rotation of the object over the trial (degrees).
+    pub tilt: f32,
 }
 
 const OBJ: Group = Group::GROUP_1;
@@ -137,6 +146,7 @@ pub fn simulate(obj: &SimObject, gripper: &GripperConfig, poses: &[Mat4], cfg: &
     w.gravity = Vec3::new(0.0, 0.0, -cfg.gravity);
     w.integration_parameters.dt = cfg.dt;
     w.integration_parameters.num_solver_iterations = cfg.solver_iterations;
+    w.integration_parameters.friction_model = FrictionModel::Coulomb;
 
     // floor
     let floor = ColliderBuilder::cuboid(20.0, 20.0, 0.5)
@@ -225,5 +235,7 @@ pub fn simulate(obj: &SimObject, gripper: &GripperConfig, poses: &[Mat4], cfg: &
     }
     let c = w.bodies[ob].center_of_mass();
     let rise = if c.is_finite() { c.z - z0 } else { f32::NEG_INFINITY };
-    SimResult { success: rise >= cfg.success_rise, rise }
+    let q = w.bodies[ob].rotation();
+    let tilt = if q.is_finite() { 2.0 * q.w.abs().min(1.0).acos().to_degrees() } else { 180.0 };
+    SimResult { success: rise >= cfg.success_rise && tilt <= cfg.max_tilt_deg, rise, tilt }
 }

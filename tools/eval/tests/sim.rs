@@ -8,16 +8,16 @@ use partialbigrasp::geometry::se3::grasp_pose;
 use partialbigrasp_data::solid::PrimSpec;
 use partialbigrasp_eval::sim::{simulate, SimConfig, SimObject};
 
-/// A 0.6 × 0.3 × 0.04 m board standing on its long edge... lying flat would
-/// need a floor-level grasp, so it stands upright: x ∈ ±0.3, y ∈ ±0.02, z ∈ [0, 0.3].
+/// A 6 kg board, 0.6 × 0.04 × 0.3 m, standing upright on the floor:
+/// x ∈ ±0.3, y ∈ ±0.02, z ∈ [0, 0.3].
 fn board() -> SimObject {
     let prims = vec![PrimSpec::Cuboid { center: [0.0, 0.0, 0.15], half_extents: [0.3, 0.02, 0.15], rotation: [0.0, 0.0, 0.0, 1.0] }];
     SimObject::from_prims(&prims, Vec3::new(0.0, 0.0, 0.15), 6.0, 0.4)
 }
 
-/// A gripper pinching the board's faces y = ±0.02 at (x, z = 0.25), approaching from above.
+/// A gripper pinching the board's faces y = ±0.02 at (x, z = 0.29; the palm clears the top edge by 1 cm), approaching from above.
 fn pinch(x: f32, g: &GripperConfig) -> Mat4 {
-    let c = Vec3::new(x, -0.02, 0.25);
+    let c = Vec3::new(x, -0.02, 0.29);
     grasp_pose(c, Vec3::Y, -Vec3::Z, -0.02, g.depth).unwrap()
 }
 
@@ -48,7 +48,9 @@ fn same_side_grippers_drop_it() {
     // the top: the board pivots about them and slips (its centre of mass is far away)
     let g = GripperConfig::default();
     let r = simulate(&board(), &g, &[pinch(0.28, &g), pinch(0.18, &g)], &SimConfig::default());
-    assert!(!r.success, "same-side pinches lifted: rise {}", r.rise);
+    assert!(!r.success, "same-side pinches lifted: rise {}, tilt {}°", r.rise, r.tilt);
+    // it does not fall out: it swings down about the contacts (≈ 22°)
+    assert!(r.tilt > SimConfig::default().max_tilt_deg, "tilt {}", r.tilt);
 }
 
 #[test]
@@ -60,16 +62,3 @@ fn deterministic() {
     assert_eq!(a.rise.to_bits(), b.rise.to_bits());
 }
 
-#[test]
-#[ignore]
-fn creep_probe() {
-    let g = GripperConfig::default();
-    let poses = [pinch(-0.2, &g), pinch(0.2, &g)];
-    for (dt, it) in [(1.0 / 240.0, 8), (1.0 / 240.0, 16), (1.0 / 480.0, 8), (1.0 / 120.0, 8)] {
-        let cfg = SimConfig { dt, solver_iterations: it, ..Default::default() };
-        let t = std::time::Instant::now();
-        let r = simulate(&board(), &g, &poses, &cfg);
-        let one = simulate(&board(), &g, &poses[1..], &cfg);
-        println!("dt {dt:.5} it {it}: rise {:.4}, single {:.4}, {:.2} s", r.rise, one.rise, t.elapsed().as_secs_f32());
-    }
-}
