@@ -13,7 +13,9 @@ use partialbigrasp_eval::baseline::{baseline_pairs, BaselineConfig};
 use partialbigrasp_eval::data::{Dataset, Object, View};
 use partialbigrasp_eval::report;
 use partialbigrasp_eval::run::{append, done_keys, read_records, score_pairs, sim_object, ViewRecord};
-use partialbigrasp_eval::sim::SimConfig;
+use partialbigrasp::model::config::InferenceConfig;
+use partialbigrasp_data::force::ForceConfig;
+use partialbigrasp_eval::sim::{SimConfig, SimObject};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -95,6 +97,34 @@ enum Cmd {
         #[arg(long, default_value = "## Results")]
         title: String,
     },
+    /// Real meshes (OBJ / STL, watertight): render views as the generator does, run a method, score it.
+    Meshes {
+        /// Mesh files.
+        #[arg(long, num_args = 1.., required = true)]
+        meshes: Vec<PathBuf>,
+        /// Unit: m | cm | mm | auto (append :yup for y-up files).
+        #[arg(long, default_value = "auto")]
+        mesh_unit: String,
+        /// Views rendered per mesh.
+        #[arg(long, default_value_t = 4)]
+        views: usize,
+        #[arg(long, default_value_t = 2026)]
+        seed: u64,
+        #[arg(long, value_enum, default_value = "model")]
+        method: Method,
+        #[arg(long, default_value = "weights/default")]
+        model: PathBuf,
+        #[arg(long, value_enum, default_value = "local")]
+        refine: RefineArg,
+        #[arg(long)]
+        name: String,
+        #[arg(long, default_value_t = 100)]
+        gs_pairs: usize,
+        #[arg(long, value_enum, default_value = "auto")]
+        device: DeviceArg,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Draw a view's predicted pairs coloured by outcome.
     Draw {
         #[arg(long, default_value = "/work/data/partialbigrasp-v1")]
@@ -114,6 +144,97 @@ enum Cmd {
     },
 }
 
+#[allow(clippy::too_many_arguments)]
+fn eval_view(
+    engine: Option<&Engine>,
+    opts: Option<&InferenceConfig>,
+    obj: &Object,
+    sim: &SimObject,
+    force: &ForceConfig,
+    cloud: &[[f32; 3]],
+    eye: glam::Vec3,
+    v: usize,
+    name: &str,
+    gs_pairs: usize,
+    sim_cfg: &SimConfig,
+) -> Result<ViewRecord> {
+    let t0 = Instant::now();
+    let (pairs, timings, reason, dev): (Vec<(f32, Mat4, Mat4)>, _, _, String) = match engine {
+        Some(e) => {
+            let r = e.grasp(cloud, opts)?;
+            let p = r.pairs.iter().map(|p| (p.score, from_row_major(p.a.pose), from_row_major(p.b.pose))).collect();
+            (p, r.timings.clone(), r.reason.clone(), r.device.clone())
+        }
+        None => {
+            let cfg = BaselineConfig { mass: obj.mass, ..Default::default() };
+            let p = baseline_pairs(cloud, eye, &obj.gripper, force, &cfg);
+            (p.iter().map(|p| (p.score, p.poses[0], p.poses[1])).collect(), vec![], None, "CPU (analytic)".into())
+        }
+    };
+    let latency_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let (recs, n_enclosed, n_positive) = score_pairs(obj, sim, &pairs, gs_pairs, sim_cfg);
+    Ok(ViewRecord {
+        method: name.to_string(),
+        object: obj.id.clone(),
+        category: obj.category.clone(),
+        view: v,
+        n_cloud: cloud.len(),
+        latency_s,
+        timings,
+        reason,
+        device: dev,
+        pairs: recs,
+        n_enclosed,
+        n_positive,
+        score_s: t1.elapsed().as_secs_f64(),
+    })
+}
+
+fn log(k: usize, total: usize, rec: &ViewRecord, elapsed: f64) {
+    let fc = rec.pairs.iter().filter(|p| p.outcome.fc).count();
+    let gs = rec.pairs.iter().filter(|p| p.gs == Some(true)).count();
+    let gn = rec.pairs.iter().filter(|p| p.gs.is_some()).count();
+    let pc = rec.pairs.iter().filter(|p| p.outcome.pc).count();
+    eprintln!(
+        "[{k}/{total}] {} ({}) view {}: {} pairs, FC {fc}, GS {gs}/{gn}, PC {pc}, coverage {:.1} %, {:.1} s + {:.1} s scoring (elapsed {elapsed:.0} s)",
+        rec.object,
+        rec.category,
+        rec.view,
+        rec.pairs.len(),
+        100.0 * rec.coverage(),
+        rec.latency_s,
+        rec.score_s,
+    );
+}
+
+fn load_engine(method: Method, model: &std::path::Path, device: DeviceArg, refine: RefineArg) -> Result<(Option<Engine>, Option<InferenceConfig>)> {
+    let engine = match method {
+        Method::Model => {
+            if !model.join("model.safetensors").exists() {
+                bail!("{} has no model.safetensors", model.display());
+            }
+            let dev = match device {
+                DeviceArg::Auto => DeviceChoice::Auto,
+                DeviceArg::Gpu => DeviceChoice::Gpu,
+                DeviceArg::Cpu => DeviceChoice::Cpu,
+            };
+            Some(Engine::new(model, dev).with_context(|| format!("loading {}", model.display()))?)
+        }
+        Method::Baseline => None,
+    };
+    let opts = engine.as_ref().map(|e| {
+        let mut o = e.config().inference.clone();
+        o.refine = match refine {
+            RefineArg::Local => Refine::Local,
+            RefineArg::Global => Refine::Global,
+            RefineArg::None => Refine::None,
+        };
+        o
+    });
+    Ok((engine, opts))
+}
+
 fn main() -> Result<()> {
     match Cli::parse().cmd {
         Cmd::Run { data, split, method, model, refine, name, views_per_object, limit, gs_pairs, device, out } => {
@@ -123,29 +244,7 @@ fn main() -> Result<()> {
                 ids.truncate(limit);
             }
             let nv = views_per_object.unwrap_or(ds.views_per_object()).min(ds.views_per_object());
-            let engine = match method {
-                Method::Model => {
-                    if !model.join("model.safetensors").exists() {
-                        bail!("{} has no model.safetensors", model.display());
-                    }
-                    let dev = match device {
-                        DeviceArg::Auto => DeviceChoice::Auto,
-                        DeviceArg::Gpu => DeviceChoice::Gpu,
-                        DeviceArg::Cpu => DeviceChoice::Cpu,
-                    };
-                    Some(Engine::new(&model, dev).with_context(|| format!("loading {}", model.display()))?)
-                }
-                Method::Baseline => None,
-            };
-            let opts = engine.as_ref().map(|e| {
-                let mut o = e.config().inference.clone();
-                o.refine = match refine {
-                    RefineArg::Local => Refine::Local,
-                    RefineArg::Global => Refine::Global,
-                    RefineArg::None => Refine::None,
-                };
-                o
-            });
+            let (engine, opts) = load_engine(method, &model, device, refine)?;
             let done = done_keys(&out)?;
             let sim_cfg = SimConfig::default();
             let t_all = Instant::now();
@@ -160,50 +259,45 @@ fn main() -> Result<()> {
                         continue;
                     }
                     let view = View::load(&ds.root.join("objects").join(id), v)?;
-                    let t0 = Instant::now();
-                    let (pairs, timings, reason, dev): (Vec<(f32, Mat4, Mat4)>, _, _, String) = match &engine {
-                        Some(e) => {
-                            let r = e.grasp(&view.cloud, opts.as_ref())?;
-                            let p = r.pairs.iter().map(|p| (p.score, from_row_major(p.a.pose), from_row_major(p.b.pose))).collect();
-                            (p, r.timings.clone(), r.reason.clone(), r.device.clone())
-                        }
-                        None => {
-                            let eye = view.cam_to_world.w_axis.truncate();
-                            let cfg = BaselineConfig { mass: obj.mass, ..Default::default() };
-                            let p = baseline_pairs(&view.cloud, eye, &obj.gripper, &ds.force, &cfg);
-                            (p.iter().map(|p| (p.score, p.poses[0], p.poses[1])).collect(), vec![], None, "CPU (analytic)".into())
-                        }
-                    };
-                    let latency_s = t0.elapsed().as_secs_f64();
-                    let t1 = Instant::now();
-                    let (recs, n_enclosed, n_positive) = score_pairs(&obj, &sim, &pairs, gs_pairs, &sim_cfg);
-                    let rec = ViewRecord {
-                        method: name.clone(),
-                        object: id.clone(),
-                        category: obj.category.clone(),
-                        view: v,
-                        n_cloud: view.cloud.len(),
-                        latency_s,
-                        timings,
-                        reason,
-                        device: dev,
-                        pairs: recs,
-                        n_enclosed,
-                        n_positive,
-                        score_s: t1.elapsed().as_secs_f64(),
-                    };
-                    let fc = rec.pairs.iter().filter(|p| p.outcome.fc).count();
-                    let gs = rec.pairs.iter().filter(|p| p.gs == Some(true)).count();
-                    let pc = rec.pairs.iter().filter(|p| p.outcome.pc).count();
-                    eprintln!(
-                        "[{k}/{total}] {id} ({}) view {v}: {} pairs, FC {fc}, GS {gs}, PC {pc}, coverage {:.1} %, {:.1} s + {:.1} s scoring (elapsed {:.0} s)",
-                        obj.category,
-                        rec.pairs.len(),
-                        100.0 * rec.coverage(),
-                        latency_s,
-                        rec.score_s,
-                        t_all.elapsed().as_secs_f64()
-                    );
+                    let eye = view.cam_to_world.w_axis.truncate();
+                    let rec = eval_view(engine.as_ref(), opts.as_ref(), &obj, &sim, &ds.force, &view.cloud, eye, v, &name, gs_pairs, &sim_cfg)?;
+                    log(k, total, &rec, t_all.elapsed().as_secs_f64());
+                    append(&out, &rec)?;
+                }
+            }
+            Ok(())
+        }
+        Cmd::Meshes { meshes, mesh_unit, views, seed, method, model, refine, name, gs_pairs, device, out } => {
+            use partialbigrasp_data::{grasps, mesh_import, rng::Rng, solid::Solid, views as gen_views};
+            let (engine, opts) = load_engine(method, &model, device, refine)?;
+            let sim_cfg = SimConfig::default();
+            let force = ForceConfig::default();
+            let done = done_keys(&out)?;
+            let t_all = Instant::now();
+            let total = meshes.len() * views;
+            let mut k = 0;
+            for (mi, path) in meshes.iter().enumerate() {
+                let (verts, tris) = mesh_import::load(path, &mesh_unit)?;
+                let solid = Solid::from_mesh(verts, tris).map_err(anyhow::Error::msg)?;
+                let mut rng = Rng::new(seed, mi as u64);
+                let (_, com) = solid.volume_and_centroid(&mut rng, 40_000);
+                let gripper = partialbigrasp::geometry::gripper::GripperConfig::default();
+                let gs = grasps::sample_grasps(&solid, &gripper, &grasps::GraspConfig::default(), &mut rng);
+                let contacts: Vec<glam::Vec3> = gs.iter().flat_map(|g| g.contacts).collect();
+                let id = path.file_stem().and_then(|s| s.to_str()).unwrap_or("mesh").to_string();
+                let obj = Object::from_solid(&id, "mesh", solid, None, com, 6.0, &contacts, 0.005);
+                let sim = sim_object(&obj);
+                for v in 0..views {
+                    k += 1;
+                    let mut vr = Rng::new(seed ^ 0x5EED_0000_0000, mi as u64 * 1000 + v as u64);
+                    let view = gen_views::render(&obj.solid, &gen_views::ViewConfig::default(), &mut vr);
+                    if done.contains(&(id.clone(), v)) {
+                        continue;
+                    }
+                    let cloud: Vec<[f32; 3]> = view.cloud.iter().map(|p| p.to_array()).collect();
+                    let eye = view.cam_to_world.w_axis.truncate();
+                    let rec = eval_view(engine.as_ref(), opts.as_ref(), &obj, &sim, &force, &cloud, eye, v, &name, gs_pairs, &sim_cfg)?;
+                    log(k, total, &rec, t_all.elapsed().as_secs_f64());
                     append(&out, &rec)?;
                 }
             }

@@ -82,7 +82,8 @@ pub fn sim_object(obj: &Object) -> SimObject {
 }
 
 /// Scores a method's pairs (best first) on the true object; the first
-/// `gs_pairs` are also simulated.
+/// `gs_pairs` also get a GS outcome: a trial in the simulator, or a failure
+/// without one when a gripper body intersects the object at the start (PC).
 pub fn score_pairs(obj: &Object, sim: &SimObject, pairs: &[(f32, Mat4, Mat4)], gs_pairs: usize, cfg: &SimConfig) -> (Vec<PairRecord>, usize, usize) {
     let mut out = Vec::with_capacity(pairs.len());
     let mut valid = Vec::new();
@@ -91,7 +92,12 @@ pub fn score_pairs(obj: &Object, sim: &SimObject, pairs: &[(f32, Mat4, Mat4)], g
         if outcome.fc {
             valid.push((a, b));
         }
-        let (gs, rise) = if k < gs_pairs {
+        // a gripper that starts inside the object cannot be placed there: a
+        // GS failure without a trial (interpenetrating bodies would be pushed
+        // apart by the solver and could carry the object)
+        let (gs, rise) = if k < gs_pairs && outcome.pc {
+            (Some(false), None)
+        } else if k < gs_pairs {
             let r = simulate(sim, &obj.gripper, &[a, b], cfg);
             (Some(r.success), Some(r.rise))
         } else {
