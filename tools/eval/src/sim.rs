@@ -219,7 +219,9 @@ pub fn simulate(obj: &SimObject, gripper: &GripperConfig, poses: &[Mat4], cfg: &
         palms.push((palm, gp));
     }
 
-    let z0 = w.bodies[ob].center_of_mass().z;
+    // the body starts at the identity, so its centre of mass is `obj.com`
+    // (the body's own world com is only updated inside a step)
+    let z0 = obj.com.z;
     let steps = |t: f32| (t / cfg.dt).round() as usize;
     let (n_close, n_lift, n_hold) = (steps(cfg.close_time), steps(cfg.lift_time), steps(cfg.hold_time));
     for i in 0..(n_close + n_lift + n_hold) {
@@ -233,7 +235,7 @@ pub fn simulate(obj: &SimObject, gripper: &GripperConfig, poses: &[Mat4], cfg: &
         }
         w.step();
     }
-    let c = w.bodies[ob].center_of_mass();
+    let c = w.bodies[ob].position().transform_point(obj.com);
     let rise = if c.is_finite() { c.z - z0 } else { f32::NEG_INFINITY };
     let q = w.bodies[ob].rotation();
     let tilt = if q.is_finite() { 2.0 * q.w.abs().min(1.0).acos().to_degrees() } else { 180.0 };

@@ -11,7 +11,9 @@ use partialbigrasp_eval::sim::{simulate, SimConfig, SimObject};
 /// A 6 kg board, 0.6 × 0.04 × 0.3 m, standing upright on the floor:
 /// x ∈ ±0.3, y ∈ ±0.02, z ∈ [0, 0.3].
 fn board() -> SimObject {
-    let prims = vec![PrimSpec::Cuboid { center: [0.0, 0.0, 0.15], half_extents: [0.3, 0.02, 0.15], rotation: [0.0, 0.0, 0.0, 1.0] }];
+    // two halves: the object body has several colliders, like the dataset's
+    let half = |x: f32| PrimSpec::Cuboid { center: [x, 0.0, 0.15], half_extents: [0.15, 0.02, 0.15], rotation: [0.0, 0.0, 0.0, 1.0] };
+    let prims = vec![half(-0.15), half(0.15)];
     SimObject::from_prims(&prims, Vec3::new(0.0, 0.0, 0.15), 6.0, 0.4)
 }
 

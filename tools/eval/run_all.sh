@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# The whole evaluation in one command (docs/eval/README.md):
+#   bash tools/eval/run_all.sh
+# Runs every row on the test split (resuming any partial JSONL in docs/eval/runs/),
+# then writes docs/eval/tables.{md,json} and the pictures. Environment knobs:
+#   DATA  dataset root                       (/work/data/partialbigrasp-v1)
+#   VPO   views per object for model rows     (1; 4 = every view)
+#   BVPO  views per object for the baseline   (4)
+#   GS    pairs simulated per view for GS%    (25, the 25 best-ranked)
+#   ROWS  which rows                          ("ours none global noresidual baseline")
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+DATA=${DATA:-/work/data/partialbigrasp-v1}
+VPO=${VPO:-1}
+BVPO=${BVPO:-4}
+GS=${GS:-25}
+ROWS=${ROWS:-"ours none global noresidual baseline"}
+export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target-eval}
+cargo build --release -p partialbigrasp-eval
+BIN="$CARGO_TARGET_DIR/release/partialbigrasp-eval"
+R=docs/eval/runs
+mkdir -p "$R"
+NOTES=()
+model_row() { # name dir refine file
+  if [ -f "$2/model.safetensors" ]; then
+    "$BIN" run --data "$DATA" --model "$2" --refine "$3" --name "$1" --views-per-object "$VPO" --gs-pairs "$GS" --out "$R/$4.jsonl"
+  else
+    echo "skipping $1: $2/model.safetensors does not exist" >&2
+    NOTES+=(--note "$1=not available (weights not trained: $2 missing)")
+  fi
+}
+start=$(date +%s)
+for row in $ROWS; do
+  case $row in
+    ours) model_row "Ours" weights/default local ours ;;
+    none) model_row "No Refinement" weights/default none no_refinement ;;
+    global) model_row "Global Refinement" weights/default global global_refinement ;;
+    noresidual) model_row "No Residual" weights/no_residual local no_residual ;;
+    baseline) "$BIN" run --data "$DATA" --method baseline --name "Analytic baseline" --views-per-object "$BVPO" --gs-pairs "$GS" --out "$R/baseline.jsonl" ;;
+  esac
+done
+"$BIN" table --runs "$R"/*.jsonl --out docs/eval "${NOTES[@]}" \
+  --title "## Results on the test split ($(date -u +%F), $(( $(date +%s) - start )) s for this invocation)"
+for f in "$R"/ours.jsonl "$R"/baseline.jsonl; do
+  [ -f "$f" ] || continue
+  b=$(basename "$f" .jsonl)
+  for ov in obj_00020:0 obj_00036:0 obj_00068:0; do
+    "$BIN" draw --data "$DATA" --run "$f" --object "${ov%%:*}" --view "${ov##*:}" --pairs 15 --out "docs/eval/${b}_${ov%%:*}_v${ov##*:}.png" || true
+  done
+done
