@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # The whole evaluation in one command (docs/eval/README.md):
 #   bash tools/eval/run_all.sh
-# Runs every row on the test split (resuming any partial JSONL in docs/eval/runs/),
+# Runs every row on the test split (resuming any partial JSONL in $RUNS, default
+# target-eval/runs/, not committed: ~3 MB per row),
 # then writes docs/eval/tables.{md,json} and the pictures. Environment knobs:
 #   DATA  dataset root                       (/work/data/partialbigrasp-v1)
 #   VPO   views per object for model rows     (1; 4 = every view)
 #   BVPO  views per object for the baseline   (4)
 #   GS    pairs simulated per view for GS%    (25, the 25 best-ranked)
 #   ROWS  which rows                          ("ours none global noresidual baseline")
+#   TVPO  views per object in the tables      (= VPO, so every row is scored on the same views)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 DATA=${DATA:-/work/data/partialbigrasp-v1}
@@ -18,7 +20,7 @@ ROWS=${ROWS:-"ours none global noresidual baseline"}
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target-eval}
 cargo build --release -p partialbigrasp-eval
 BIN="$CARGO_TARGET_DIR/release/partialbigrasp-eval"
-R=docs/eval/runs
+R=${RUNS:-$CARGO_TARGET_DIR/runs}
 mkdir -p "$R"
 NOTES=()
 model_row() { # name dir refine file
@@ -39,12 +41,12 @@ for row in $ROWS; do
     baseline) "$BIN" run --data "$DATA" --method baseline --name "Analytic baseline" --views-per-object "$BVPO" --gs-pairs "$GS" --out "$R/baseline.jsonl" ;;
   esac
 done
-"$BIN" table --runs "$R"/*.jsonl --out docs/eval "${NOTES[@]}" \
+"$BIN" table --runs "$R"/*.jsonl --out docs/eval --views-per-object "${TVPO:-$VPO}" "${NOTES[@]}" \
   --title "## Results on the test split ($(date -u +%F), $(( $(date +%s) - start )) s for this invocation)"
 for f in "$R"/ours.jsonl "$R"/baseline.jsonl; do
   [ -f "$f" ] || continue
   b=$(basename "$f" .jsonl)
-  for ov in obj_00020:0 obj_00036:0 obj_00068:0; do
+  for ov in obj_00127:0 obj_00020:0 obj_00049:0; do
     "$BIN" draw --data "$DATA" --run "$f" --object "${ov%%:*}" --view "${ov##*:}" --pairs 15 --out "docs/eval/${b}_${ov%%:*}_v${ov##*:}.png" || true
   done
 done

@@ -78,6 +78,10 @@ enum Cmd {
         gs_pairs: usize,
         #[arg(long, value_enum, default_value = "auto")]
         device: DeviceArg,
+        /// Inference overrides, `key=value` on the model config's `inference`
+        /// (e.g. `mppi_samples=6`); recorded in the row's note by whoever reports it.
+        #[arg(long = "set")]
+        set: Vec<String>,
         /// Output JSONL.
         #[arg(long)]
         out: PathBuf,
@@ -96,6 +100,9 @@ enum Cmd {
         /// Heading line.
         #[arg(long, default_value = "## Results")]
         title: String,
+        /// Only views `0..N` of each object (the same subset for every row).
+        #[arg(long)]
+        views_per_object: Option<usize>,
     },
     /// Real meshes (OBJ / STL, watertight): render views as the generator does, run a method, score it.
     Meshes {
@@ -235,9 +242,22 @@ fn load_engine(method: Method, model: &std::path::Path, device: DeviceArg, refin
     Ok((engine, opts))
 }
 
+/// Applies `key=value` overrides (values parsed as JSON, else as strings).
+fn apply_overrides(o: InferenceConfig, set: &[String]) -> Result<InferenceConfig> {
+    let mut v = serde_json::to_value(&o)?;
+    for kv in set {
+        let Some((k, val)) = kv.split_once('=') else { bail!("--set {kv:?}: expected key=value") };
+        if v.get(k).is_none() {
+            bail!("--set {k}: no such inference setting");
+        }
+        v[k] = serde_json::from_str(val).unwrap_or(serde_json::Value::String(val.to_string()));
+    }
+    serde_json::from_value(v).context("--set values")
+}
+
 fn main() -> Result<()> {
     match Cli::parse().cmd {
-        Cmd::Run { data, split, method, model, refine, name, views_per_object, limit, gs_pairs, device, out } => {
+        Cmd::Run { data, split, method, model, refine, name, views_per_object, limit, gs_pairs, device, set, out } => {
             let ds = Dataset::open(&data)?;
             let mut ids = ds.split(&split)?;
             if limit > 0 {
@@ -245,6 +265,7 @@ fn main() -> Result<()> {
             }
             let nv = views_per_object.unwrap_or(ds.views_per_object()).min(ds.views_per_object());
             let (engine, opts) = load_engine(method, &model, device, refine)?;
+            let opts = opts.map(|o| apply_overrides(o, &set)).transpose()?;
             let done = done_keys(&out)?;
             let sim_cfg = SimConfig::default();
             let t_all = Instant::now();
@@ -303,10 +324,13 @@ fn main() -> Result<()> {
             }
             Ok(())
         }
-        Cmd::Table { runs, out, note, title } => {
+        Cmd::Table { runs, out, note, title, views_per_object } => {
             let mut recs = Vec::new();
             for r in &runs {
                 recs.extend(read_records(r)?);
+            }
+            if let Some(n) = views_per_object {
+                recs.retain(|r| r.view < n);
             }
             let notes: BTreeMap<String, String> =
                 note.iter().filter_map(|n| n.split_once('=').map(|(a, b)| (a.to_string(), b.to_string()))).collect();
