@@ -240,6 +240,27 @@ pub fn read_obj(path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
     Ok((v, f))
 }
 
+/// The dataset's own FC-positive pairs visible in a view (poses), for the
+/// scorer check: scored like a method, they should pass FC almost always.
+pub fn label_pairs(obj_dir: &Path, view: usize, max: usize) -> Result<Vec<(Mat4, Mat4)>> {
+    let gb = std::fs::read(obj_dir.join("grasps.safetensors"))?;
+    let gst = SafeTensors::deserialize(&gb)?;
+    let poses = mats(&f32s(&gst, "grasps")?);
+    let pt = gst.tensor("pairs").context("pairs")?;
+    let pairs: Vec<i64> = pt.data().chunks_exact(8).map(|b| i64::from_le_bytes(b.try_into().unwrap())).collect();
+    let fc = u8s(&gst, "pair_fc")?;
+    let vb = std::fs::read(obj_dir.join("views").join(format!("view_{view:03}.safetensors")))?;
+    let vst = SafeTensors::deserialize(&vb)?;
+    let vis = u8s(&vst, "pair_visible")?;
+    Ok(pairs
+        .chunks_exact(2)
+        .enumerate()
+        .filter(|(k, _)| fc[*k] == 1 && vis[*k] == 1)
+        .take(max)
+        .map(|(_, p)| (poses[p[0] as usize], poses[p[1] as usize]))
+        .collect())
+}
+
 /// One view's input: the partial cloud (world frame) and its camera.
 pub struct View {
     /// View index.

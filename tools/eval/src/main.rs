@@ -33,6 +33,8 @@ enum Method {
     Model,
     /// Antipodal sampling on the partial cloud.
     Baseline,
+    /// Scorer check: the dataset's FC-positive pairs visible in the view (first 100).
+    Labels,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -154,6 +156,7 @@ enum Cmd {
 #[allow(clippy::too_many_arguments)]
 fn eval_view(
     engine: Option<&Engine>,
+    labels: Option<&[(Mat4, Mat4)]>,
     opts: Option<&InferenceConfig>,
     obj: &Object,
     sim: &SimObject,
@@ -171,6 +174,10 @@ fn eval_view(
             let r = e.grasp(cloud, opts)?;
             let p = r.pairs.iter().map(|p| (p.score, from_row_major(p.a.pose), from_row_major(p.b.pose))).collect();
             (p, r.timings.clone(), r.reason.clone(), r.device.clone())
+        }
+        None if labels.is_some() => {
+            let l = labels.unwrap_or_default();
+            (l.iter().map(|&(a, b)| (1.0, a, b)).collect(), vec![], None, "dataset labels".into())
         }
         None => {
             let cfg = BaselineConfig { mass: obj.mass, ..Default::default() };
@@ -228,7 +235,7 @@ fn load_engine(method: Method, model: &std::path::Path, device: DeviceArg, refin
             };
             Some(Engine::new(model, dev).with_context(|| format!("loading {}", model.display()))?)
         }
-        Method::Baseline => None,
+        Method::Baseline | Method::Labels => None,
     };
     let opts = engine.as_ref().map(|e| {
         let mut o = e.config().inference.clone();
@@ -281,7 +288,11 @@ fn main() -> Result<()> {
                     }
                     let view = View::load(&ds.root.join("objects").join(id), v)?;
                     let eye = view.cam_to_world.w_axis.truncate();
-                    let rec = eval_view(engine.as_ref(), opts.as_ref(), &obj, &sim, &ds.force, &view.cloud, eye, v, &name, gs_pairs, &sim_cfg)?;
+                    let labels = match method {
+                        Method::Labels => Some(partialbigrasp_eval::data::label_pairs(&ds.root.join("objects").join(id), v, 100)?),
+                        _ => None,
+                    };
+                    let rec = eval_view(engine.as_ref(), labels.as_deref(), opts.as_ref(), &obj, &sim, &ds.force, &view.cloud, eye, v, &name, gs_pairs, &sim_cfg)?;
                     log(k, total, &rec, t_all.elapsed().as_secs_f64());
                     append(&out, &rec)?;
                 }
@@ -290,6 +301,9 @@ fn main() -> Result<()> {
         }
         Cmd::Meshes { meshes, mesh_unit, views, seed, method, model, refine, name, gs_pairs, device, out } => {
             use partialbigrasp_data::{grasps, mesh_import, rng::Rng, solid::Solid, views as gen_views};
+            if matches!(method, Method::Labels) {
+                bail!("--method labels needs a dataset (use `run`)");
+            }
             let (engine, opts) = load_engine(method, &model, device, refine)?;
             let sim_cfg = SimConfig::default();
             let force = ForceConfig::default();
@@ -317,7 +331,7 @@ fn main() -> Result<()> {
                     }
                     let cloud: Vec<[f32; 3]> = view.cloud.iter().map(|p| p.to_array()).collect();
                     let eye = view.cam_to_world.w_axis.truncate();
-                    let rec = eval_view(engine.as_ref(), opts.as_ref(), &obj, &sim, &force, &cloud, eye, v, &name, gs_pairs, &sim_cfg)?;
+                    let rec = eval_view(engine.as_ref(), None, opts.as_ref(), &obj, &sim, &force, &cloud, eye, v, &name, gs_pairs, &sim_cfg)?;
                     log(k, total, &rec, t_all.elapsed().as_secs_f64());
                     append(&out, &rec)?;
                 }

@@ -4,9 +4,13 @@
 //! decomposition of its mesh) with the dataset's mass and centre of mass
 //! (inertia of a solid box of its AABB), resting on a floor at `z = 0`. Each
 //! grasp of the pair is a floating gripper: a kinematic palm + stem at the
-//! predicted pose and two dynamic fingers on prismatic joints whose velocity
-//! motors close them with at most `finger_force` (60 N, the force test's
-//! per-contact bound). Friction μ everywhere (0.4, the force test's),
+//! predicted pose and two dynamic fingers on prismatic joints, each pushed
+//! towards the other by a constant `finger_force` (60 N, the force test's
+//! per-contact bound; a velocity motor with a force limit let the fingers
+//! pass through thin walls in rapier 0.36), damped so they close gently;
+//! 1 kg fingers and 120 Hz contact springs keep the pads on the surface
+//! (rapier's contact springs scale with mass: 0.1 kg fingers at the default
+//! 30 Hz sank centimetres into the object under 60 N). Friction μ everywhere (0.4, the force test's),
 //! gravity 9.81. Trial: close for `close_time`, lift both palms `lift` (0.2 m)
 //! along +z over `lift_time` (smooth-step profile), hold `hold_time` (2 s).
 //! Success when the object's centre of mass ends at least `success_rise`
@@ -40,10 +44,12 @@ pub struct SimConfig {
     pub lift: f32,
     /// Motor force limit per finger (N).
     pub finger_force: f32,
-    /// Finger closing speed (m/s).
-    pub close_speed: f32,
+    /// Linear damping of the fingers (1/s), so they close gently.
+    pub finger_damping: f32,
     /// Mass of each finger (kg).
     pub finger_mass: f32,
+    /// Natural frequency of the contact springs (Hz).
+    pub contact_hz: f32,
     /// Required rise of the object's centre of mass at the end (m).
     pub success_rise: f32,
     /// Largest rotation of the object over the trial for a success (degrees):
@@ -63,8 +69,9 @@ impl Default for SimConfig {
             hold_time: 2.0,
             lift: 0.2,
             finger_force: 60.0,
-            close_speed: 0.15,
-            finger_mass: 0.1,
+            finger_damping: 20.0,
+            finger_mass: 1.0,
+            contact_hz: 120.0,
             success_rise: 0.1,
             max_tilt_deg: 20.0,
             gravity: 9.81,
@@ -147,6 +154,10 @@ pub fn simulate(obj: &SimObject, gripper: &GripperConfig, poses: &[Mat4], cfg: &
     w.integration_parameters.dt = cfg.dt;
     w.integration_parameters.num_solver_iterations = cfg.solver_iterations;
     w.integration_parameters.friction_model = FrictionModel::Coulomb;
+    // rapier's contacts are springs scaled by the bodies' masses: with light
+    // fingers and the default 30 Hz a 60 N squeeze sinks them centimetres
+    // into the object (through thin walls); 1 kg fingers at 120 Hz sink < 0.2 mm
+    w.integration_parameters.contact_softness.natural_frequency = cfg.contact_hz;
 
     // floor
     let floor = ColliderBuilder::cuboid(20.0, 20.0, 0.5)
@@ -196,9 +207,16 @@ pub fn simulate(obj: &SimObject, gripper: &GripperConfig, poses: &[Mat4], cfg: &
             // finger k sits at x = ∓(max/2 + t/2) and closes towards x = 0
             let (bp, c) = &boxes[k];
             let fpose = gp * *bp;
+            // closing force: constant `finger_force` along the baseline, towards the centre
+            let push = gp.rotation * Vec3::X * (s * cfg.finger_force);
             let finger = w.insert_body(
-                RigidBodyBuilder::dynamic().pose(fpose).gravity_scale(0.0).can_sleep(false),
+                RigidBodyBuilder::dynamic()
+                    .pose(fpose)
+                    .gravity_scale(0.0)
+                    .linear_damping(cfg.finger_damping)
+                    .can_sleep(false),
             );
+            w.bodies[finger].add_force(push, true);
             let vol = 8.0 * c.half_extents.x * c.half_extents.y * c.half_extents.z;
             let col = ColliderBuilder::cuboid(c.half_extents.x, c.half_extents.y, c.half_extents.z)
                 .density(cfg.finger_mass / vol)
@@ -210,9 +228,6 @@ pub fn simulate(obj: &SimObject, gripper: &GripperConfig, poses: &[Mat4], cfg: &
                 .local_anchor1(bp.translation)
                 .local_anchor2(Vec3::ZERO)
                 .limits(lim)
-                .motor_model(MotorModel::ForceBased)
-                .motor_velocity(s * cfg.close_speed, 1.0e4)
-                .motor_max_force(cfg.finger_force)
                 .contacts_enabled(false);
             w.insert_impulse_joint(palm, finger, joint);
         }

@@ -1,4 +1,4 @@
-//! Simulator sanity: a board squeezed from opposite sides by two grippers
+//! Simulator sanity: a board (40 mm, or a 4 mm wall) squeezed from opposite sides by two grippers
 //! lifts; two grippers on the same side, or grippers closing on nothing, drop
 //! it; two runs give identical results.
 
@@ -64,3 +64,15 @@ fn deterministic() {
     assert_eq!(a.rise.to_bits(), b.rise.to_bits());
 }
 
+
+#[test]
+fn thin_wall_pinches_lift() {
+    // a 4 mm wall (the thinnest parts of the dataset): the pads must not sink through it
+    let g = GripperConfig::default();
+    let t = 0.002;
+    let prims = vec![PrimSpec::Cuboid { center: [0.0, 0.0, 0.15], half_extents: [0.3, t, 0.15], rotation: [0.0, 0.0, 0.0, 1.0] }];
+    let obj = SimObject::from_prims(&prims, Vec3::new(0.0, 0.0, 0.15), 6.0, 0.4);
+    let pinch = |x: f32| grasp_pose(Vec3::new(x, -t, 0.29), Vec3::Y, -Vec3::Z, -t, g.depth).unwrap();
+    let r = simulate(&obj, &g, &[pinch(-0.2), pinch(0.2)], &SimConfig::default());
+    assert!(r.success && r.rise > 0.18, "rise {} tilt {}", r.rise, r.tilt);
+}
