@@ -348,7 +348,7 @@ fn main() -> Result<()> {
             }
             let notes: BTreeMap<String, String> =
                 note.iter().filter_map(|n| n.split_once('=').map(|(a, b)| (a.to_string(), b.to_string()))).collect();
-            let t1: Vec<String> = ["Analytic baseline", "Ours"].map(String::from).to_vec();
+            let t1: Vec<String> = ["Dataset labels (scorer check)", "Analytic baseline", "Ours"].map(String::from).to_vec();
             let t2: Vec<String> = ["No Refinement", "Global Refinement", "No Residual", "Ours"].map(String::from).to_vec();
             let mut order = t1.clone();
             order.extend(t2.iter().filter(|x| !t1.contains(x)).cloned());

@@ -173,6 +173,9 @@ pub fn markdown(rows: &[Row], table1: &[String], table2: &[String], title: &str)
         let _ = writeln!(s, "{RULE}---|");
         for n in names {
             let Some(r) = rows.iter().find(|r| &r.method == n) else { continue };
+            if r.metrics.is_none() && r.paper.is_none() && r.note.is_none() {
+                continue;
+            }
             let paper = r.paper.map_or("–".into(), |p| format!("{:.2} / {:.2} / {:.2} / {:.2}", p[0], p[1], p[2], p[3]));
             match &r.metrics {
                 Some(m) => {
