@@ -29,6 +29,9 @@ pub struct PairRecord {
     pub gs: Option<bool>,
     /// Rise of the object in the trial (m).
     pub rise: Option<f32>,
+    /// Rotation of the object over the trial (degrees).
+    #[serde(default)]
+    pub tilt: Option<f32>,
 }
 
 /// One evaluated view.
@@ -95,15 +98,15 @@ pub fn score_pairs(obj: &Object, sim: &SimObject, pairs: &[(f32, Mat4, Mat4)], g
         // a gripper that starts inside the object cannot be placed there: a
         // GS failure without a trial (interpenetrating bodies would be pushed
         // apart by the solver and could carry the object)
-        let (gs, rise) = if k < gs_pairs && outcome.pc {
-            (Some(false), None)
+        let (gs, rise, tilt) = if k < gs_pairs && outcome.pc {
+            (Some(false), None, None)
         } else if k < gs_pairs {
             let r = simulate(sim, &obj.gripper, &[a, b], cfg);
-            (Some(r.success), Some(r.rise))
+            (Some(r.success), Some(r.rise), Some(r.tilt))
         } else {
-            (None, None)
+            (None, None, None)
         };
-        out.push(PairRecord { score, a: to_row_major(a), b: to_row_major(b), outcome, gs, rise });
+        out.push(PairRecord { score, a: to_row_major(a), b: to_row_major(b), outcome, gs, rise, tilt });
     }
     let (enc, tot) = coverage(obj, &valid);
     (out, enc, tot)
