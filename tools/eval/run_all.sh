@@ -44,6 +44,8 @@ for row in $ROWS; do
 done
 "$BIN" table --runs "$R"/*.jsonl --out docs/eval --views-per-object "${TVPO:-$VPO}" "${NOTES[@]}" \
   --title "## Results on the test split ($(date -u +%F), $(( $(date +%s) - start )) s for this invocation)"
+# every view that was run (rows with more views than VPO use them all here)
+"$BIN" table --runs "$R"/*.jsonl --out docs/eval/all_views "${NOTES[@]}" --title "## All evaluated views" > /dev/null
 for f in "$R"/ours.jsonl "$R"/baseline.jsonl; do
   [ -f "$f" ] || continue
   b=$(basename "$f" .jsonl)
