@@ -172,10 +172,10 @@ fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, resume: bool, 
         (m, c, st)
     } else if let Some(dir) = init {
         let (_, m, c) = load_dir(dir, &dev)?;
-        (m, c, State { stage: from_stage, step: 0, seconds: [0.0; 3], final_loss: [f32::NAN; 3] })
+        (m, c, State { stage: from_stage, step: 0, seconds: [0.0; 3], final_loss: [0.0; 3] })
     } else {
         let (m, c) = init_model(cfg, tc.seed, &dev);
-        (m, c, State { stage: 1, step: 0, seconds: [0.0; 3], final_loss: [f32::NAN; 3] })
+        (m, c, State { stage: 1, step: 0, seconds: [0.0; 3], final_loss: [0.0; 3] })
     };
     if report.get("untrained").is_none() && init.is_none() {
         let (m0, c0) = init_model(cfg, tc.seed, &Device::flex());

@@ -26,7 +26,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::data::{Dataset, View};
 use crate::geom::{crop_points, Pose};
-use crate::model::{local_encode, pose_tensors, transform_points, Crop, Model, Splat};
+use burn::module::Module;
+
+use crate::model::{local_encode, pose_tensors, transform_points, Crop, Family, Model, Splat};
 use crate::rng::{resample_indices, Rng};
 use crate::weights_io::{save_dir, Canon};
 
@@ -117,6 +119,15 @@ pub fn batch_points(cfg: &Config, views: &[&View]) -> (Vec<[f32; 3]>, Splat, Vec
     }
     let s = Splat::new(&pts, views.len(), n, cfg.plane_res, &vec![true; views.len()]);
     (pts, s, centers)
+}
+
+/// Post-U-Net planes of the frozen global encoder (a `valid()` copy, no
+/// autodiff graph), as a constant leaf on the training device. (A detached
+/// autodiff forward would keep its never-backwarded graph alive.)
+pub fn frozen_planes(frozen: &Family, cfg: &Config, views: &[&View], dev: &Device) -> Tensor<4> {
+    let (pts, s, _) = batch_points(cfg, views);
+    let p = frozen.encode(&pts, &s, &Device::flex());
+    Tensor::from_data(p.into_data(), dev)
 }
 
 /// Losses of one stage-1 batch (each a scalar tensor).
@@ -245,9 +256,8 @@ pub fn stage1_loss(model: &Model, cfg: &Config, tc: &TrainConfig, canon: &Canon,
 }
 
 /// Stage 2 loss (critic BCE) on a batch; returns (loss, accuracy).
-pub fn stage2_loss(model: &Model, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Dataset, views: &[&View], rng: &mut Rng, dev: &Device) -> Option<(Tensor<1>, f32)> {
-    let (pts, s, centers) = batch_points(cfg, views);
-    let planes = model.global.encode(&pts, &s, dev).detach();
+pub fn stage2_loss(model: &Model, frozen: &Family, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Dataset, views: &[&View], rng: &mut Rng, dev: &Device) -> Option<(Tensor<1>, f32)> {
+    let planes = frozen_planes(frozen, cfg, views, dev);
     let mut poses = Vec::new();
     let mut pb = Vec::new();
     let (mut a, mut b, mut y) = (Vec::new(), Vec::new(), Vec::new());
@@ -278,6 +288,7 @@ pub fn stage2_loss(model: &Model, cfg: &Config, tc: &TrainConfig, canon: &Canon,
     if y.is_empty() {
         return None;
     }
+    let centers: Vec<Vec3> = views.iter().map(|v| v.center).collect();
     let desc = model.critic.descriptors(&planes, &poses, &pb, &centers, &canon.critic_points, cfg.scene_size);
     let logits = model.critic.pair_logits(&desc, &a, &b);
     let lv = to_vec(logits.clone());
@@ -294,9 +305,9 @@ pub fn make_crop(cfg: &Config, v: &View, pose: &Pose, batch: usize, rng: &mut Rn
 }
 
 /// Stage 3 loss (local occupancy BCE) on a batch.
-pub fn stage3_loss(model: &Model, cfg: &Config, tc: &TrainConfig, views: &[&View], rng: &mut Rng, dev: &Device) -> Option<Tensor<1>> {
-    let (pts, s, centers) = batch_points(cfg, views);
-    let planes = model.global.encode(&pts, &s, dev).detach();
+pub fn stage3_loss(model: &Model, frozen: &Family, cfg: &Config, tc: &TrainConfig, views: &[&View], rng: &mut Rng, dev: &Device) -> Option<Tensor<1>> {
+    let centers: Vec<Vec3> = views.iter().map(|v| v.center).collect();
+    let planes = frozen_planes(frozen, cfg, views, dev);
     let mut crops = Vec::new();
     let (mut q, mut qb, mut y) = (Vec::new(), Vec::new(), Vec::new());
     for (bi, v) in views.iter().enumerate() {
@@ -363,6 +374,7 @@ pub fn run(out: &Path, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Datas
             writeln!(csv, "{head}")?;
         }
         let mut optim = AdamConfig::new().init();
+        let frozen = model.global.valid();
         let pb = ProgressBar::new(steps as u64);
         pb.set_style(ProgressStyle::with_template(&format!("stage {stage} {{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} eta {{eta}} {{msg}}"))?.progress_chars("=> "));
         pb.set_position(start as u64);
@@ -380,14 +392,14 @@ pub fn run(out: &Path, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Datas
                     let v = scalar(&l.total);
                     (Some(l.total), format!("{v},{},{},{},{}", p[0], p[1], p[2], p[3]))
                 }
-                2 => match stage2_loss(&model, cfg, tc, canon, ds, &views, &mut rng, dev) {
+                2 => match stage2_loss(&model, &frozen, cfg, tc, canon, ds, &views, &mut rng, dev) {
                     Some((l, acc)) => {
                         let v = scalar(&l);
                         (Some(l), format!("{v},{acc}"))
                     }
                     None => (None, String::new()),
                 },
-                _ => match stage3_loss(&model, cfg, tc, &views, &mut rng, dev) {
+                _ => match stage3_loss(&model, &frozen, cfg, tc, &views, &mut rng, dev) {
                     Some(l) => {
                         let v = scalar(&l);
                         (Some(l), format!("{v}"))
@@ -414,7 +426,7 @@ pub fn run(out: &Path, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Datas
             }
             st.step = step + 1;
             st.seconds[stage - 1] = base + t0.elapsed().as_secs_f64();
-            st.final_loss[stage - 1] = run_loss.unwrap_or(f32::NAN);
+            st.final_loss[stage - 1] = run_loss.unwrap_or(0.0); // JSON has no NaN: resume must read it back
             if (step + 1) % tc.ckpt_every == 0 {
                 write_ckpt(out, cfg, &model, &st)?;
             }
