@@ -150,7 +150,8 @@ impl Dataset {
         let mut views = Vec::new();
         for (oi, id) in ids.iter().enumerate() {
             let dir = root.join("objects").join(id);
-            let bytes = std::fs::read(dir.join("grasps.safetensors")).with_context(|| format!("reading {}/grasps.safetensors", dir.display()))?;
+            let bytes =
+                std::fs::read(dir.join("grasps.safetensors")).with_context(|| format!("reading {}/grasps.safetensors", dir.display()))?;
             let st = SafeTensors::deserialize(&bytes)?;
             let poses = f32s(&st, "grasps")?;
             let grasps: Vec<Pose> = poses.chunks_exact(16).map(Pose::from_row_major).collect();

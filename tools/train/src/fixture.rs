@@ -96,7 +96,17 @@ pub fn compute_case(cfg: &Config, model: &Model, canon: &Canon, cloud: &[Vec3], 
     out.push(("approach_raw".into(), vec![m, 3], ap));
     out.push(("baseline_raw".into(), vec![m, 3], bs));
     out.push(("offset".into(), vec![m], of));
-    out.push(("rotations".into(), vec![m, 3, 3], poses.iter().flat_map(|p| { let r = p.to_row_major(); [r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10]] }).collect()));
+    out.push((
+        "rotations".into(),
+        vec![m, 3, 3],
+        poses
+            .iter()
+            .flat_map(|p| {
+                let r = p.to_row_major();
+                [r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10]]
+            })
+            .collect(),
+    ));
     out.push(("translations".into(), vec![m, 3], poses.iter().flat_map(|p| p.t.to_array()).collect()));
     // critic on every ordered pair of the predicted poses
     let desc = model.critic.descriptors(&planes, &poses, &vec![0; m], &[center], &canon.critic_points, cfg.scene_size);
@@ -118,7 +128,11 @@ pub fn compute_case(cfg: &Config, model: &Model, canon: &Canon, cloud: &[Vec3], 
     let lb: Vec<usize> = (0..k * ql).map(|i| i / ql).collect();
     let ll = to_vec(model.local.decode(&lplanes, &lq, &lb));
     out.push(("local_poses".into(), vec![k, 4, 4], crops.iter().flat_map(|c| c.pose.to_row_major()).collect()));
-    out.push(("local_points".into(), vec![k, nl, 3], crops.iter().flat_map(|c| if c.pts.is_empty() { vec![0.0; 3 * nl] } else { c.pts.iter().flatten().copied().collect() }).collect()));
+    out.push((
+        "local_points".into(),
+        vec![k, nl, 3],
+        crops.iter().flat_map(|c| if c.pts.is_empty() { vec![0.0; 3 * nl] } else { c.pts.iter().flatten().copied().collect() }).collect(),
+    ));
     out.push(("local_valid".into(), vec![k], crops.iter().map(|c| if c.pts.is_empty() { 0.0 } else { 1.0 }).collect()));
     out.push(("local_query".into(), vec![k, ql, 3], lq.iter().flatten().copied().collect()));
     out.push(("local_planes".into(), lplanes.dims().to_vec(), to_vec(lplanes)));
@@ -136,8 +150,10 @@ pub fn write_fixture(out: &Path, seed: u64) -> Result<()> {
     let mut rng = Rng::new(seed, 5);
     let cloud = synthetic_cloud(cfg.inference.n_points, &mut rng);
     let case = compute_case(&cfg, &model, &canon, &cloud, seed, &dev);
-    let bytes: Vec<(String, Vec<usize>, Vec<u8>)> = case.tensors.into_iter().map(|(n, s, d)| (n, s, d.iter().flat_map(|x| x.to_le_bytes()).collect())).collect();
-    let views: Vec<(String, TensorView)> = bytes.iter().map(|(n, s, b)| (n.clone(), TensorView::new(Dtype::F32, s.clone(), b).expect("view"))).collect();
+    let bytes: Vec<(String, Vec<usize>, Vec<u8>)> =
+        case.tensors.into_iter().map(|(n, s, d)| (n, s, d.iter().flat_map(|x| x.to_le_bytes()).collect())).collect();
+    let views: Vec<(String, TensorView)> =
+        bytes.iter().map(|(n, s, b)| (n.clone(), TensorView::new(Dtype::F32, s.clone(), b).expect("view"))).collect();
     let meta = HashMap::from([("made_by".to_string(), format!("partialbigrasp-train fixture --out {} --seed {seed}", out.display()))]);
     safetensors::serialize_to_file(views, Some(meta), &out.join("case.safetensors")).with_context(|| "writing case.safetensors")?;
     Ok(())

@@ -66,7 +66,11 @@ pub struct Mlp3 {
 impl Mlp3 {
     /// From `{p}.0`, `{p}.1`, `{p}.2`.
     pub fn load(w: &Named, p: &str, dev: &Device) -> Self {
-        Self { l0: Linear::load(w, &format!("{p}.0"), dev), l1: Linear::load(w, &format!("{p}.1"), dev), l2: Linear::load(w, &format!("{p}.2"), dev) }
+        Self {
+            l0: Linear::load(w, &format!("{p}.0"), dev),
+            l1: Linear::load(w, &format!("{p}.1"), dev),
+            l2: Linear::load(w, &format!("{p}.2"), dev),
+        }
     }
     /// Writes the three layers.
     pub fn save(&self, out: &mut Named, p: &str) {

@@ -137,7 +137,11 @@ fn main() -> Result<()> {
             };
             tc.seed = seed;
             if let Some(s) = steps {
-                let v: Vec<usize> = s.split(',').map(|x| x.trim().parse()).collect::<Result<_, _>>().context("--steps: three integers, e.g. 1500,600,800")?;
+                let v: Vec<usize> = s
+                    .split(',')
+                    .map(|x| x.trim().parse())
+                    .collect::<Result<_, _>>()
+                    .context("--steps: three integers, e.g. 1500,600,800")?;
                 anyhow::ensure!(v.len() == 3, "--steps: three integers, e.g. 1500,600,800");
                 tc.steps = [v[0], v[1], v[2]];
             }
@@ -152,19 +156,35 @@ fn main() -> Result<()> {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, resume: bool, init: Option<&Path>, from_stage: usize, max_objects: usize, eval_views: usize) -> Result<()> {
+fn train(
+    data: &Path,
+    out: &Path,
+    cfg: &Config,
+    tc: &TrainConfig,
+    resume: bool,
+    init: Option<&Path>,
+    from_stage: usize,
+    max_objects: usize,
+    eval_views: usize,
+) -> Result<()> {
     let dev = Device::flex().autodiff();
     let t0 = Instant::now();
     let lp = load_params(cfg, tc.seed, max_objects);
     let train_ds = Dataset::load(data, "train", &lp)?;
     let val_ds = Dataset::load(data, "val", &LoadParams { seed: 1, ..lp.clone() })?;
     let load_s = t0.elapsed().as_secs_f64();
-    eprintln!("loaded {} train views ({} objects), {} val views in {load_s:.1} s", train_ds.views.len(), train_ds.objects.len(), val_ds.views.len());
+    eprintln!(
+        "loaded {} train views ({} objects), {} val views in {load_s:.1} s",
+        train_ds.views.len(),
+        train_ds.objects.len(),
+        val_ds.views.len()
+    );
     std::fs::create_dir_all(out)?;
     std::fs::write(out.join("train_config.json"), serde_json::to_string_pretty(tc)?)?;
     let ck = out.join("checkpoint");
     let metrics_path = out.join("metrics.json");
-    let mut report: serde_json::Value = if resume && metrics_path.exists() { read_json(&metrics_path.display().to_string())? } else { json!({}) };
+    let mut report: serde_json::Value =
+        if resume && metrics_path.exists() { read_json(&metrics_path.display().to_string())? } else { json!({}) };
     let (mut model, canon, mut st) = if resume && ck.join("state.json").exists() {
         let (_, m, c) = load_dir(&ck, &dev)?;
         let st: State = read_json(&ck.join("state.json").display().to_string())?;
@@ -221,7 +241,8 @@ fn report(dirs: &[PathBuf]) -> Result<()> {
     ];
     for d in dirs {
         let j: serde_json::Value = read_json(&d.join("metrics.json").display().to_string())?;
-        let cols: Vec<&str> = ["untrained", "after_stage1", "after_stage2", "after_stage3"].into_iter().filter(|c| j.get(*c).is_some()).collect();
+        let cols: Vec<&str> =
+            ["untrained", "after_stage1", "after_stage2", "after_stage3"].into_iter().filter(|c| j.get(*c).is_some()).collect();
         println!("### {}\n", d.display());
         println!("| metric | {} |", cols.join(" | "));
         println!("| --- |{}", " --- |".repeat(cols.len()));

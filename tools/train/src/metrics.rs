@@ -123,12 +123,21 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
             let obj = &ds.objects[v.object];
             for p in &v.positives {
                 if let Some(k) = pick.iter().position(|&i| i == p.point) {
-                    let pose = pose_from_heads(contacts[k], Vec3::from_slice(&ap[3 * k..]), Vec3::from_slice(&bs[3 * k..]), of[k], cfg.gripper.depth);
+                    let pose = pose_from_heads(
+                        contacts[k],
+                        Vec3::from_slice(&ap[3 * k..]),
+                        Vec3::from_slice(&bs[3 * k..]),
+                        of[k],
+                        cfg.gripper.depth,
+                    );
                     let e = p
                         .grasps
                         .iter()
                         .flat_map(|&g| [obj.grasps[g], obj.grasps[g].jaw_flipped()])
-                        .map(|gt| canon.control_points.iter().map(|c| pose.apply(*c).distance(gt.apply(*c))).sum::<f32>() / canon.control_points.len() as f32)
+                        .map(|gt| {
+                            canon.control_points.iter().map(|c| pose.apply(*c).distance(gt.apply(*c))).sum::<f32>()
+                                / canon.control_points.len() as f32
+                        })
                         .fold(f32::INFINITY, f32::min);
                     cp_err.push(e * 1000.0);
                 }

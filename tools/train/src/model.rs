@@ -139,7 +139,10 @@ fn family_load(w: &Named, e: &str, n: &NetConfig, dev: &Device) -> Family {
     };
     let unet = UNet {
         down: (0..n.unet_depth)
-            .map(|i| Down { conv1: Conv::load(w, &format!("{e}.unet.down.{i}.conv1"), 1, dev), conv2: Conv::load(w, &format!("{e}.unet.down.{i}.conv2"), 1, dev) })
+            .map(|i| Down {
+                conv1: Conv::load(w, &format!("{e}.unet.down.{i}.conv1"), 1, dev),
+                conv2: Conv::load(w, &format!("{e}.unet.down.{i}.conv2"), 1, dev),
+            })
             .collect(),
         up: (0..n.unet_depth - 1)
             .map(|j| Up {
@@ -154,7 +157,10 @@ fn family_load(w: &Named, e: &str, n: &NetConfig, dev: &Device) -> Family {
         fc_p: Linear::load(w, &format!("{e}.decoder.fc_p"), dev),
         fc_c: (0..n.dec_blocks).map(|i| Linear::load(w, &format!("{e}.decoder.fc_c.{i}"), dev)).collect(),
         blocks: (0..n.dec_blocks)
-            .map(|i| ResFc { fc_0: Linear::load(w, &format!("{e}.decoder.blocks.{i}.fc_0"), dev), fc_1: Linear::load(w, &format!("{e}.decoder.blocks.{i}.fc_1"), dev) })
+            .map(|i| ResFc {
+                fc_0: Linear::load(w, &format!("{e}.decoder.blocks.{i}.fc_0"), dev),
+                fc_1: Linear::load(w, &format!("{e}.decoder.blocks.{i}.fc_1"), dev),
+            })
             .collect(),
         fc_out: Linear::load(w, &format!("{e}.decoder.fc_out"), dev),
     };
@@ -446,7 +452,15 @@ pub struct HeadOut {
 
 impl GraspModule {
     /// Heads at world contacts; `center[b]`, `batch[i]` = plane batch of contact `i`.
-    pub fn forward(&self, planes: &Tensor<4>, contacts: &[Vec3], batch: &[usize], centers: &[Vec3], offsets: &[Vec3], scene: f32) -> HeadOut {
+    pub fn forward(
+        &self,
+        planes: &Tensor<4>,
+        contacts: &[Vec3],
+        batch: &[usize],
+        centers: &[Vec3],
+        offsets: &[Vec3],
+        scene: f32,
+    ) -> HeadOut {
         let nq = offsets.len();
         let m = contacts.len();
         let mut q = Vec::with_capacity(m * nq);
@@ -493,13 +507,22 @@ pub fn transform_points(cols: &Tensor<3>, t: &Tensor<2>, pts: &[Vec3]) -> Tensor
     let [m, _, _] = cols.dims();
     let k = pts.len();
     let dev = cols.device();
-    let p = Tensor::<3>::from_data(TensorData::new(pts.iter().flat_map(|v| v.to_array()).collect::<Vec<f32>>(), [1, k, 3]), &dev).repeat_dim(0, m);
+    let p = Tensor::<3>::from_data(TensorData::new(pts.iter().flat_map(|v| v.to_array()).collect::<Vec<f32>>(), [1, k, 3]), &dev)
+        .repeat_dim(0, m);
     p.matmul(cols.clone()) + t.clone().reshape([m, 1, 3])
 }
 
 impl Critic {
     /// Descriptors `[G, Nq·f_lat]` of grasps (world poses), `batch[i]` = plane batch.
-    pub fn descriptors(&self, planes: &Tensor<4>, poses: &[Pose], batch: &[usize], centers: &[Vec3], qpts: &[Vec3], scene: f32) -> Tensor<2> {
+    pub fn descriptors(
+        &self,
+        planes: &Tensor<4>,
+        poses: &[Pose],
+        batch: &[usize],
+        centers: &[Vec3],
+        qpts: &[Vec3],
+        scene: f32,
+    ) -> Tensor<2> {
         let g = poses.len();
         let nq = qpts.len();
         let mut q = Vec::with_capacity(g * nq);
@@ -539,7 +562,15 @@ pub struct Crop {
 /// Local planes `T_local_post [k·3, c_dim, R_l, R_l]` of crops (SPEC §3.6),
 /// with the global residual when `residual` (global planes `gplanes`,
 /// `centers` per global batch).
-pub fn local_encode(local: &Family, cfg: &Config, crops: &[Crop], gplanes: &Tensor<4>, centers: &[Vec3], residual: bool, dev: &Device) -> Tensor<4> {
+pub fn local_encode(
+    local: &Family,
+    cfg: &Config,
+    crops: &[Crop],
+    gplanes: &Tensor<4>,
+    centers: &[Vec3],
+    residual: bool,
+    dev: &Device,
+) -> Tensor<4> {
     let k = crops.len();
     let nl = cfg.local.n_local;
     let rl = cfg.local.plane_res;

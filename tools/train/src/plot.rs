@@ -29,7 +29,8 @@ pub fn plot_csv(csv: &Path, png: &Path) -> Result<()> {
     let text = std::fs::read_to_string(csv).with_context(|| format!("reading {}", csv.display()))?;
     let mut lines = text.lines();
     let head: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let rows: Vec<Vec<f32>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap_or(f32::NAN)).collect()).filter(|r: &Vec<f32>| r.len() == head.len()).collect();
+    let rows: Vec<Vec<f32>> =
+        lines.map(|l| l.split(',').map(|x| x.parse().unwrap_or(f32::NAN)).collect()).filter(|r: &Vec<f32>| r.len() == head.len()).collect();
     let cols: Vec<usize> = (1..head.len()).filter(|&i| !matches!(head[i], "seconds" | "acc")).collect();
     let (w, h) = (900u32, 450u32);
     let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));

@@ -88,7 +88,18 @@ impl TrainConfig {
     }
     /// The paper's scale (with `Config::paper`), for a machine with a GPU.
     pub fn paper() -> Self {
-        Self { steps: [60000, 20000, 30000], batch: 16, n_occ: 2048, n_gsp: 128, n_pose: 64, n_pairs: 64, n_crops: 16, n_local_q: 512, ckpt_every: 2000, ..Self::small() }
+        Self {
+            steps: [60000, 20000, 30000],
+            batch: 16,
+            n_occ: 2048,
+            n_gsp: 128,
+            n_pose: 64,
+            n_pairs: 64,
+            n_crops: 16,
+            n_local_q: 512,
+            ckpt_every: 2000,
+            ..Self::small()
+        }
     }
 }
 
@@ -139,7 +150,16 @@ pub struct Stage1Loss {
 }
 
 /// Stage 1 loss on a batch.
-pub fn stage1_loss(model: &Model, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Dataset, views: &[&View], rng: &mut Rng, dev: &Device) -> Stage1Loss {
+pub fn stage1_loss(
+    model: &Model,
+    cfg: &Config,
+    tc: &TrainConfig,
+    canon: &Canon,
+    ds: &Dataset,
+    views: &[&View],
+    rng: &mut Rng,
+    dev: &Device,
+) -> Stage1Loss {
     let (pts, s, centers) = batch_points(cfg, views);
     let planes = model.global.encode(&pts, &s, dev);
     // occupancy
@@ -210,10 +230,20 @@ pub fn stage1_loss(model: &Model, cfg: &Config, tc: &TrainConfig, canon: &Canon,
         let nc = canon.control_points.len();
         // GT candidates of each positive: its grasps and their jaw-symmetric twins
         // G·diag(−1, 1, −1) (the same physical parallel-jaw grasp, b → −b).
-        let cands: Vec<Vec<Pose>> = pose_of.iter().map(|&(_, b, pi)| {
-            let obj = &ds.objects[views[b].object];
-            views[b].positives[pi].grasps.iter().flat_map(|&g| { let p = obj.grasps[g]; [p, p.jaw_flipped()] }).collect()
-        }).collect();
+        let cands: Vec<Vec<Pose>> = pose_of
+            .iter()
+            .map(|&(_, b, pi)| {
+                let obj = &ds.objects[views[b].object];
+                views[b].positives[pi]
+                    .grasps
+                    .iter()
+                    .flat_map(|&g| {
+                        let p = obj.grasps[g];
+                        [p, p.jaw_flipped()]
+                    })
+                    .collect()
+            })
+            .collect();
         let kmax = cands.iter().map(|c| c.len()).max().unwrap_or(1);
         let mut gt = vec![0f32; mp * kmax * nc * 3];
         let mut pen = vec![0f32; mp * kmax];
@@ -256,7 +286,17 @@ pub fn stage1_loss(model: &Model, cfg: &Config, tc: &TrainConfig, canon: &Canon,
 }
 
 /// Stage 2 loss (critic BCE) on a batch; returns (loss, accuracy).
-pub fn stage2_loss(model: &Model, frozen: &Family, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Dataset, views: &[&View], rng: &mut Rng, dev: &Device) -> Option<(Tensor<1>, f32)> {
+pub fn stage2_loss(
+    model: &Model,
+    frozen: &Family,
+    cfg: &Config,
+    tc: &TrainConfig,
+    canon: &Canon,
+    ds: &Dataset,
+    views: &[&View],
+    rng: &mut Rng,
+    dev: &Device,
+) -> Option<(Tensor<1>, f32)> {
     let planes = frozen_planes(frozen, cfg, views, dev);
     let mut poses = Vec::new();
     let mut pb = Vec::new();
@@ -305,7 +345,15 @@ pub fn make_crop(cfg: &Config, v: &View, pose: &Pose, batch: usize, rng: &mut Rn
 }
 
 /// Stage 3 loss (local occupancy BCE) on a batch.
-pub fn stage3_loss(model: &Model, frozen: &Family, cfg: &Config, tc: &TrainConfig, views: &[&View], rng: &mut Rng, dev: &Device) -> Option<Tensor<1>> {
+pub fn stage3_loss(
+    model: &Model,
+    frozen: &Family,
+    cfg: &Config,
+    tc: &TrainConfig,
+    views: &[&View],
+    rng: &mut Rng,
+    dev: &Device,
+) -> Option<Tensor<1>> {
     let centers: Vec<Vec3> = views.iter().map(|v| v.center).collect();
     let planes = frozen_planes(frozen, cfg, views, dev);
     let mut crops = Vec::new();
@@ -352,7 +400,17 @@ fn write_ckpt(dir: &Path, cfg: &Config, model: &Model, st: &State) -> Result<()>
 
 /// Runs the stages from `state` on: trains `model` in place, logs, checkpoints.
 #[allow(clippy::too_many_arguments)]
-pub fn run(out: &Path, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Dataset, mut model: Model, mut st: State, only: Option<usize>, dev: &Device) -> Result<(Model, State)> {
+pub fn run(
+    out: &Path,
+    cfg: &Config,
+    tc: &TrainConfig,
+    canon: &Canon,
+    ds: &Dataset,
+    mut model: Model,
+    mut st: State,
+    only: Option<usize>,
+    dev: &Device,
+) -> Result<(Model, State)> {
     let logs = out.join("logs");
     std::fs::create_dir_all(&logs)?;
     for stage in st.stage..=3 {
@@ -363,7 +421,11 @@ pub fn run(out: &Path, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Datas
         let start = if stage == st.stage { st.step } else { 0 };
         st.stage = stage;
         let csv_path: PathBuf = logs.join(format!("stage{stage}.csv"));
-        let mut csv = std::fs::OpenOptions::new().create(true).append(true).open(&csv_path).with_context(|| format!("opening {}", csv_path.display()))?;
+        let mut csv = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&csv_path)
+            .with_context(|| format!("opening {}", csv_path.display()))?;
         if start == 0 {
             csv.set_len(0)?;
             let head = match stage {
@@ -376,7 +438,10 @@ pub fn run(out: &Path, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Datas
         let mut optim = AdamConfig::new().init();
         let frozen = model.global.valid();
         let pb = ProgressBar::new(steps as u64);
-        pb.set_style(ProgressStyle::with_template(&format!("stage {stage} {{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} eta {{eta}} {{msg}}"))?.progress_chars("=> "));
+        pb.set_style(
+            ProgressStyle::with_template(&format!("stage {stage} {{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} eta {{eta}} {{msg}}"))?
+                .progress_chars("=> "),
+        );
         pb.set_position(start as u64);
         let t0 = Instant::now();
         let base = st.seconds[stage - 1];
@@ -422,7 +487,12 @@ pub fn run(out: &Path, cfg: &Config, tc: &TrainConfig, canon: &Canon, ds: &Datas
             pb.inc(1);
             if pb.is_hidden() && (step + 1) % 250 == 0 {
                 // no terminal (a log file): a plain progress line instead of the bar
-                eprintln!("stage {stage} step {}/{steps} running loss {:.4} ({:.0} s)", step + 1, run_loss.unwrap_or(f32::NAN), base + t0.elapsed().as_secs_f64());
+                eprintln!(
+                    "stage {stage} step {}/{steps} running loss {:.4} ({:.0} s)",
+                    step + 1,
+                    run_loss.unwrap_or(f32::NAN),
+                    base + t0.elapsed().as_secs_f64()
+                );
             }
             st.step = step + 1;
             st.seconds[stage - 1] = base + t0.elapsed().as_secs_f64();
@@ -453,8 +523,20 @@ mod tests {
         let dev = Device::flex();
         let x = [-3.0f32, -0.5, 0.0, 2.0, 40.0];
         let y = [0.0f32, 1.0, 1.0, 0.0, 1.0];
-        let got = bce_logits(Tensor::<1>::from_data(TensorData::new(x.to_vec(), [5]), &dev), &y).into_data().convert::<f32>().try_to_vec::<f32>().unwrap()[0];
-        let want: f32 = x.iter().zip(&y).map(|(&x, &y)| { let p = 1.0 / (1.0 + (-x as f64).exp()); -(y as f64 * p.max(1e-300).ln() + (1.0 - y as f64) * (1.0 - p).max(1e-300).ln()) }).sum::<f64>() as f32 / 5.0;
+        let got = bce_logits(Tensor::<1>::from_data(TensorData::new(x.to_vec(), [5]), &dev), &y)
+            .into_data()
+            .convert::<f32>()
+            .try_to_vec::<f32>()
+            .unwrap()[0];
+        let want: f32 = x
+            .iter()
+            .zip(&y)
+            .map(|(&x, &y)| {
+                let p = 1.0 / (1.0 + (-x as f64).exp());
+                -(y as f64 * p.max(1e-300).ln() + (1.0 - y as f64) * (1.0 - p).max(1e-300).ln())
+            })
+            .sum::<f64>() as f32
+            / 5.0;
         assert!((got - want).abs() < 1e-5, "{got} vs {want}");
     }
 }

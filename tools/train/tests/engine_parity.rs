@@ -48,7 +48,14 @@ fn check<B: Backend>(backend: B) {
     let w = Weights::load(&cfg, &d.join("model.safetensors")).expect("weights");
     let bytes = std::fs::read(d.join("case.safetensors")).unwrap();
     let st = SafeTensors::deserialize(&bytes).unwrap();
-    let get = |n: &str| -> Vec<f32> { st.tensor(n).unwrap_or_else(|_| panic!("{n}")).data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect() };
+    let get = |n: &str| -> Vec<f32> {
+        st.tensor(n)
+            .unwrap_or_else(|_| panic!("{n}"))
+            .data()
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect()
+    };
     let net = Net::new(backend, &cfg, &w).expect("net");
     let be = &net.backend;
     let cloud = get("cloud");
@@ -74,7 +81,8 @@ fn check<B: Backend>(backend: B) {
         close(&format!("graspability logit {i}"), &r[14..15], &lgt[i..i + 1]);
         close(&format!("offset {i}"), &r[13..14], &off[i..i + 1]);
     }
-    let poses: Vec<f32> = (0..m).flat_map(|i| rot[9 * i..9 * i + 9].iter().chain(&tr[3 * i..3 * i + 3]).copied().collect::<Vec<_>>()).collect();
+    let poses: Vec<f32> =
+        (0..m).flat_map(|i| rot[9 * i..9 * i + 9].iter().chain(&tr[3 * i..3 * i + 3]).copied().collect::<Vec<_>>()).collect();
     let desc = net.critic_descriptors(&planes, &be.upload(&poses).unwrap(), 12, &scene, m).unwrap();
     let pairs: Vec<f32> = (0..m * m).flat_map(|k| [(k / m) as f32, (k % m) as f32]).collect();
     let cl = net.critic_logits(&desc, m, &be.upload(&pairs).unwrap(), m * m).unwrap();
@@ -95,7 +103,14 @@ fn check<B: Backend>(backend: B) {
     let valid = get("local_valid");
     let counts: Vec<f32> = valid.iter().map(|v| if *v > 0.5 { cfg.local.n_local as f32 } else { 0.0 }).collect();
     let lp = net
-        .local_encode(&be.upload(&get("local_points")).unwrap(), k, &be.upload(&rec).unwrap(), &scene, &planes, Some(&be.upload(&counts).unwrap()))
+        .local_encode(
+            &be.upload(&get("local_points")).unwrap(),
+            k,
+            &be.upload(&rec).unwrap(),
+            &scene,
+            &planes,
+            Some(&be.upload(&counts).unwrap()),
+        )
         .unwrap();
     close("local_planes", &be.read(&lp).unwrap(), &get("local_planes"));
     let lq = get("local_query");

@@ -24,7 +24,14 @@ fn fixture_matches_the_trainer_forward() {
     let (cfg, model, canon) = load_dir(&dir, &dev).expect("fixture weights load through the engine's contract");
     let bytes = std::fs::read(dir.join("case.safetensors")).expect("case.safetensors");
     let st = SafeTensors::deserialize(&bytes).expect("safetensors");
-    let get = |n: &str| -> Vec<f32> { st.tensor(n).unwrap_or_else(|_| panic!("{n} missing")).data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect() };
+    let get = |n: &str| -> Vec<f32> {
+        st.tensor(n)
+            .unwrap_or_else(|_| panic!("{n} missing"))
+            .data()
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect()
+    };
     let cloud: Vec<Vec3> = get("cloud").chunks_exact(3).map(Vec3::from_slice).collect();
     let seed = 7;
     let case = compute_case(&cfg, &model, &canon, &cloud, seed, &dev);

@@ -27,7 +27,10 @@ fn loss(model: &Model, cloud: &[Vec3], canon: &Canon, dev: &Device, pre_only: bo
     let contacts: Vec<Vec3> = cloud.iter().step_by(37).copied().collect();
     let m = contacts.len();
     let h = model.grasp.forward(&planes, &contacts, &vec![0; m], &[center], &canon.query_offsets, cfg.scene_size);
-    let ct = Tensor::<2>::from_data(burn::tensor::TensorData::new(contacts.iter().flat_map(|c| c.to_array()).collect::<Vec<f32>>(), [m, 3]), dev);
+    let ct = Tensor::<2>::from_data(
+        burn::tensor::TensorData::new(contacts.iter().flat_map(|c| c.to_array()).collect::<Vec<f32>>(), [m, 3]),
+        dev,
+    );
     let (cols, t) = pose_tensors(&h, &ct, cfg.gripper.depth);
     let cp = transform_points(&cols, &t, &canon.control_points);
     (occ.sin().sum() + h.logit.sum() * 0.5 + cp.abs().sum() * 2.0).reshape([1])
@@ -68,7 +71,9 @@ fn gradients_match_finite_differences() {
             plus.get_mut(name).unwrap().data[i] += eps;
             let mut minus = named.clone();
             minus.get_mut(name).unwrap().data[i] -= eps;
-            let fd = (value(&Model::load(&cfg, &plus, &dev), &cloud, &canon, &dev, pre) - value(&Model::load(&cfg, &minus, &dev), &cloud, &canon, &dev, pre)) / (2.0 * eps as f64);
+            let fd = (value(&Model::load(&cfg, &plus, &dev), &cloud, &canon, &dev, pre)
+                - value(&Model::load(&cfg, &minus, &dev), &cloud, &canon, &dev, pre))
+                / (2.0 * eps as f64);
             let an = g[i] as f64;
             assert!((fd - an).abs() <= 2e-2 * gmax as f64 + 2e-2 * an.abs(), "{name}[{i}]: autodiff {an} vs finite difference {fd}");
             checked += 1;
