@@ -72,7 +72,7 @@ impl TrainConfig {
     /// Trains on 2 CPU cores in about an hour (with `Config::small`).
     pub fn small() -> Self {
         Self {
-            steps: [1500, 600, 800],
+            steps: [5000, 8000, 2000],
             batch: 4,
             lr: [1e-3, 5e-4, 1e-3],
             n_occ: 1024,
