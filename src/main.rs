@@ -78,8 +78,14 @@ struct Common {
     /// Graspability threshold.
     #[arg(long)]
     threshold: Option<f32>,
-    /// Keep every refined pair (skip the occupancy validation of SPEC §4 step 6).
+    /// Validation: keep a grasp only if its max outer occupancy is below this (SPEC default 0.2).
     #[arg(long)]
+    max_outer: Option<f32>,
+    /// Validation: keep a grasp only if its max inner occupancy is above this (SPEC default 0.7).
+    #[arg(long)]
+    min_inner: Option<f32>,
+    /// Keep every refined pair (skip the occupancy validation of SPEC §4 step 6).
+    #[arg(long, conflicts_with_all = ["max_outer", "min_inner"])]
     no_validation: bool,
 }
 
@@ -166,6 +172,12 @@ fn options(cfg: &Config, c: &Common) -> InferenceConfig {
     }
     if let Some(t) = c.threshold {
         o.grasp_threshold = t;
+    }
+    if let Some(v) = c.max_outer {
+        o.max_outer_occ = v;
+    }
+    if let Some(v) = c.min_inner {
+        o.min_inner_occ = v;
     }
     if c.no_validation {
         o.max_outer_occ = f32::INFINITY;
