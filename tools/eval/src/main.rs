@@ -105,6 +105,9 @@ enum Cmd {
         /// Only views `0..N` of each object (the same subset for every row).
         #[arg(long)]
         views_per_object: Option<usize>,
+        /// Only the (object, view) scenes that every row evaluated (for partial runs).
+        #[arg(long)]
+        common: bool,
     },
     /// Real meshes (OBJ / STL, watertight): render views as the generator does, run a method, score it.
     Meshes {
@@ -338,13 +341,23 @@ fn main() -> Result<()> {
             }
             Ok(())
         }
-        Cmd::Table { runs, out, note, title, views_per_object } => {
+        Cmd::Table { runs, out, note, title, views_per_object, common } => {
             let mut recs = Vec::new();
             for r in &runs {
                 recs.extend(read_records(r)?);
             }
             if let Some(n) = views_per_object {
                 recs.retain(|r| r.view < n);
+            }
+            if common {
+                use std::collections::{BTreeSet, HashSet};
+                let methods: BTreeSet<String> = recs.iter().map(|r| r.method.clone()).collect();
+                let keys = |m: &String| recs.iter().filter(|r| &r.method == m).map(|r| (r.object.clone(), r.view)).collect::<HashSet<_>>();
+                let mut it = methods.iter();
+                if let Some(first) = it.next() {
+                    let shared = it.fold(keys(first), |acc, m| acc.intersection(&keys(m)).cloned().collect());
+                    recs.retain(|r| shared.contains(&(r.object.clone(), r.view)));
+                }
             }
             let notes: BTreeMap<String, String> =
                 note.iter().filter_map(|n| n.split_once('=').map(|(a, b)| (a.to_string(), b.to_string()))).collect();
