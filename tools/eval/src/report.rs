@@ -198,6 +198,11 @@ pub fn markdown(rows: &[Row], table1: &[String], table2: &[String], title: &str)
     let _ = writeln!(s, "Paper, Table 1 baselines on DG16M (not re-run here): {}\n",
         PAPER_BASELINES.iter().map(|(n, p)| format!("{n} {:.2} / {:.2} / {:.2} / {:.2}", p[0], p[1], p[2], p[3])).collect::<Vec<_>>().join("; "));
     table(&mut s, table2, "Table 2 layout — ablations");
+    let others: Vec<String> =
+        rows.iter().filter(|r| !table1.contains(&r.method) && !table2.contains(&r.method)).map(|r| r.method.clone()).collect();
+    if !others.is_empty() {
+        table(&mut s, &others, "Other rows (diagnostics, not in the paper)");
+    }
     let _ = writeln!(s, "**Per category** (FC / GS / PC / coverage %, views)\n");
     let cats: BTreeSet<&str> = rows.iter().flat_map(|r| r.per_category.keys().map(|k| k.as_str())).collect();
     let names: Vec<&Row> = rows.iter().filter(|r| r.metrics.is_some()).collect();
