@@ -8,7 +8,7 @@
 #   VPO   views per object for model rows     (1; 4 = every view)
 #   BVPO  views per object for the baseline   (4)
 #   GS    pairs simulated per view for GS%    (25, the 25 best-ranked)
-#   ROWS  which rows                          ("ours none global noresidual baseline labels")
+#   ROWS  which rows                          ("ours none global noresidual baseline labels diag")
 #   TVPO  views per object in the tables      (= VPO, so every row is scored on the same views)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -16,7 +16,7 @@ DATA=${DATA:-/work/data/partialbigrasp-v1}
 VPO=${VPO:-1}
 BVPO=${BVPO:-4}
 GS=${GS:-25}
-ROWS=${ROWS:-"ours none global noresidual baseline labels"}
+ROWS=${ROWS:-"ours none global noresidual baseline labels diag"}
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target-eval}
 cargo build --release -p partialbigrasp-eval
 BIN="$CARGO_TARGET_DIR/release/partialbigrasp-eval"
@@ -38,6 +38,7 @@ for row in $ROWS; do
     none) model_row "No Refinement" weights/default none no_refinement ;;
     global) model_row "Global Refinement" weights/default global global_refinement ;;
     noresidual) model_row "No Residual" weights/no_residual local no_residual ;;
+    diag) [ -f weights/default/model.safetensors ] && "$BIN" run --data "$DATA" --model weights/default --refine none --name "No Refinement, no validation (diagnostic)" --views-per-object "$VPO" --gs-pairs "$GS" --set max_outer_occ=1.01 --set min_inner_occ=-1 --out "$R/diag_none_novalid.jsonl" ;;
     labels) "$BIN" run --data "$DATA" --method labels --name "Dataset labels (scorer check)" --views-per-object "$BVPO" --gs-pairs "$GS" --out "$R/labels.jsonl" ;;
     baseline) "$BIN" run --data "$DATA" --method baseline --name "Analytic baseline" --views-per-object "$BVPO" --gs-pairs "$GS" --out "$R/baseline.jsonl" ;;
   esac
