@@ -50,7 +50,7 @@ done
 for f in "$R"/ours.jsonl "$R"/no_refinement.jsonl "$R"/baseline.jsonl; do
   [ -f "$f" ] || continue
   b=$(basename "$f" .jsonl)
-  for ov in obj_00127:0 obj_00020:0 obj_00049:0 obj_00085:0 obj_00038:0; do
+  for ov in obj_00127:0 obj_00020:0 obj_00049:0 obj_00085:0 obj_00151:0; do
     "$BIN" draw --data "$DATA" --run "$f" --object "${ov%%:*}" --view "${ov##*:}" --pairs 15 --out "docs/eval/${b}_${ov%%:*}_v${ov##*:}.png" || true
   done
 done
