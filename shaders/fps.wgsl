@@ -19,34 +19,6 @@ struct Params {
 @group(0) @binding(4) var<storage, read_write> stats: array<f32>;
 @group(0) @binding(5) var<storage, read_write> dist: array<f32>;
 
-var<workgroup> sv: array<f32, 256>;
-var<workgroup> si: array<u32, 256>;
-var<workgroup> pick: u32;
-var<workgroup> best: f32;
-
-// Workgroup argmax of (v, i) with the lowest index winning ties; result in pick/best.
-fn argmax(lid: u32, v: f32, i: u32) {
-    sv[lid] = v;
-    si[lid] = i;
-    workgroupBarrier();
-    for (var s = 128u; s > 0u; s = s >> 1u) {
-        if (lid < s) {
-            let ov = sv[lid + s];
-            let oi = si[lid + s];
-            if (ov > sv[lid] || (ov == sv[lid] && oi < si[lid])) {
-                sv[lid] = ov;
-                si[lid] = oi;
-            }
-        }
-        workgroupBarrier();
-    }
-    if (lid == 0u) {
-        pick = si[0];
-        best = sv[0];
-    }
-    workgroupBarrier();
-}
-
 @compute @workgroup_size(256)
 fn main(@builtin(local_invocation_index) lid: u32) {
     var bv = -1.0;
@@ -65,7 +37,7 @@ fn main(@builtin(local_invocation_index) lid: u32) {
             dist[i] = -1.0;
         }
     }
-    argmax(lid, bv, bi);
+    wg_argmax(lid, bv, bi);
     sv[lid] = valid;
     workgroupBarrier();
     for (var s = 128u; s > 0u; s = s >> 1u) {
@@ -85,7 +57,7 @@ fn main(@builtin(local_invocation_index) lid: u32) {
     var taken = 0u;
     if (nvalid > 0.0) {
         for (var c = 0u; c < P.k; c = c + 1u) {
-            let p = workgroupUniformLoad(&pick);
+            let p = workgroupUniformLoad(&si[0]);
             if (lid == 0u) {
                 cand[c] = f32(p);
             }
@@ -105,9 +77,9 @@ fn main(@builtin(local_invocation_index) lid: u32) {
                     }
                 }
             }
-            argmax(lid, mv, mi);
+            wg_argmax(lid, mv, mi);
             // stop when every valid contact is taken (or coincides with a taken one)
-            if (workgroupUniformLoad(&best) <= 0.0) {
+            if (workgroupUniformLoad(&sv[0]) <= 0.0) {
                 break;
             }
         }

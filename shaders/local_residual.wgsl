@@ -56,13 +56,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     let t2 = bilinear_taps(plane_uv(g, 2u), P.res_g);
     let base = s * 3u * P.c * rg2;
     for (var c = 0u; c < P.c; c = c + 1u) {
-        let b0 = base + c * rg2;
-        let b1 = base + (P.c + c) * rg2;
-        let b2 = base + (2u * P.c + c) * rg2;
-        let v0 = vec4<f32>(planes[b0 + t0.o.x], planes[b0 + t0.o.y], planes[b0 + t0.o.z], planes[b0 + t0.o.w]);
-        let v1 = vec4<f32>(planes[b1 + t1.o.x], planes[b1 + t1.o.y], planes[b1 + t1.o.z], planes[b1 + t1.o.w]);
-        let v2 = vec4<f32>(planes[b2 + t2.o.x], planes[b2 + t2.o.y], planes[b2 + t2.o.z], planes[b2 + t2.o.w]);
         let li = ((k * 3u + pl) * P.c + c) * rl2 + cell;
-        local[li] = local[li] + dot(v0, t0.w) + dot(v1, t1.w) + dot(v2, t2.w);
+        local[li] = local[li] + triplane_sample(base, c, P.c, rg2, t0, t1, t2);
     }
 }

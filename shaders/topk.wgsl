@@ -15,9 +15,6 @@ struct Params {
 @group(0) @binding(3) var<storage, read_write> stats: array<f32>;
 @group(0) @binding(4) var<storage, read_write> work: array<f32>;
 
-var<workgroup> sv: array<f32, 256>;
-var<workgroup> si: array<u32, 256>;
-
 @compute @workgroup_size(256)
 fn main(@builtin(local_invocation_index) lid: u32) {
     for (var i = lid; i < P.n; i = i + 256u) {
@@ -38,20 +35,7 @@ fn main(@builtin(local_invocation_index) lid: u32) {
                 bi = i;
             }
         }
-        sv[lid] = bv;
-        si[lid] = bi;
-        workgroupBarrier();
-        for (var s = 128u; s > 0u; s = s >> 1u) {
-            if (lid < s) {
-                let ov = sv[lid + s];
-                let oi = si[lid + s];
-                if (ov > sv[lid] || (ov == sv[lid] && oi < si[lid])) {
-                    sv[lid] = ov;
-                    si[lid] = oi;
-                }
-            }
-            workgroupBarrier();
-        }
+        wg_argmax(lid, bv, bi);
         let top = workgroupUniformLoad(&sv[0]);
         if (top < 0.0) {
             break;

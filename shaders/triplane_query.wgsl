@@ -28,12 +28,6 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     let t2 = bilinear_taps(plane_uv(p, 2u), P.res);
     let base = b * 3u * P.c * rr;
     for (var c = 0u; c < P.c; c = c + 1u) {
-        let b0 = base + c * rr;
-        let b1 = base + (P.c + c) * rr;
-        let b2 = base + (2u * P.c + c) * rr;
-        let v0 = vec4<f32>(planes[b0 + t0.o.x], planes[b0 + t0.o.y], planes[b0 + t0.o.z], planes[b0 + t0.o.w]);
-        let v1 = vec4<f32>(planes[b1 + t1.o.x], planes[b1 + t1.o.y], planes[b1 + t1.o.z], planes[b1 + t1.o.w]);
-        let v2 = vec4<f32>(planes[b2 + t2.o.x], planes[b2 + t2.o.y], planes[b2 + t2.o.z], planes[b2 + t2.o.w]);
-        out[e * P.c + c] = dot(v0, t0.w) + dot(v1, t1.w) + dot(v2, t2.w);
+        out[e * P.c + c] = triplane_sample(base, c, P.c, rr, t0, t1, t2);
     }
 }

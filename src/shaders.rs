@@ -8,6 +8,8 @@ const GEMM: &str = include_str!("../shaders/common/gemm.wgsl");
 const TRIPLANE: &str = include_str!("../shaders/common/triplane.wgsl");
 const RNG: &str = include_str!("../shaders/common/rng.wgsl");
 const SE3: &str = include_str!("../shaders/common/se3.wgsl");
+const ARGMAX: &str = include_str!("../shaders/common/argmax.wgsl");
+const BILINEAR: &str = include_str!("../shaders/common/bilinear.wgsl");
 
 /// One WGSL shader file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -168,7 +170,9 @@ impl Shader {
     fn commons(self) -> &'static [&'static str] {
         match self {
             Shader::Linear | Shader::ConvTranspose => &[GEMM],
-            Shader::PlaneIndex | Shader::TriplaneQuery | Shader::LocalResidual => &[TRIPLANE],
+            Shader::PlaneIndex => &[TRIPLANE],
+            Shader::TriplaneQuery | Shader::LocalResidual => &[TRIPLANE, BILINEAR],
+            Shader::Fps | Shader::TopK => &[ARGMAX],
             Shader::MppiSample => &[RNG, SE3],
             Shader::Crop => &[RNG],
             _ => &[],
