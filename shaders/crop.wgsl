@@ -22,8 +22,6 @@ struct Params {
 @group(0) @binding(5) var<storage, read_write> counts: array<f32>;
 @group(0) @binding(6) var<storage, read_write> rec_out: array<f32>;
 
-var<workgroup> sh: array<u32, 256>;
-
 @compute @workgroup_size(256)
 fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let k = wid.x + wid.y * nwg.x; // crop within the chunk
@@ -47,18 +45,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
         }
     }
     // exclusive scan of the per-invocation counts
-    sh[lid] = mine;
-    workgroupBarrier();
-    for (var s = 1u; s < 256u; s = s * 2u) {
-        var t = 0u;
-        if (lid >= s) {
-            t = sh[lid - s];
-        }
-        workgroupBarrier();
-        sh[lid] = sh[lid] + t;
-        workgroupBarrier();
-    }
-    var w = sh[lid] - mine;
+    var w = wg_scan(lid, mine) - mine;
     let total = workgroupUniformLoad(&sh[255]);
     for (var i = i0; i < i1; i = i + 1u) {
         let l = transpose(r) * (vec3<f32>(cloud[3u * i], cloud[3u * i + 1u], cloud[3u * i + 2u]) - c);

@@ -18,24 +18,6 @@ struct Params {
 @group(0) @binding(4) var<storage, read_write> sums: array<u32>;
 @group(0) @binding(5) var<storage, read_write> list: array<u32>;
 
-var<workgroup> sh: array<u32, 256>;
-
-// Inclusive Hillis-Steele scan of sh[0..256]; returns this invocation's inclusive value.
-fn wg_scan(lid: u32, v: u32) -> u32 {
-    sh[lid] = v;
-    workgroupBarrier();
-    for (var s = 1u; s < 256u; s = s * 2u) {
-        var t = 0u;
-        if (lid >= s) {
-            t = sh[lid - s];
-        }
-        workgroupBarrier();
-        sh[lid] = sh[lid] + t;
-        workgroupBarrier();
-    }
-    return sh[lid];
-}
-
 @compute @workgroup_size(256)
 fn scan_blocks(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let blk = wid.x + wid.y * nwg.x;

@@ -9,6 +9,7 @@ const TRIPLANE: &str = include_str!("../shaders/common/triplane.wgsl");
 const RNG: &str = include_str!("../shaders/common/rng.wgsl");
 const SE3: &str = include_str!("../shaders/common/se3.wgsl");
 const ARGMAX: &str = include_str!("../shaders/common/argmax.wgsl");
+const SCAN: &str = include_str!("../shaders/common/scan.wgsl");
 const BILINEAR: &str = include_str!("../shaders/common/bilinear.wgsl");
 
 /// One WGSL shader file.
@@ -174,7 +175,8 @@ impl Shader {
             Shader::TriplaneQuery | Shader::LocalResidual => &[TRIPLANE, BILINEAR],
             Shader::Fps | Shader::TopK => &[ARGMAX],
             Shader::MppiSample => &[RNG, SE3],
-            Shader::Crop => &[RNG],
+            Shader::Crop => &[RNG, SCAN],
+            Shader::Csr => &[SCAN],
             _ => &[],
         }
     }
