@@ -194,7 +194,8 @@ fn device(d: Dev) -> DeviceChoice {
     }
 }
 
-fn engine(c: &Common, d: DeviceChoice) -> anyhow::Result<Engine> {
+/// The validated config + weights of the chosen model directory.
+fn model(c: &Common) -> anyhow::Result<(Config, partialbigrasp::model::Weights)> {
     let dir = weights_dir(c);
     if !dir.join("model.safetensors").exists() {
         bail!(
@@ -202,7 +203,12 @@ fn engine(c: &Common, d: DeviceChoice) -> anyhow::Result<Engine> {
             dir.display()
         );
     }
-    Engine::new(&dir, d).with_context(|| format!("loading the model from '{}'", dir.display()))
+    partialbigrasp::pipeline::load_dir(&dir).with_context(|| format!("loading the model from '{}'", dir.display()))
+}
+
+fn engine(c: &Common, d: DeviceChoice) -> anyhow::Result<Engine> {
+    let (cfg, w) = model(c)?;
+    Ok(Engine::from_parts(cfg, &w, d)?)
 }
 
 fn demo_cloud() -> anyhow::Result<(Vec<[f32; 3]>, String)> {
@@ -304,14 +310,9 @@ fn pct(v: &mut [f64], q: f64) -> f64 {
 
 fn bench(a: BenchArgs) -> anyhow::Result<()> {
     let (pts, _) = demo_cloud()?;
-    let dir = weights_dir(&a.common);
-    if !dir.join("model.safetensors").exists() {
-        bail!("no model at '{}': pass --weights DIR", dir.display());
-    }
-    let e = Engine::with_device_timing(&dir, device(a.common.device))?;
-    let cfg = e.config().clone();
+    let (cfg, w) = model(&a.common)?;
+    let e = Engine::with_device_timing(cfg.clone(), &w, device(a.common.device))?;
     let o = options(&cfg, &a.common);
-    let w = partialbigrasp::model::Weights::load(&cfg, &dir.join("model.safetensors"))?;
     let run = |e: &Engine, n: usize, seed0: u64| -> anyhow::Result<Vec<(f64, GraspResult)>> {
         (0..n)
             .map(|i| {
@@ -326,7 +327,7 @@ fn bench(a: BenchArgs) -> anyhow::Result<()> {
     run(&e, a.warmup, 1000)?;
     let dev = run(&e, a.scenes.max(1), 0)?;
     let cpu = if a.cpu_scenes > 0 && e.device() != "CPU reference path" {
-        let ce = engine(&a.common, DeviceChoice::Cpu)?;
+        let ce = Engine::from_parts(cfg.clone(), &w, DeviceChoice::Cpu)?;
         Some(run(&ce, a.cpu_scenes, 0)?)
     } else {
         None

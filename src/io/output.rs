@@ -47,24 +47,7 @@ pub fn score_colour(s: f32) -> [u8; 3] {
 
 /// World-frame corner boxes of a gripper at `g`'s pose and opening: (centre, half extents, axes).
 pub fn gripper_boxes(cfg: &GripperConfig, g: &Grasp) -> Vec<[glam::Vec3; 8]> {
-    let m = glam::Mat4::from_cols_array(&[
-        g.pose[0][0],
-        g.pose[1][0],
-        g.pose[2][0],
-        0.0,
-        g.pose[0][1],
-        g.pose[1][1],
-        g.pose[2][1],
-        0.0,
-        g.pose[0][2],
-        g.pose[1][2],
-        g.pose[2][2],
-        0.0,
-        g.pose[0][3],
-        g.pose[1][3],
-        g.pose[2][3],
-        1.0,
-    ]);
+    let m = crate::geometry::se3::from_row_major(g.pose);
     let opening = cfg.max_width;
     cfg.collision_boxes(opening)
         .into_iter()

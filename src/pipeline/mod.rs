@@ -57,11 +57,10 @@ impl Engine {
         Self::build(cfg, w, device, false)
     }
 
-    /// As [`Engine::new`], timing every kernel with timestamp queries where the
-    /// adapter has them ([`GraspResult::device_times`]); for benchmarks.
-    pub fn with_device_timing(dir: &Path, device: DeviceChoice) -> Result<Self> {
-        let (cfg, w) = load_dir(dir)?;
-        Self::build(cfg, &w, device, true)
+    /// As [`Engine::from_parts`], timing every kernel with timestamp queries
+    /// where the adapter has them ([`GraspResult::device_times`]); for benchmarks.
+    pub fn with_device_timing(cfg: Config, w: &Weights, device: DeviceChoice) -> Result<Self> {
+        Self::build(cfg, w, device, true)
     }
 
     fn build(cfg: Config, w: &Weights, device: DeviceChoice, timing: bool) -> Result<Self> {
@@ -109,7 +108,7 @@ impl Engine {
     /// config's inference settings or `opts` overriding them.
     pub fn grasp(&self, cloud: &[[f32; 3]], opts: Option<&InferenceConfig>) -> Result<GraspResult> {
         let o = opts.unwrap_or(&self.cfg.inference);
-        validate_opts(&self.cfg, o)?;
+        validate_opts(o)?;
         validate_cloud(cloud)?;
         let pts = resample(cloud, o.n_points, o.seed);
         let mut r = match &self.dev {
@@ -138,7 +137,7 @@ pub fn load_dir(dir: &Path) -> Result<(Config, Weights)> {
     Ok((cfg, w))
 }
 
-fn validate_opts(cfg: &Config, o: &InferenceConfig) -> Result<()> {
+fn validate_opts(o: &InferenceConfig) -> Result<()> {
     let bad = |m: String| Err(Error::Input(m));
     if o.n_points < 64 {
         return bad(format!("n_points = {} must be ≥ 64", o.n_points));
@@ -152,7 +151,6 @@ fn validate_opts(cfg: &Config, o: &InferenceConfig) -> Result<()> {
     if !(o.lambda > 0.0) {
         return bad(format!("lambda = {} must be > 0", o.lambda));
     }
-    let _ = cfg;
     Ok(())
 }
 
