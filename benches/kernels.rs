@@ -129,7 +129,7 @@ fn main() {
         let pp = plane_index::PlaneIndexParams { n: n as u32, batch: batch as u32, res: res as u32, _pad: 0 };
         let gp = up(&pts);
         let g = time_gpu(&ctx, reps, &|s| {
-            csr::build(&ctx, s, &pp, &gp).unwrap();
+            csr::build(s, &pp, &gp).unwrap();
         });
         let mut idx = vec![0u32; batch * 3 * n];
         let c = time_cpu(3, &mut || cpu::plane_index::forward(&pp, &pts, &mut idx));
@@ -142,12 +142,12 @@ fn main() {
             cpu_s: c,
         });
         let s0 = Stream::new(&ctx);
-        let cells = csr::build(&ctx, &s0, &pp, &gp).unwrap();
+        let cells = csr::build(&s0, &pp, &gp).unwrap();
         s0.flush();
         let gf = up(&feat);
         let out = z(batch * n * f);
         let sp = scatter_max::ScatterParams { n: n as u32, batch: batch as u32, res: res as u32, f: f as u32 };
-        let g = time_gpu(&ctx, reps, &|s| scatter_max::record(&ctx, s, &cells, f as u32, &gf, &out).unwrap());
+        let g = time_gpu(&ctx, reps, &|s| scatter_max::record(s, &cells, f as u32, &gf, &out).unwrap());
         let mut y = vec![0.0; batch * n * f];
         let c = time_cpu(3, &mut || cpu::scatter_max::forward(&sp, &feat, &idx, &mut y));
         rows.push(Row {

@@ -33,9 +33,14 @@ impl Drop for GpuTensor {
 }
 
 /// Free device buffers by power-of-two size class, for reuse across calls.
-/// Safe because all work goes through one queue in program order: a buffer is
-/// returned only when its tensor is dropped, after the dispatches that use it
-/// were recorded, and any later user is recorded (and runs) after them.
+///
+/// Each [`Stream`] owns its pool. That is what makes reuse safe: a buffer goes
+/// back when its tensor is dropped, after the dispatches that use it were
+/// recorded on this stream, and its next user is recorded on the same stream,
+/// later, so it runs later. A pool shared between streams is NOT safe: stream A
+/// may drop a buffer whose writes are still unsubmitted, stream B reuse it and
+/// read it back, and A's late submission then overwrite B's data (this happened
+/// with parallel tests on one context; see `parity::streams_do_not_share_scratch_buffers`).
 #[derive(Default)]
 pub struct BufferPool {
     free: std::sync::Mutex<std::collections::HashMap<u64, Vec<wgpu::Buffer>>>,
@@ -112,23 +117,6 @@ impl GpuContext {
         Ok(GpuTensor { buf, len, pool: None })
     }
 
-    /// A buffer of at least `len` elements with UNDEFINED content, from the
-    /// context's pool when one is free (no allocation, no clear); for outputs
-    /// that the kernel writes completely. It returns to the pool when dropped.
-    pub fn scratch(&self, len: usize) -> Result<GpuTensor, GpuError> {
-        let bytes = self.check_size(len)?;
-        let buf = match self.pool.take(bytes) {
-            Some(b) => b,
-            None => self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("pooled"),
-                size: BufferPool::class(bytes),
-                usage: USAGE,
-                mapped_at_creation: false,
-            }),
-        };
-        Ok(GpuTensor { buf, len, pool: Some(self.pool.clone()) })
-    }
-
     /// A buffer filled with NaN, so any element a kernel fails to write shows up.
     pub fn poisoned(&self, len: usize) -> Result<GpuTensor, GpuError> {
         self.upload_f32(&vec![f32::NAN; len])
@@ -178,6 +166,7 @@ pub struct Stream {
     pub ctx: Arc<GpuContext>,
     enc: RefCell<Option<wgpu::CommandEncoder>>,
     count: RefCell<usize>,
+    pool: Arc<BufferPool>,
     profile: Option<RefCell<std::collections::BTreeMap<&'static str, (usize, f64)>>>,
     ts: Option<RefCell<Timestamps>>,
 }
@@ -198,7 +187,25 @@ const TS_PAIRS: u32 = 2048;
 impl Stream {
     /// A new, empty stream.
     pub fn new(ctx: &Arc<GpuContext>) -> Self {
-        Self { ctx: ctx.clone(), enc: RefCell::new(None), count: RefCell::new(0), profile: None, ts: None }
+        Self { ctx: ctx.clone(), enc: RefCell::new(None), count: RefCell::new(0), pool: Default::default(), profile: None, ts: None }
+    }
+
+    /// A buffer of at least `len` elements with UNDEFINED content, from this
+    /// stream's pool when one is free (no allocation, no clear); for outputs
+    /// that the kernel writes completely. It returns to the pool when dropped.
+    /// Use it only in dispatches recorded on this stream (see [`BufferPool`]).
+    pub fn scratch(&self, len: usize) -> Result<GpuTensor, GpuError> {
+        let bytes = self.ctx.check_size(len)?;
+        let buf = match self.pool.take(bytes) {
+            Some(b) => b,
+            None => self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("pooled"),
+                size: BufferPool::class(bytes),
+                usage: USAGE,
+                mapped_at_creation: false,
+            }),
+        };
+        Ok(GpuTensor { buf, len, pool: Some(self.pool.clone()) })
     }
 
     /// A stream that times every dispatch on the device with timestamp queries,

@@ -46,7 +46,6 @@ pub struct GpuContext {
     /// Whether timestamp queries are available.
     pub timestamps: bool,
     pub(crate) pipelines: PipelineCache,
-    pub(crate) pool: std::sync::Arc<crate::gpu::buffer::BufferPool>,
 }
 
 fn rank(info: &wgpu::AdapterInfo) -> u32 {
@@ -120,7 +119,6 @@ impl GpuContext {
                         limits,
                         timestamps: ts,
                         pipelines: PipelineCache::default(),
-                        pool: Default::default(),
                     })
                 }
                 Err(e) => last_err = format!("{}: {e}", info.name),

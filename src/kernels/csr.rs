@@ -2,7 +2,7 @@
 //! device from [`super::plane_index`]'s output. GPU-only plumbing: its result is
 //! checked through the scatter kernels' parity with the CPU reference.
 use crate::error::GpuError;
-use crate::gpu::{GpuContext, GpuTensor, Stream};
+use crate::gpu::{GpuTensor, Stream};
 use crate::shaders::Shader;
 
 use super::plane_index::{self, PlaneIndexParams};
@@ -34,17 +34,17 @@ pub struct Cells {
 }
 
 /// Compute cell indices and build the sorted lists (all recorded on `s`).
-pub fn build(ctx: &GpuContext, s: &Stream, p: &PlaneIndexParams, pts: &GpuTensor) -> Result<Cells, GpuError> {
+pub fn build(s: &Stream, p: &PlaneIndexParams, pts: &GpuTensor) -> Result<Cells, GpuError> {
     let total = (p.batch * 3 * p.res * p.res) as usize;
     let entries = (p.batch * 3 * p.n) as usize;
     // Pooled buffers (undefined content): every one is written before it is read,
     // and `counts` is cleared first.
-    let idx = ctx.scratch(entries)?;
-    let counts = ctx.scratch(total)?;
-    let offsets = ctx.scratch(total + 1)?;
+    let idx = s.scratch(entries)?;
+    let counts = s.scratch(total)?;
+    let offsets = s.scratch(total + 1)?;
     let nblocks = total.div_ceil(1024);
-    let sums = ctx.scratch(nblocks)?;
-    let list = ctx.scratch(entries)?;
+    let sums = s.scratch(nblocks)?;
+    let list = s.scratch(entries)?;
     let cp = CsrParams { total: total as u32, n: p.n, entries: entries as u32, nblocks: nblocks as u32 };
     let b: [&GpuTensor; 5] = [&idx, &counts, &offsets, &sums, &list];
     s.dispatch(Shader::Csr, "clear", &cp, &b, super::groups_1d(total, 256))?;

@@ -315,7 +315,7 @@ impl GpuBackend {
     }
     /// An output buffer from the pool: every kernel writes its whole output.
     fn out(&self, n: usize) -> Result<GpuTensor> {
-        Ok(self.ctx.scratch(n)?)
+        Ok(self.stream.scratch(n)?)
     }
 }
 
@@ -346,11 +346,11 @@ impl Backend for GpuBackend {
         Ok(y)
     }
     fn cells(&self, p: &PlaneIndexParams, pts: &GpuTensor) -> Result<Self::Cells> {
-        Ok(kernels::csr::build(&self.ctx, &self.stream, p, pts)?)
+        Ok(kernels::csr::build(&self.stream, p, pts)?)
     }
     fn scatter_max(&self, cells: &Self::Cells, f: usize, feat: &GpuTensor) -> Result<GpuTensor> {
         let y = self.out((cells.p.batch * cells.p.n) as usize * f)?;
-        kernels::scatter_max::record(&self.ctx, &self.stream, cells, f as u32, feat, &y)?;
+        kernels::scatter_max::record(&self.stream, cells, f as u32, feat, &y)?;
         Ok(y)
     }
     fn scatter_mean(&self, cells: &Self::Cells, f: usize, feat: &GpuTensor) -> Result<GpuTensor> {

@@ -161,7 +161,7 @@ fn plane_index_and_scatter_kernels_match_cpu() {
         let mut idx = vec![0u32; batch * 3 * n];
         cpu::plane_index::forward(&pp, &pts, &mut idx);
         let s = Stream::new(gpu());
-        let cells = csr::build(gpu(), &s, &pp, &up(&pts)).unwrap();
+        let cells = csr::build(&s, &pp, &up(&pts)).unwrap();
         s.flush();
         assert_eq!(gpu().read_u32(&cells.idx).unwrap(), idx, "plane_index");
         // every list is a sorted permutation of its cell's points
@@ -172,7 +172,7 @@ fn plane_index_and_scatter_kernels_match_cpu() {
         let mut want = vec![0.0; batch * n * f];
         cpu::scatter_max::forward(&sp, &feat, &idx, &mut want);
         let y = poison(want.len());
-        scatter_max::record(gpu(), &s, &cells, f as u32, &up(&feat), &y).unwrap();
+        scatter_max::record(&s, &cells, f as u32, &up(&feat), &y).unwrap();
         assert_close("scatter_max", &read(&s, &y), &want, 0.0, 0.0);
 
         let mut want = vec![0.0; batch * 3 * f * res * res];
@@ -192,7 +192,7 @@ fn scatter_mean_is_deterministic_on_the_gpu() {
     let pp = plane_index::PlaneIndexParams { n: n as u32, batch: 1, res: res as u32, _pad: 0 };
     let run = || {
         let s = Stream::new(gpu());
-        let cells = csr::build(gpu(), &s, &pp, &up(&pts)).unwrap();
+        let cells = csr::build(&s, &pp, &up(&pts)).unwrap();
         let y = poison(3 * f * res * res);
         scatter_mean::record(&s, &cells, f as u32, &up(&feat), &y).unwrap();
         read(&s, &y)
@@ -309,4 +309,45 @@ fn dispatches_past_65535_workgroups_are_split_and_cover_every_element() {
     let got = read(&s, &y);
     assert!(got[..per].iter().all(|&v| v == 0.0), "empty crop zeroed");
     assert_eq!(&got[per..], &want[per..], "the last element of the last workgroup row too");
+}
+
+/// Regression: the scratch pool used to be shared by every stream of a context.
+/// Stream A could drop a scratch buffer whose write was still unsubmitted, stream
+/// B reuse it and read its own result back, and A's late submission overwrite it
+/// (parallel tests on one context read another test's integers as floats). Now
+/// every stream has its own pool; this replays that interleaving.
+#[test]
+fn streams_do_not_share_scratch_buffers() {
+    let mut rng = SplitMix64::new(21);
+    let (outer, na, nb) = (3usize, 5usize, 4usize);
+    let p = concat::ConcatParams { outer: outer as u32, na: na as u32, nb: nb as u32, _pad: 0 };
+    let n = outer * (na + nb);
+    let (a1, b1) = (rand_vec(&mut rng, outer * na), rand_vec(&mut rng, outer * nb));
+    let (a2, b2) = (rand_vec(&mut rng, outer * na), rand_vec(&mut rng, outer * nb));
+    let (sa, sb) = (Stream::new(gpu()), Stream::new(gpu()));
+    // A records a write into a scratch buffer and drops it, unsubmitted.
+    {
+        let x = sa.scratch(n).unwrap();
+        concat::record(&sa, &p, &up(&a1), &up(&b1), &x).unwrap();
+    }
+    // B takes a scratch buffer of the same size class, writes and submits.
+    let y = sb.scratch(n).unwrap();
+    concat::record(&sb, &p, &up(&a2), &up(&b2), &y).unwrap();
+    sb.flush();
+    // A's work is submitted last; it must not land in B's buffer.
+    sa.flush();
+    let mut want = vec![0.0; n];
+    cpu::concat::forward(&p, &a2, &b2, &mut want);
+    assert_close("B's scratch after A's late submission", &gpu().read_f32(&y).unwrap(), &want, 0.0, 0.0);
+    // Within one stream, reuse is still in order: a reused buffer holds the new result.
+    let z = {
+        let x = sb.scratch(n).unwrap();
+        concat::record(&sb, &p, &up(&a1), &up(&b1), &x).unwrap();
+        drop(x);
+        let z = sb.scratch(n).unwrap();
+        concat::record(&sb, &p, &up(&a2), &up(&b2), &z).unwrap();
+        z
+    };
+    sb.flush();
+    assert_close("in-stream reuse", &gpu().read_f32(&z).unwrap(), &want, 0.0, 0.0);
 }

@@ -111,7 +111,15 @@ fn flat_m4(ms: &[Mat4]) -> Vec<f32> {
 }
 
 /// Runs the whole pipeline for one object into `dir`.
-pub fn generate_object(id: &str, dir: &Path, source: Source, n_views: usize, seed: u64, stream: u64, cfg: &GenConfig) -> Result<ObjectSummary> {
+pub fn generate_object(
+    id: &str,
+    dir: &Path,
+    source: Source,
+    n_views: usize,
+    seed: u64,
+    stream: u64,
+    cfg: &GenConfig,
+) -> Result<ObjectSummary> {
     let t0 = Instant::now();
     std::fs::create_dir_all(dir.join("views")).with_context(|| format!("creating {}", dir.display()))?;
     let mut rng = Rng::new(seed, stream);
@@ -120,9 +128,7 @@ pub fn generate_object(id: &str, dir: &Path, source: Source, n_views: usize, see
             let s = Solid::from_prims(&prims).map_err(anyhow::Error::msg)?;
             (category, s, Some(prims), "procedural".to_string())
         }
-        Source::Mesh { category, path, verts, tris } => {
-            (category, Solid::from_mesh(verts, tris).map_err(anyhow::Error::msg)?, None, path)
-        }
+        Source::Mesh { category, path, verts, tris } => (category, Solid::from_mesh(verts, tris).map_err(anyhow::Error::msg)?, None, path),
     };
     let (volume, com) = solid.volume_and_centroid(&mut rng, cfg.object.n_com);
     let surface: Vec<(Vec3, Vec3)> = solid.sample_surface(&mut rng, cfg.object.n_surface);
@@ -175,10 +181,7 @@ pub fn generate_object(id: &str, dir: &Path, source: Source, n_views: usize, see
     }
     t.vec3("surface_points", &surface_pts);
     t.vec3("surface_normals", &surface.iter().map(|s| s.1).collect::<Vec<_>>());
-    let meta = BTreeMap::from([
-        ("object".to_string(), id.to_string()),
-        ("frame".to_string(), "world, z up, metres".to_string()),
-    ]);
+    let meta = BTreeMap::from([("object".to_string(), id.to_string()), ("frame".to_string(), "world, z up, metres".to_string())]);
     t.write(&dir.join("grasps.safetensors"), meta.clone())?;
 
     // views

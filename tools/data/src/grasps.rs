@@ -220,11 +220,9 @@ pub fn sample_pairs(grasps: &[Grasp], gripper: &GripperConfig, cfg: &GraspConfig
 /// at world poses `a` and `b` intersect (or the test is unsupported).
 pub fn grippers_intersect(boxes: &[(Pose, Cuboid)], a: Mat4, b: Mat4) -> bool {
     let (pa, pb) = (mat4_to_pose(a), mat4_to_pose(b));
-    boxes.iter().any(|(p, c)| {
-        boxes.iter().any(|(q, d)| {
-            !matches!(intersection_test(&(pa * *p), c, &(pb * *q), d), Ok(h) if !h.intersecting)
-        })
-    })
+    boxes
+        .iter()
+        .any(|(p, c)| boxes.iter().any(|(q, d)| !matches!(intersection_test(&(pa * *p), c, &(pb * *q), d), Ok(h) if !h.intersecting)))
 }
 
 /// Closes a gripper at `pose` on the solid (for the evaluator's FC% metric):

@@ -195,7 +195,13 @@ pub fn label_view(
             None => (0.0, -1),
         };
         gsp_map.push(g);
-        gsp_labels.push(if g >= pos_thr { 1 } else if g < cfg.gsp_negative { 0 } else { 255 });
+        gsp_labels.push(if g >= pos_thr {
+            1
+        } else if g < cfg.gsp_negative {
+            0
+        } else {
+            255
+        });
         gsp_grasp.push(if who >= 0 { who / 2 } else { -1 });
         gsp_contact.push(if who >= 0 { (who % 2) as u8 } else { 0 });
     }
@@ -246,11 +252,7 @@ pub fn label_view(
         }
         let r = Mat3::from_mat4(pose);
         let c_crop = pose.w_axis.truncate() + d_crop * r.y_axis;
-        let near: Vec<Vec3> = surface
-            .iter()
-            .map(|p| r.transpose() * (*p - c_crop))
-            .filter(|q| q.abs().max_element() <= hc)
-            .collect();
+        let near: Vec<Vec3> = surface.iter().map(|p| r.transpose() * (*p - c_crop)).filter(|q| q.abs().max_element() <= hc).collect();
         for q in 0..cfg.k_local {
             let pl = if q % 2 == 0 || near.is_empty() {
                 Vec3::new(rng.range(-hc, hc), rng.range(-hc, hc), rng.range(-hc, hc))

@@ -8,15 +8,15 @@
 //! depth views; [`labels`] computes the per-view labels; [`dataset`] writes
 //! the files; [`show`] draws a view with its labels.
 
+pub mod dataset;
 pub mod force;
 pub mod grasps;
+pub mod io;
+pub mod labels;
+pub mod mesh_import;
 pub mod objects;
 pub mod primitive;
 pub mod rng;
-pub mod solid;
-pub mod dataset;
-pub mod io;
-pub mod labels;
-pub mod views;
-pub mod mesh_import;
 pub mod show;
+pub mod solid;
+pub mod views;

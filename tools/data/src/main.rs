@@ -93,7 +93,17 @@ fn main() -> Result<()> {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn generate(out: &Path, n: usize, views: usize, seed: u64, threads: usize, cats: &[String], meshes: &[PathBuf], unit: &str, cfg: &GenConfig) -> Result<()> {
+fn generate(
+    out: &Path,
+    n: usize,
+    views: usize,
+    seed: u64,
+    threads: usize,
+    cats: &[String],
+    meshes: &[PathBuf],
+    unit: &str,
+    cfg: &GenConfig,
+) -> Result<()> {
     if cats.is_empty() && meshes.is_empty() {
         bail!("nothing to generate: no categories and no meshes");
     }

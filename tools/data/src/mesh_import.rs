@@ -24,7 +24,11 @@ fn parse_obj(text: &str) -> Result<Soup> {
         let mut it = line.split_whitespace();
         match it.next() {
             Some("v") => {
-                let xs: Vec<f64> = it.take(3).map(|s| s.parse::<f64>()).collect::<Result<_, _>>().with_context(|| format!("line {}: bad vertex", ln + 1))?;
+                let xs: Vec<f64> = it
+                    .take(3)
+                    .map(|s| s.parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .with_context(|| format!("line {}: bad vertex", ln + 1))?;
                 if xs.len() != 3 {
                     bail!("line {}: a vertex needs 3 coordinates", ln + 1);
                 }
@@ -84,7 +88,11 @@ fn parse_stl(bytes: &[u8]) -> Result<Soup> {
         for (ln, line) in text.lines().enumerate() {
             let mut it = line.split_whitespace();
             if it.next() == Some("vertex") {
-                let xs: Vec<f64> = it.take(3).map(|s| s.parse::<f64>()).collect::<Result<_, _>>().with_context(|| format!("line {}: bad vertex", ln + 1))?;
+                let xs: Vec<f64> = it
+                    .take(3)
+                    .map(|s| s.parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .with_context(|| format!("line {}: bad vertex", ln + 1))?;
                 if xs.len() != 3 {
                     bail!("line {}: a vertex needs 3 coordinates", ln + 1);
                 }

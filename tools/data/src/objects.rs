@@ -12,9 +12,8 @@ use glam::{Quat, Vec3};
 use std::f32::consts::{PI, TAU};
 
 /// Every procedural category, in the order `generate` cycles through them.
-pub const CATEGORIES: &[&str] = &[
-    "box", "crate", "tray", "bucket", "bucket_handle", "stool", "chair", "table", "monitor", "toolbox", "basket",
-];
+pub const CATEGORIES: &[&str] =
+    &["box", "crate", "tray", "bucket", "bucket_handle", "stool", "chair", "table", "monitor", "toolbox", "basket"];
 
 fn bx(c: Vec3, h: Vec3) -> PrimSpec {
     PrimSpec::Cuboid { center: c.into(), half_extents: h.into(), rotation: [0.0, 0.0, 0.0, 1.0] }

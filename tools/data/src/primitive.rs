@@ -86,11 +86,7 @@ impl PrimSpec {
                 let (a, b) = (Vec3::from(a), Vec3::from(b));
                 let hh = 0.5 * (b - a).length();
                 let q = if hh > 1e-9 { axis_rotation(b - a) } else { Quat::IDENTITY };
-                (
-                    Pose::from_parts(0.5 * (a + b), q),
-                    SharedShape::new(Capsule::new_y(hh, radius)),
-                    Local::Capsule(hh, radius),
-                )
+                (Pose::from_parts(0.5 * (a + b), q), SharedShape::new(Capsule::new_y(hh, radius)), Local::Capsule(hh, radius))
             }
         };
         let aabb = shape.compute_aabb(&pose);
@@ -112,7 +108,6 @@ impl PrimSpec {
         }
     }
 }
-
 
 pub(crate) fn prim_area(l: Local) -> f32 {
     use std::f32::consts::PI;
@@ -173,7 +168,6 @@ pub(crate) fn sample_local(l: Local, rng: &mut Rng) -> (Vec3, Vec3) {
         }
     }
 }
-
 
 /// Slab interval of `o + t d` with `|x_axis| ≤ h`: `(t0, t1)` or `None`.
 fn slab(o: f32, d: f32, h: f32) -> Option<(f32, f32, f32, f32)> {
@@ -310,4 +304,3 @@ impl Prim {
         self.aabb.contains_local_point(p) && local_contains(self.local, self.pose.inverse_transform_point(p))
     }
 }
-

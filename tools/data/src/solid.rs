@@ -66,7 +66,6 @@ fn merge_spans(mut v: Vec<Span>) -> Vec<Span> {
     out
 }
 
-
 impl Solid {
     /// Union of primitives. Fails on an empty list or a degenerate primitive.
     pub fn from_prims(specs: &[PrimSpec]) -> Result<Self, String> {
@@ -214,8 +213,7 @@ impl Solid {
             Body::Mesh { mesh, .. } => {
                 let mut out = Vec::new();
                 let mut t = 0.0f32;
-                let mut open: Option<(f32, Vec3)> =
-                    if mesh.contains_point(&Pose::IDENTITY, origin) { Some((0.0, -dir)) } else { None };
+                let mut open: Option<(f32, Vec3)> = if mesh.contains_point(&Pose::IDENTITY, origin) { Some((0.0, -dir)) } else { None };
                 let mut guard = 0;
                 while t < max_t && guard < 256 {
                     guard += 1;
@@ -256,10 +254,7 @@ impl Solid {
     /// Where a ray starting on (or just inside) the surface leaves the solid:
     /// end of the span containing `t ≈ 0`.
     pub fn exit_from(&self, origin: Vec3, dir: Vec3, max_t: f32) -> Option<(f32, Vec3)> {
-        self.spans(origin, dir, max_t)
-            .into_iter()
-            .find(|s| s.t_in <= 1e-4)
-            .map(|s| (s.t_out, s.n_out))
+        self.spans(origin, dir, max_t).into_iter().find(|s| s.t_in <= 1e-4).map(|s| (s.t_out, s.n_out))
     }
 
     /// About `n` area-weighted samples `(point, outward normal)` on the outer

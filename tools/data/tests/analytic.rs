@@ -49,12 +49,7 @@ fn too_heavy_object_fails_the_squeeze() {
 #[test]
 fn four_contacts_on_one_face_fail() {
     let n = [0.0, 1.0, 0.0];
-    let cs = [
-        c([-0.2, 0.03, 0.05], n),
-        c([-0.2, 0.03, -0.05], n),
-        c([0.2, 0.03, 0.05], n),
-        c([0.2, 0.03, -0.05], n),
-    ];
+    let cs = [c([-0.2, 0.03, 0.05], n), c([-0.2, 0.03, -0.05], n), c([0.2, 0.03, 0.05], n), c([0.2, 0.03, -0.05], n)];
     let r = force_test(&cs, DVec3::ZERO, 6.0, &ForceConfig::default());
     assert!(!r.pass && r.residual > 1.0, "residual {}", r.residual);
     assert!(!wrench_hull(&cs, DVec3::ZERO, 0.4, 0.3).force_closure);
@@ -192,9 +187,7 @@ fn rim_pinches_hold_a_crate_only_with_the_com_in_their_plane() {
     // Point contacts have no torsional friction: two pinches on the 10 mm rims
     // of opposite walls hold a 6 kg crate when its centre of mass lies in the
     // vertical plane through both grasps, and fail when it is 5 cm off it.
-    let pinch = |x: f64, y: f64| {
-        [c([x - 0.005, y, 0.29], [-1.0, 0.0, 0.0]), c([x + 0.005, y, 0.29], [1.0, 0.0, 0.0])]
-    };
+    let pinch = |x: f64, y: f64| [c([x - 0.005, y, 0.29], [-1.0, 0.0, 0.0]), c([x + 0.005, y, 0.29], [1.0, 0.0, 0.0])];
     let (a, b) = (pinch(-0.245, 0.0), pinch(0.245, 0.0));
     let com = DVec3::new(0.0, 0.0, 0.1);
     let r = force_test(&[a[0], a[1], b[0], b[1]], com, 6.0, &ForceConfig::default());

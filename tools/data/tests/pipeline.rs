@@ -220,7 +220,9 @@ fn generated_files_hold_the_documented_tensors() {
 fn imported_mesh_plate_gives_grasps_across_its_thickness() {
     // closed 0.4 × 0.3 × 0.02 plate as a triangle soup in mm
     let (x, y, z) = (400.0, 300.0, 20.0);
-    let v: Vec<DVec3> = (0..8).map(|i| DVec3::new(if i & 1 == 0 { 0.0 } else { x }, if i & 2 == 0 { 0.0 } else { y }, if i & 4 == 0 { 0.0 } else { z })).collect();
+    let v: Vec<DVec3> = (0..8)
+        .map(|i| DVec3::new(if i & 1 == 0 { 0.0 } else { x }, if i & 2 == 0 { 0.0 } else { y }, if i & 4 == 0 { 0.0 } else { z }))
+        .collect();
     let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
     let f: Vec<[u32; 3]> = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
     let (mv, mf) = from_soup(v, f, "mm", false).unwrap();
@@ -252,10 +254,7 @@ fn same_seed_same_files() {
         let dir = base.join(format!("run{run}"));
         let prims = build("toolbox", &mut Rng::new(4, 4)).unwrap();
         generate_object("obj", &dir, Source::Prims { category: "toolbox".into(), prims }, 1, 4, 4, &cfg).unwrap();
-        out.push((
-            std::fs::read(dir.join("grasps.safetensors")).unwrap(),
-            std::fs::read(dir.join("views/view_000.safetensors")).unwrap(),
-        ));
+        out.push((std::fs::read(dir.join("grasps.safetensors")).unwrap(), std::fs::read(dir.join("views/view_000.safetensors")).unwrap()));
     }
     assert!(out[0].0 == out[1].0, "grasps.safetensors differs between runs");
     assert!(out[0].1 == out[1].1, "view_000.safetensors differs between runs");

@@ -186,7 +186,13 @@ fn hits_cloud(grid: &Grid, pts: &[Vec3], boxes: &[(parry3d::math::Pose, parry3d:
 }
 
 /// The baseline's pairs for one cloud seen from `eye` (camera centre, world).
-pub fn baseline_pairs(cloud: &[[f32; 3]], eye: Vec3, gripper: &GripperConfig, force: &ForceConfig, cfg: &BaselineConfig) -> Vec<BaselinePair> {
+pub fn baseline_pairs(
+    cloud: &[[f32; 3]],
+    eye: Vec3,
+    gripper: &GripperConfig,
+    force: &ForceConfig,
+    cfg: &BaselineConfig,
+) -> Vec<BaselinePair> {
     let mut rng = Rng::new(cfg.seed, 0xBA5E);
     let mut pts: Vec<Vec3> = cloud.iter().map(|p| Vec3::from(*p)).collect();
     if pts.len() > cfg.max_points {
@@ -272,7 +278,15 @@ pub fn baseline_pairs(cloud: &[[f32; 3]], eye: Vec3, gripper: &GripperConfig, fo
         }
     }
     if std::env::var_os("PBG_EVAL_DEBUG").is_some() {
-        eprintln!("baseline: {} points, opposite found {}, cone ok {}, below support {}, cloud collision {}, grasps {}", pts.len(), stats[0], stats[1], stats[2], stats[3], grasps.len());
+        eprintln!(
+            "baseline: {} points, opposite found {}, cone ok {}, below support {}, cloud collision {}, grasps {}",
+            pts.len(),
+            stats[0],
+            stats[1],
+            stats[2],
+            stats[3],
+            grasps.len()
+        );
     }
     // farthest-point sampling of grasp centres
     let centres: Vec<Vec3> = grasps.iter().map(|g| grasp_centre(g.pose, gripper.depth)).collect();

@@ -56,8 +56,7 @@ impl Dataset {
     /// Opens `root/dataset.json`.
     pub fn open(root: &Path) -> Result<Self> {
         let p = root.join("dataset.json");
-        let manifest: Value =
-            serde_json::from_str(&std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?)?;
+        let manifest: Value = serde_json::from_str(&std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?)?;
         let force: ForceConfig = serde_json::from_value(manifest["config"]["force"].clone()).unwrap_or_default();
         let positive_radius = manifest["config"]["label"]["visible_radius"].as_f64().unwrap_or(0.005) as f32;
         Ok(Self { root: root.to_path_buf(), manifest, force, positive_radius })
@@ -163,7 +162,16 @@ impl Object {
 
     /// An in-memory object from a solid (10 000 seeded surface samples).
     #[allow(clippy::too_many_arguments)]
-    pub fn from_solid(id: &str, category: &str, solid: Solid, prims: Option<Vec<PrimSpec>>, com: Vec3, mass: f32, contacts: &[Vec3], radius: f32) -> Self {
+    pub fn from_solid(
+        id: &str,
+        category: &str,
+        solid: Solid,
+        prims: Option<Vec<PrimSpec>>,
+        com: Vec3,
+        mass: f32,
+        contacts: &[Vec3],
+        radius: f32,
+    ) -> Self {
         let mut rng = partialbigrasp_data::rng::Rng::new(7, 7);
         let surface: Vec<Vec3> = solid.sample_surface(&mut rng, 10_000).into_iter().map(|s| s.0).collect();
         let positive = positives(&surface, contacts, radius);
@@ -205,9 +213,7 @@ pub fn positives(points: &[Vec3], contacts: &[Vec3], radius: f32) -> Vec<bool> {
             let (x, y, z) = key(p);
             (-1..=1).any(|dx| {
                 (-1..=1).any(|dy| {
-                    (-1..=1).any(|dz| {
-                        grid.get(&(x + dx, y + dy, z + dz)).is_some_and(|v| v.iter().any(|c| c.distance_squared(p) <= r2))
-                    })
+                    (-1..=1).any(|dz| grid.get(&(x + dx, y + dy, z + dz)).is_some_and(|v| v.iter().any(|c| c.distance_squared(p) <= r2)))
                 })
             })
         })
@@ -228,8 +234,7 @@ pub fn read_obj(path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
                 }
             }
             Some("f") => {
-                let idx: Vec<u32> =
-                    it.filter_map(|s| s.split('/').next().and_then(|x| x.parse::<u32>().ok())).map(|i| i - 1).collect();
+                let idx: Vec<u32> = it.filter_map(|s| s.split('/').next().and_then(|x| x.parse::<u32>().ok())).map(|i| i - 1).collect();
                 for k in 1..idx.len().saturating_sub(1) {
                     f.push([idx[0], idx[k], idx[k + 1]]);
                 }

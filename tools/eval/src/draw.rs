@@ -50,8 +50,7 @@ pub fn draw(dir: &Path, obj: &Object, rec: &ViewRecord, n_pairs: usize, out: &Pa
     let name = format!("view_{:03}", rec.view);
     let vb = std::fs::read(dir.join("views").join(format!("{name}.safetensors")))?;
     let vst = SafeTensors::deserialize(&vb)?;
-    let cam: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("views").join(format!("{name}_camera.json")))?)?;
+    let cam: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("views").join(format!("{name}_camera.json")))?)?;
     let k: Intrinsics = serde_json::from_value(cam)?;
     let c2w = mats(&f32s(&vst, "camera_pose")?)[0];
     let w2c = rigid_inverse(c2w);
@@ -130,6 +129,9 @@ pub fn draw(dir: &Path, obj: &Object, rec: &ViewRecord, n_pairs: usize, out: &Pa
             cv.square(m.0, m.1, 3, if gs { [255, 255, 255] } else { [0, 0, 0] });
         }
     }
-    image::RgbImage::from_raw(w as u32, h as u32, cv.px).context("canvas")?.save(out).with_context(|| format!("writing {}", out.display()))?;
+    image::RgbImage::from_raw(w as u32, h as u32, cv.px)
+        .context("canvas")?
+        .save(out)
+        .with_context(|| format!("writing {}", out.display()))?;
     Ok(())
 }

@@ -9,10 +9,10 @@
 //! (JSONL); [`report`] the tables; [`draw`] the pictures.
 #![warn(missing_docs)]
 
+pub mod baseline;
 pub mod data;
+pub mod draw;
+pub mod report;
+pub mod run;
 pub mod score;
 pub mod sim;
-pub mod baseline;
-pub mod run;
-pub mod report;
-pub mod draw;

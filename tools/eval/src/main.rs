@@ -7,14 +7,14 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use glam::Mat4;
 use partialbigrasp::geometry::se3::from_row_major;
+use partialbigrasp::model::config::InferenceConfig;
 use partialbigrasp::model::config::Refine;
 use partialbigrasp::{DeviceChoice, Engine};
+use partialbigrasp_data::force::ForceConfig;
 use partialbigrasp_eval::baseline::{baseline_pairs, BaselineConfig};
 use partialbigrasp_eval::data::{Dataset, Object, View};
 use partialbigrasp_eval::report;
 use partialbigrasp_eval::run::{append, done_keys, read_records, score_pairs, sim_object, ViewRecord};
-use partialbigrasp::model::config::InferenceConfig;
-use partialbigrasp_data::force::ForceConfig;
 use partialbigrasp_eval::sim::{SimConfig, SimObject};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -225,7 +225,12 @@ fn log(k: usize, total: usize, rec: &ViewRecord, elapsed: f64) {
     );
 }
 
-fn load_engine(method: Method, model: &std::path::Path, device: DeviceArg, refine: RefineArg) -> Result<(Option<Engine>, Option<InferenceConfig>)> {
+fn load_engine(
+    method: Method,
+    model: &std::path::Path,
+    device: DeviceArg,
+    refine: RefineArg,
+) -> Result<(Option<Engine>, Option<InferenceConfig>)> {
     let engine = match method {
         Method::Model => {
             if !model.join("model.safetensors").exists() {
@@ -295,7 +300,20 @@ fn main() -> Result<()> {
                         Method::Labels => Some(partialbigrasp_eval::data::label_pairs(&ds.root.join("objects").join(id), v, 100)?),
                         _ => None,
                     };
-                    let rec = eval_view(engine.as_ref(), labels.as_deref(), opts.as_ref(), &obj, &sim, &ds.force, &view.cloud, eye, v, &name, gs_pairs, &sim_cfg)?;
+                    let rec = eval_view(
+                        engine.as_ref(),
+                        labels.as_deref(),
+                        opts.as_ref(),
+                        &obj,
+                        &sim,
+                        &ds.force,
+                        &view.cloud,
+                        eye,
+                        v,
+                        &name,
+                        gs_pairs,
+                        &sim_cfg,
+                    )?;
                     log(k, total, &rec, t_all.elapsed().as_secs_f64());
                     append(&out, &rec)?;
                 }
@@ -334,7 +352,8 @@ fn main() -> Result<()> {
                     }
                     let cloud: Vec<[f32; 3]> = view.cloud.iter().map(|p| p.to_array()).collect();
                     let eye = view.cam_to_world.w_axis.truncate();
-                    let rec = eval_view(engine.as_ref(), None, opts.as_ref(), &obj, &sim, &force, &cloud, eye, v, &name, gs_pairs, &sim_cfg)?;
+                    let rec =
+                        eval_view(engine.as_ref(), None, opts.as_ref(), &obj, &sim, &force, &cloud, eye, v, &name, gs_pairs, &sim_cfg)?;
                     log(k, total, &rec, t_all.elapsed().as_secs_f64());
                     append(&out, &rec)?;
                 }

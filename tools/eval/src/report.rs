@@ -182,21 +182,22 @@ pub fn markdown(rows: &[Row], table1: &[String], table2: &[String], title: &str)
                     let _ = writeln!(s, "| {} {} {} |", r.method, metric_cells(m), paper);
                 }
                 None => {
-                    let _ = writeln!(
-                        s,
-                        "| {} | {} | | | | | | | | | | | {} |",
-                        r.method,
-                        r.note.clone().unwrap_or_default(),
-                        paper
-                    );
+                    let _ = writeln!(s, "| {} | {} | | | | | | | | | | | {} |", r.method, r.note.clone().unwrap_or_default(), paper);
                 }
             }
         }
         let _ = writeln!(s);
     };
     table(&mut s, table1, "Table 1 layout — this project's test split (the paper's column is DG16M)");
-    let _ = writeln!(s, "Paper, Table 1 baselines on DG16M (not re-run here): {}\n",
-        PAPER_BASELINES.iter().map(|(n, p)| format!("{n} {:.2} / {:.2} / {:.2} / {:.2}", p[0], p[1], p[2], p[3])).collect::<Vec<_>>().join("; "));
+    let _ = writeln!(
+        s,
+        "Paper, Table 1 baselines on DG16M (not re-run here): {}\n",
+        PAPER_BASELINES
+            .iter()
+            .map(|(n, p)| format!("{n} {:.2} / {:.2} / {:.2} / {:.2}", p[0], p[1], p[2], p[3]))
+            .collect::<Vec<_>>()
+            .join("; ")
+    );
     table(&mut s, table2, "Table 2 layout — ablations");
     let others: Vec<String> =
         rows.iter().filter(|r| !table1.contains(&r.method) && !table2.contains(&r.method)).map(|r| r.method.clone()).collect();

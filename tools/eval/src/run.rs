@@ -87,7 +87,13 @@ pub fn sim_object(obj: &Object) -> SimObject {
 /// Scores a method's pairs (best first) on the true object; the first
 /// `gs_pairs` also get a GS outcome: a trial in the simulator, or a failure
 /// without one when a gripper body intersects the object at the start (PC).
-pub fn score_pairs(obj: &Object, sim: &SimObject, pairs: &[(f32, Mat4, Mat4)], gs_pairs: usize, cfg: &SimConfig) -> (Vec<PairRecord>, usize, usize) {
+pub fn score_pairs(
+    obj: &Object,
+    sim: &SimObject,
+    pairs: &[(f32, Mat4, Mat4)],
+    gs_pairs: usize,
+    cfg: &SimConfig,
+) -> (Vec<PairRecord>, usize, usize) {
     let mut out = Vec::with_capacity(pairs.len());
     let mut valid = Vec::new();
     for (k, &(score, a, b)) in pairs.iter().enumerate() {

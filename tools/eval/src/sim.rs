@@ -175,9 +175,7 @@ pub fn simulate(obj: &SimObject, gripper: &GripperConfig, poses: &[Mat4], cfg: &
         m / 12.0 * (ext.x * ext.x + ext.y * ext.y),
     )
     .max(Vec3::splat(1e-4));
-    let body = RigidBodyBuilder::dynamic()
-        .additional_mass_properties(MassProperties::new(obj.com, m, inertia))
-        .can_sleep(false);
+    let body = RigidBodyBuilder::dynamic().additional_mass_properties(MassProperties::new(obj.com, m, inertia)).can_sleep(false);
     let ob = w.insert_body(body);
     for (pose, shape) in &obj.shapes {
         let c = ColliderBuilder::new(shape.clone())
@@ -210,11 +208,7 @@ pub fn simulate(obj: &SimObject, gripper: &GripperConfig, poses: &[Mat4], cfg: &
             // closing force: constant `finger_force` along the baseline, towards the centre
             let push = gp.rotation * Vec3::X * (s * cfg.finger_force);
             let finger = w.insert_body(
-                RigidBodyBuilder::dynamic()
-                    .pose(fpose)
-                    .gravity_scale(0.0)
-                    .linear_damping(cfg.finger_damping)
-                    .can_sleep(false),
+                RigidBodyBuilder::dynamic().pose(fpose).gravity_scale(0.0).linear_damping(cfg.finger_damping).can_sleep(false),
             );
             w.bodies[finger].add_force(push, true);
             let vol = 8.0 * c.half_extents.x * c.half_extents.y * c.half_extents.z;

@@ -64,7 +64,6 @@ fn deterministic() {
     assert_eq!(a.rise.to_bits(), b.rise.to_bits());
 }
 
-
 #[test]
 fn thin_wall_pinches_lift() {
     // a 4 mm wall (the thinnest parts of the dataset): the pads must not sink through it
