@@ -10,12 +10,14 @@
 #   GS    pairs simulated per view for GS%    (25, the 25 best-ranked)
 #   ROWS  which rows                          ("ours none global noresidual baseline labels diag")
 #   TVPO  views per object in the tables      (= VPO, so every row is scored on the same views)
+#   DEVICE engine path for model rows: auto | gpu | cpu   (auto)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 DATA=${DATA:-/work/data/partialbigrasp-v1}
 VPO=${VPO:-1}
 BVPO=${BVPO:-4}
 GS=${GS:-25}
+DEVICE=${DEVICE:-auto}
 ROWS=${ROWS:-"ours none global noresidual baseline labels diag"}
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target-eval}
 cargo build --release -p partialbigrasp-eval
@@ -25,7 +27,7 @@ mkdir -p "$R"
 NOTES=()
 model_row() { # name dir refine file
   if [ -f "$2/model.safetensors" ]; then
-    "$BIN" run --data "$DATA" --model "$2" --refine "$3" --name "$1" --views-per-object "$VPO" --gs-pairs "$GS" --out "$R/$4.jsonl"
+    "$BIN" run --data "$DATA" --model "$2" --refine "$3" --name "$1" --views-per-object "$VPO" --gs-pairs "$GS" --device "$DEVICE" --out "$R/$4.jsonl"
   else
     echo "skipping $1: $2/model.safetensors does not exist" >&2
     NOTES+=(--note "$1=not available (weights not trained: $2 missing)")
@@ -38,7 +40,7 @@ for row in $ROWS; do
     none) model_row "No Refinement" weights/default none no_refinement ;;
     global) model_row "Global Refinement" weights/default global global_refinement ;;
     noresidual) model_row "No Residual" weights/no_residual local no_residual ;;
-    diag) [ -f weights/default/model.safetensors ] && "$BIN" run --data "$DATA" --model weights/default --refine none --name "No Refinement, no validation (diagnostic)" --views-per-object "$VPO" --gs-pairs "$GS" --set max_outer_occ=1.01 --set min_inner_occ=-1 --out "$R/diag_none_novalid.jsonl" ;;
+    diag) [ -f weights/default/model.safetensors ] && "$BIN" run --data "$DATA" --model weights/default --refine none --name "No Refinement, no validation (diagnostic)" --views-per-object "$VPO" --gs-pairs "$GS" --device "$DEVICE" --set max_outer_occ=1.01 --set min_inner_occ=-1 --out "$R/diag_none_novalid.jsonl" ;;
     labels) "$BIN" run --data "$DATA" --method labels --name "Dataset labels (scorer check)" --views-per-object "$BVPO" --gs-pairs "$GS" --out "$R/labels.jsonl" ;;
     baseline) "$BIN" run --data "$DATA" --method baseline --name "Analytic baseline" --views-per-object "$BVPO" --gs-pairs "$GS" --out "$R/baseline.jsonl" ;;
   esac
