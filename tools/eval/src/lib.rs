@@ -6,7 +6,8 @@
 //! Modules: [`data`] reads the generator's files; [`score`] FC / PC /
 //! coverage; [`sim`] the rapier3d lift-and-hold trial (GS%); [`baseline`]
 //! antipodal sampling on the partial cloud; [`run`] the per-view records
-//! (JSONL); [`report`] the tables; [`draw`] the pictures.
+//! (JSONL); [`report`] the tables; [`sweep`] offline re-validation over a threshold grid;
+//! [`draw`] the pictures.
 #![warn(missing_docs)]
 
 pub mod baseline;
@@ -16,3 +17,4 @@ pub mod report;
 pub mod run;
 pub mod score;
 pub mod sim;
+pub mod sweep;

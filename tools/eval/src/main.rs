@@ -13,9 +13,9 @@ use partialbigrasp::{DeviceChoice, Engine};
 use partialbigrasp_data::force::ForceConfig;
 use partialbigrasp_eval::baseline::{baseline_pairs, BaselineConfig};
 use partialbigrasp_eval::data::{Dataset, Object, View};
-use partialbigrasp_eval::report;
 use partialbigrasp_eval::run::{append, done_keys, read_records, score_pairs, sim_object, ViewRecord};
 use partialbigrasp_eval::sim::{SimConfig, SimObject};
+use partialbigrasp_eval::{report, sweep};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -75,6 +75,9 @@ enum Cmd {
         /// At most this many objects (0 = all).
         #[arg(long, default_value_t = 0)]
         limit: usize,
+        /// Skip the split's first N objects (with --limit: run a slice, e.g. in parallel into separate files).
+        #[arg(long, default_value_t = 0)]
+        offset: usize,
         /// Simulate the first N pairs of each view for GS% (0 = none).
         #[arg(long, default_value_t = 100)]
         gs_pairs: usize,
@@ -137,6 +140,21 @@ enum Cmd {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Re-apply the occupancy validation offline over a grid of thresholds to
+    /// runs made without it (`--set max_outer_occ=1.01 --set min_inner_occ=-1
+    /// --set n_pairs_out=200`), and pick the pair that maximises top-pair
+    /// success (see `sweep.rs`). Run it on the val split, never on test.
+    Sweep {
+        /// JSONL runs (their pairs must carry `occ`).
+        #[arg(long, num_args = 1.., required = true)]
+        runs: Vec<PathBuf>,
+        /// Pairs the engine would output after validation.
+        #[arg(long, default_value_t = 100)]
+        n_out: usize,
+        /// Output JSON (the grid and the choice).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Draw a view's predicted pairs coloured by outcome.
     Draw {
         #[arg(long, default_value = "/work/data/partialbigrasp-v1")]
@@ -172,10 +190,16 @@ fn eval_view(
     sim_cfg: &SimConfig,
 ) -> Result<ViewRecord> {
     let t0 = Instant::now();
+    let mut occ = Vec::new();
     let (pairs, timings, reason, dev): (Vec<(f32, Mat4, Mat4)>, _, _, String) = match engine {
         Some(e) => {
             let r = e.grasp(cloud, opts)?;
             let p = r.pairs.iter().map(|p| (p.score, from_row_major(p.a.pose), from_row_major(p.b.pose))).collect();
+            occ = r
+                .pairs
+                .iter()
+                .map(|p| [p.a.max_outer_occupancy, p.a.max_inner_occupancy, p.b.max_outer_occupancy, p.b.max_inner_occupancy])
+                .collect();
             (p, r.timings.clone(), r.reason.clone(), r.device.clone())
         }
         None if labels.is_some() => {
@@ -190,7 +214,10 @@ fn eval_view(
     };
     let latency_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let (recs, n_enclosed, n_positive) = score_pairs(obj, sim, &pairs, gs_pairs, sim_cfg);
+    let (mut recs, n_enclosed, n_positive) = score_pairs(obj, sim, &pairs, gs_pairs, sim_cfg);
+    for (r, o) in recs.iter_mut().zip(occ) {
+        r.occ = Some(o);
+    }
     Ok(ViewRecord {
         method: name.to_string(),
         object: obj.id.clone(),
@@ -272,9 +299,10 @@ fn apply_overrides(o: InferenceConfig, set: &[String]) -> Result<InferenceConfig
 
 fn main() -> Result<()> {
     match Cli::parse().cmd {
-        Cmd::Run { data, split, method, model, refine, name, views_per_object, limit, gs_pairs, device, set, out } => {
+        Cmd::Run { data, split, method, model, refine, name, views_per_object, limit, offset, gs_pairs, device, set, out } => {
             let ds = Dataset::open(&data)?;
             let mut ids = ds.split(&split)?;
+            ids.drain(..offset.min(ids.len()));
             if limit > 0 {
                 ids.truncate(limit);
             }
@@ -395,6 +423,18 @@ fn main() -> Result<()> {
             });
             std::fs::write(out.join("tables.json"), serde_json::to_string_pretty(&json)?)?;
             print!("{md}");
+            Ok(())
+        }
+        Cmd::Sweep { runs, n_out, out } => {
+            let mut recs = Vec::new();
+            for r in &runs {
+                recs.extend(read_records(r)?);
+            }
+            let res = sweep::sweep(&recs, &sweep::default_grid(), n_out)?;
+            print!("{}", sweep::markdown(&res));
+            if let Some(o) = out {
+                std::fs::write(&o, serde_json::to_string_pretty(&res)?)?;
+            }
             Ok(())
         }
         Cmd::Draw { data, run, object, view, pairs, out } => {

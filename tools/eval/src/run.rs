@@ -32,6 +32,11 @@ pub struct PairRecord {
     /// Rotation of the object over the trial (degrees).
     #[serde(default)]
     pub tilt: Option<f32>,
+    /// The engine's occupancy validation inputs at the final poses: max outer
+    /// and max inner occupancy of grasp A, then of grasp B (model runs only;
+    /// `sweep` re-applies thresholds from them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub occ: Option<[f32; 4]>,
 }
 
 /// One evaluated view.
@@ -112,7 +117,7 @@ pub fn score_pairs(
         } else {
             (None, None, None)
         };
-        out.push(PairRecord { score, a: to_row_major(a), b: to_row_major(b), outcome, gs, rise, tilt });
+        out.push(PairRecord { score, a: to_row_major(a), b: to_row_major(b), outcome, gs, rise, tilt, occ: None });
     }
     let (enc, tot) = coverage(obj, &valid);
     (out, enc, tot)

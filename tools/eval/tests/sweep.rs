@@ -1,0 +1,68 @@
+//! The offline re-validation against hand-counted cases.
+use partialbigrasp_eval::run::{PairRecord, ViewRecord};
+use partialbigrasp_eval::score::PairScore;
+use partialbigrasp_eval::sweep::{default_grid, sweep};
+
+fn pair(score: f32, occ: Option<[f32; 4]>, fc: bool, pc: bool) -> PairRecord {
+    let eye = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
+    PairRecord { score, a: eye, b: eye, outcome: PairScore { closed: true, fc, residual: 0.0, pc }, gs: None, rise: None, tilt: None, occ }
+}
+
+fn view(object: &str, pairs: Vec<PairRecord>) -> ViewRecord {
+    ViewRecord {
+        method: "diag".into(),
+        object: object.into(),
+        category: "crate".into(),
+        view: 0,
+        n_cloud: 100,
+        latency_s: 0.0,
+        timings: vec![],
+        reason: None,
+        device: "test".into(),
+        pairs,
+        n_enclosed: 0,
+        n_positive: 0,
+        score_s: 0.0,
+    }
+}
+
+fn two_views() -> Vec<ViewRecord> {
+    vec![
+        // best pair is good but its grasp A has outer 0.3; the second is clean but not FC
+        view("v1", vec![pair(0.9, Some([0.3, 0.8, 0.1, 0.9]), true, false), pair(0.8, Some([0.1, 0.9, 0.1, 0.9]), false, false)]),
+        // one good pair with a soft inner occupancy (0.5)
+        view("v2", vec![pair(0.7, Some([0.5, 0.5, 0.1, 0.9]), true, false)]),
+    ]
+}
+
+#[test]
+fn thresholds_are_reapplied_as_the_engine_does_and_the_choice_is_hand_counted() {
+    let grid = [(0.2, 0.7), (0.35, 0.7), (0.6, 0.4), (1.01, -1.0)];
+    let s = sweep(&two_views(), &grid, 100).unwrap();
+    let r: Vec<_> = s.grid.iter().map(|r| (r.views_with_pairs, r.top_pair_success, r.pairs, r.fc)).collect();
+    // paper thresholds: v1 keeps only its non-FC pair, v2 nothing
+    assert_eq!(r[0], (1, 0.0, 1, 0.0));
+    // outer 0.35: v1 keeps both (best first is good), v2 still nothing
+    assert_eq!(r[1], (1, 50.0, 2, 50.0));
+    // outer 0.6, inner 0.4: everything, both tops good
+    assert_eq!(r[2], (2, 100.0, 3, 200.0 / 3.0));
+    assert_eq!(r[3], r[2]);
+    // (0.6, 0.4) and "off" tie on both criteria: the stricter one wins
+    assert_eq!(s.best, 2);
+    assert_eq!(s.views, 2);
+    // the n_out cap applies after the filter
+    let capped = sweep(&two_views(), &grid, 1).unwrap();
+    assert_eq!(capped.grid[2].pairs, 2);
+    assert_eq!(capped.grid[2].top_pair_success, 100.0);
+}
+
+#[test]
+fn runs_without_occupancies_or_views_are_errors_and_the_grid_covers_the_paper_point() {
+    let old = vec![view("v1", vec![pair(0.9, None, true, false)])];
+    let e = sweep(&old, &default_grid(), 100).unwrap_err().to_string();
+    assert!(e.contains("v1") && e.contains("occupancy"), "{e}");
+    assert!(sweep(&[], &default_grid(), 100).is_err());
+    let g = default_grid();
+    assert!(g.iter().any(|&(o, i)| (o - 0.2).abs() < 1e-6 && (i - 0.7).abs() < 1e-6));
+    assert!(g.contains(&(1.01, -1.0)));
+}
