@@ -142,7 +142,7 @@ enum Cmd {
     },
     /// Re-apply the occupancy validation offline over a grid of thresholds to
     /// runs made without it (`--set max_outer_occ=1.01 --set min_inner_occ=-1
-    /// --set n_pairs_out=200`), and pick the pair that maximises top-pair
+    /// --set n_pairs_out=200`), and pick the pair that maximises scene
     /// success (see `sweep.rs`). Run it on the val split, never on test.
     Sweep {
         /// JSONL runs (their pairs must carry `occ`).

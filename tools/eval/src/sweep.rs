@@ -7,12 +7,16 @@
 //! (`PairRecord::occ`), so any threshold pair can be re-applied here exactly,
 //! without running the network again.
 //!
-//! The choice: the thresholds that maximise **top-pair success** — the share
-//! of views whose best surviving pair is force-closed on the true object and
-//! collision-free (FC ∧ ¬PC); a view with no surviving pair counts as a
-//! failure. That is what a robot that executes one pair per scene gets. Ties
-//! go to the higher FC ∧ ¬PC share over all kept pairs, then to the stricter
-//! thresholds. Calibrate on the val split; report on test.
+//! The choice: the thresholds that maximise **scene success** — the mean over
+//! views of the share of the view's kept pairs that are force-closed on the
+//! true object and collision-free (FC ∧ ¬PC), a view with no kept pair
+//! counting 0. It is the success rate of a robot that executes one kept pair
+//! per scene, drawn without regard to the critic's order. Top-pair success
+//! (the best-ranked kept pair is FC ∧ ¬PC) is reported too, but it was not
+//! chosen as the criterion: with a weak critic it is near 0 everywhere and
+//! hangs on one or two views. Ties go to the higher FC ∧ ¬PC share over all
+//! kept pairs, then to the stricter thresholds. Calibrate on the val split;
+//! report on test.
 
 use crate::run::ViewRecord;
 use anyhow::{bail, Result};
@@ -27,6 +31,8 @@ pub struct SweepRow {
     pub min_inner: f32,
     /// Views with at least one kept pair.
     pub views_with_pairs: usize,
+    /// Mean over views of the FC ∧ ¬PC share of the view's kept pairs, empty views 0 (%): the criterion.
+    pub scene_success: f64,
     /// Views whose best kept pair is FC ∧ ¬PC, over all views (%).
     pub top_pair_success: f64,
     /// Kept pairs (after the `n_out` cap), all views.
@@ -86,6 +92,7 @@ pub fn sweep(recs: &[ViewRecord], grid: &[(f32, f32)], n_out: usize) -> Result<S
         .iter()
         .map(|&(max_outer, min_inner)| {
             let (mut with, mut top_ok, mut pairs, mut fc, mut pc, mut good) = (0, 0, 0, 0, 0, 0);
+            let mut share = 0.0;
             for r in recs {
                 let kept: Vec<_> = r
                     .pairs
@@ -100,15 +107,20 @@ pub fn sweep(recs: &[ViewRecord], grid: &[(f32, f32)], n_out: usize) -> Result<S
                     with += 1;
                     top_ok += (first.outcome.fc && !first.outcome.pc) as usize;
                 }
+                let g = kept.iter().filter(|p| p.outcome.fc && !p.outcome.pc).count();
+                if !kept.is_empty() {
+                    share += g as f64 / kept.len() as f64;
+                }
                 pairs += kept.len();
                 fc += kept.iter().filter(|p| p.outcome.fc).count();
                 pc += kept.iter().filter(|p| p.outcome.pc).count();
-                good += kept.iter().filter(|p| p.outcome.fc && !p.outcome.pc).count();
+                good += g;
             }
             SweepRow {
                 max_outer,
                 min_inner,
                 views_with_pairs: with,
+                scene_success: 100.0 * share / recs.len() as f64,
                 top_pair_success: pct(top_ok, recs.len()),
                 pairs,
                 fc: pct(fc, pairs),
@@ -118,16 +130,16 @@ pub fn sweep(recs: &[ViewRecord], grid: &[(f32, f32)], n_out: usize) -> Result<S
         })
         .collect();
     // strictness: lower max_outer and higher min_inner are stricter
-    let key = |r: &SweepRow| (r.top_pair_success, r.fc_not_pc, -r.max_outer as f64, r.min_inner as f64);
+    let key = |r: &SweepRow| (r.scene_success, r.fc_not_pc, -r.max_outer as f64, r.min_inner as f64);
     let best = (0..rows.len()).max_by(|&a, &b| key(&rows[a]).partial_cmp(&key(&rows[b])).unwrap_or(std::cmp::Ordering::Equal)).unwrap_or(0);
     Ok(SweepResult { views: recs.len(), methods, grid: rows, best })
 }
 
 /// The chosen row, the paper's thresholds and validation off, then the grid
-/// as a top-pair-success matrix.
+/// as a scene-success matrix.
 pub fn markdown(s: &SweepResult) -> String {
     let mut m = format!("## Threshold sweep ({} views; {})\n\n", s.views, s.methods.join(", "));
-    m += "| max outer < | max inner > | views with pairs | top-pair success % | pairs | FC % | PC % | FC∧¬PC % |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    m += "| max outer < | max inner > | views with pairs | scene success % | top-pair success % | pairs | FC % | PC % | FC∧¬PC % | |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
     let b = &s.grid[s.best];
     let near = |r: &SweepRow, o: f32, i: f32| (r.max_outer - o).abs() < 1e-4 && (r.min_inner - i).abs() < 1e-4;
     let picks: Vec<(&str, Option<&SweepRow>)> = vec![
@@ -138,8 +150,8 @@ pub fn markdown(s: &SweepResult) -> String {
     for (label, r) in picks {
         if let Some(r) = r {
             m += &format!(
-                "| {:.2} | {:.2} | {} | {:.1} | {} | {:.1} | {:.1} | {:.1} | ({label})\n",
-                r.max_outer, r.min_inner, r.views_with_pairs, r.top_pair_success, r.pairs, r.fc, r.pc, r.fc_not_pc
+                "| {:.2} | {:.2} | {} | {:.1} | {:.1} | {} | {:.1} | {:.1} | {:.1} | {label} |\n",
+                r.max_outer, r.min_inner, r.views_with_pairs, r.scene_success, r.top_pair_success, r.pairs, r.fc, r.pc, r.fc_not_pc
             );
         }
     }
@@ -148,7 +160,7 @@ pub fn markdown(s: &SweepResult) -> String {
     let mut inner: Vec<f32> = s.grid.iter().map(|r| r.min_inner).collect();
     inner.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
     inner.dedup();
-    m += "\nTop-pair success % (rows: max outer <, columns: max inner >)\n\n|  |";
+    m += "\nScene success % (rows: max outer <, columns: max inner >)\n\n|  |";
     for i in &inner {
         m += &format!(" {i:.2} |");
     }
@@ -159,7 +171,7 @@ pub fn markdown(s: &SweepResult) -> String {
         m += &format!("| {o:.2} |");
         for i in &inner {
             match s.grid.iter().find(|r| r.max_outer == *o && r.min_inner == *i) {
-                Some(r) => m += &format!(" {:.1} |", r.top_pair_success),
+                Some(r) => m += &format!(" {:.1} |", r.scene_success),
                 None => m += " |",
             }
         }

@@ -39,13 +39,13 @@ fn two_views() -> Vec<ViewRecord> {
 fn thresholds_are_reapplied_as_the_engine_does_and_the_choice_is_hand_counted() {
     let grid = [(0.2, 0.7), (0.35, 0.7), (0.6, 0.4), (1.01, -1.0)];
     let s = sweep(&two_views(), &grid, 100).unwrap();
-    let r: Vec<_> = s.grid.iter().map(|r| (r.views_with_pairs, r.top_pair_success, r.pairs, r.fc)).collect();
+    let r: Vec<_> = s.grid.iter().map(|r| (r.views_with_pairs, r.scene_success, r.top_pair_success, r.pairs, r.fc)).collect();
     // paper thresholds: v1 keeps only its non-FC pair, v2 nothing
-    assert_eq!(r[0], (1, 0.0, 1, 0.0));
-    // outer 0.35: v1 keeps both (best first is good), v2 still nothing
-    assert_eq!(r[1], (1, 50.0, 2, 50.0));
-    // outer 0.6, inner 0.4: everything, both tops good
-    assert_eq!(r[2], (2, 100.0, 3, 200.0 / 3.0));
+    assert_eq!(r[0], (1, 0.0, 0.0, 1, 0.0));
+    // outer 0.35: v1 keeps both (half good, best first is good), v2 still nothing
+    assert_eq!(r[1], (1, 25.0, 50.0, 2, 50.0));
+    // outer 0.6, inner 0.4: everything; v1 half good, v2 all good, both tops good
+    assert_eq!(r[2], (2, 75.0, 100.0, 3, 200.0 / 3.0));
     assert_eq!(r[3], r[2]);
     // (0.6, 0.4) and "off" tie on both criteria: the stricter one wins
     assert_eq!(s.best, 2);
@@ -53,7 +53,7 @@ fn thresholds_are_reapplied_as_the_engine_does_and_the_choice_is_hand_counted() 
     // the n_out cap applies after the filter
     let capped = sweep(&two_views(), &grid, 1).unwrap();
     assert_eq!(capped.grid[2].pairs, 2);
-    assert_eq!(capped.grid[2].top_pair_success, 100.0);
+    assert_eq!((capped.grid[2].scene_success, capped.grid[2].top_pair_success), (100.0, 100.0));
 }
 
 #[test]

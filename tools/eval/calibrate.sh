@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Calibrates the occupancy-validation thresholds of a model on the VAL split
+# (docs/eval/README.md#thresholds):
+#   bash tools/eval/calibrate.sh [weights/default]
+# Runs the model with validation off and every top pair written out (two
+# processes on the CPU reference path, one per half of the val objects), then
+# `partialbigrasp-eval sweep` re-applies each threshold pair of the grid and
+# picks the one with the best scene success (sweep.rs). Writes docs/eval/thresholds.{md,json};
+# copy the choice into the model's config.json (`inference.max_outer_occ`,
+# `inference.min_inner_occ`) by hand. Knobs: DATA, VPO (views per val object, 2),
+# DEVICE (cpu), OUT (target-eval/calib).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+MODEL=${1:-weights/default}
+DATA=${DATA:-/work/data/partialbigrasp-v1}
+VPO=${VPO:-2}
+DEVICE=${DEVICE:-cpu}
+export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target-eval}
+OUT=${OUT:-$CARGO_TARGET_DIR/calib}
+cargo build --release -p partialbigrasp-eval
+BIN="$CARGO_TARGET_DIR/release/partialbigrasp-eval"
+mkdir -p "$OUT"
+n=$(python3 -c "import json,sys; print(len(json.load(open('$DATA/dataset.json'))['splits']['val']))")
+half=$(( (n + 1) / 2 ))
+for h in 0 1; do
+  "$BIN" run --data "$DATA" --split val --model "$MODEL" --refine local --name "Ours, no validation (val)" \
+    --views-per-object "$VPO" --offset $((h * half)) --limit "$half" --gs-pairs 0 --device "$DEVICE" \
+    --set max_outer_occ=1.01 --set min_inner_occ=-1 --set n_pairs_out=200 --out "$OUT/val_local_novalid_$h.jsonl" &
+done
+wait
+"$BIN" sweep --runs "$OUT"/val_local_novalid_*.jsonl --out docs/eval/thresholds.json | tee docs/eval/thresholds.md
