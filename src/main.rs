@@ -78,10 +78,12 @@ struct Common {
     /// Graspability threshold.
     #[arg(long)]
     threshold: Option<f32>,
-    /// Validation: keep a grasp only if its max outer occupancy is below this (SPEC default 0.2).
+    /// Validation: keep a grasp only if its max outer occupancy is below this (default: the model's
+    /// config.json; the paper's is 0.2, the shipped models' 0.3, calibrated on val).
     #[arg(long)]
     max_outer: Option<f32>,
-    /// Validation: keep a grasp only if its max inner occupancy is above this (SPEC default 0.7).
+    /// Validation: keep a grasp only if its max inner occupancy is above this (default: the model's
+    /// config.json; the paper's is 0.7, the shipped models' -1 = off, calibrated on val).
     #[arg(long)]
     min_inner: Option<f32>,
     /// Keep every refined pair (skip the occupancy validation of SPEC §4 step 6).
