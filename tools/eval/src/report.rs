@@ -3,8 +3,10 @@
 //!
 //! FC%, PC% pool every predicted pair of every view; GS% pools the simulated
 //! pairs; coverage is the mean over views of each scene's coverage (a view
-//! with no FC-valid pair counts 0); latency is the mean wall time of the
-//! method per view.
+//! with no FC-valid pair counts 0); scene success is the mean over views of
+//! the share of the view's pairs that are FC and collision-free (a view with
+//! no pair counts 0: the success rate of executing one returned pair per
+//! scene); latency is the mean wall time of the method per view.
 
 use crate::run::ViewRecord;
 use serde::Serialize;
@@ -49,6 +51,8 @@ pub struct Metrics {
     pub coverage: Option<f64>,
     /// Pairs passing FC and collision-free, %.
     pub fc_free: Option<f64>,
+    /// Scene success %: mean over views of the FC ∧ ¬PC share of the view's pairs (empty views 0).
+    pub scene_success: Option<f64>,
     /// Mean method wall time per view (s).
     pub latency_s: f64,
     /// Total method + scoring wall time (s).
@@ -74,6 +78,17 @@ pub fn metrics(rs: &[&ViewRecord]) -> Metrics {
         pc: pct(count(&|p| p.outcome.pc), pairs),
         coverage: (views > 0).then(|| 100.0 * rs.iter().map(|r| r.coverage()).sum::<f64>() / views as f64),
         fc_free: pct(count(&|p| p.outcome.fc && !p.outcome.pc), pairs),
+        scene_success: (views > 0).then(|| {
+            let share = |r: &ViewRecord| {
+                let good = r.pairs.iter().filter(|p| p.outcome.fc && !p.outcome.pc).count();
+                if r.pairs.is_empty() {
+                    0.0
+                } else {
+                    good as f64 / r.pairs.len() as f64
+                }
+            };
+            100.0 * rs.iter().map(|r| share(r)).sum::<f64>() / views as f64
+        }),
         latency_s: if views > 0 { rs.iter().map(|r| r.latency_s).sum::<f64>() / views as f64 } else { 0.0 },
         wall_s: rs.iter().map(|r| r.latency_s + r.score_s).sum(),
     }
@@ -143,12 +158,13 @@ fn f(v: Option<f64>) -> String {
 
 fn metric_cells(m: &Metrics) -> String {
     format!(
-        "| {} | {} | {} | {} | {} | {} | {} / {} | {} | {} | {:.2} | {:.0} |",
+        "| {} | {} | {} | {} | {} | {} | {} | {} / {} | {} | {} | {:.2} | {:.0} |",
         f(m.fc),
         f(m.gs),
         f(m.pc),
         f(m.coverage),
         f(m.fc_free),
+        f(m.scene_success),
         m.objects,
         m.views,
         m.empty_views,
@@ -159,8 +175,9 @@ fn metric_cells(m: &Metrics) -> String {
     )
 }
 
-const HEAD: &str = "| FC%↑ | GS%↑ | PC%↓ | Cov.↑ | FC∧¬PC % | objects | views / empty | pairs | GS pairs | latency s/view | wall s |";
-const RULE: &str = "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+const HEAD: &str =
+    "| FC%↑ | GS%↑ | PC%↓ | Cov.↑ | FC∧¬PC % | scene succ. % | objects | views / empty | pairs | GS pairs | latency s/view | wall s |";
+const RULE: &str = "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
 
 /// The markdown tables: main (Table 1 layout), ablations (Table 2 layout),
 /// per-category breakdowns.
@@ -182,7 +199,7 @@ pub fn markdown(rows: &[Row], table1: &[String], table2: &[String], title: &str)
                     let _ = writeln!(s, "| {} {} {} |", r.method, metric_cells(m), paper);
                 }
                 None => {
-                    let _ = writeln!(s, "| {} | {} | | | | | | | | | | | {} |", r.method, r.note.clone().unwrap_or_default(), paper);
+                    let _ = writeln!(s, "| {} | {} | | | | | | | | | | | | {} |", r.method, r.note.clone().unwrap_or_default(), paper);
                 }
             }
         }

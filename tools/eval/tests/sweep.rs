@@ -1,4 +1,4 @@
-//! The offline re-validation against hand-counted cases.
+//! The offline re-validation and the tables' per-view aggregate, against hand-counted cases.
 use partialbigrasp_eval::run::{PairRecord, ViewRecord};
 use partialbigrasp_eval::score::PairScore;
 use partialbigrasp_eval::sweep::{default_grid, sweep};
@@ -65,4 +65,17 @@ fn runs_without_occupancies_or_views_are_errors_and_the_grid_covers_the_paper_po
     let g = default_grid();
     assert!(g.iter().any(|&(o, i)| (o - 0.2).abs() < 1e-6 && (i - 0.7).abs() < 1e-6));
     assert!(g.contains(&(1.01, -1.0)));
+}
+
+#[test]
+fn scene_success_in_the_tables_is_the_mean_per_view_share_with_empty_views_at_zero() {
+    let mut recs = two_views();
+    recs.push(view("v3", vec![]));
+    let refs: Vec<&ViewRecord> = recs.iter().collect();
+    let m = partialbigrasp_eval::report::metrics(&refs);
+    // v1: 1 of 2 pairs good, v2: 1 of 1, v3: no pair -> (0.5 + 1 + 0) / 3
+    assert!((m.scene_success.unwrap() - 50.0).abs() < 1e-9, "{:?}", m.scene_success);
+    // pooled over pairs it is 2 of 3
+    assert!((m.fc_free.unwrap() - 200.0 / 3.0).abs() < 1e-9);
+    assert_eq!((m.views, m.empty_views, m.pairs), (3, 1, 3));
 }
