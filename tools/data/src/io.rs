@@ -1,8 +1,11 @@
-//! File writers: safetensors bundles, 16-bit / 8-bit / RGB PNGs, OBJ meshes.
+//! File writers: safetensors bundles, 16-bit / 8-bit / RGB PNGs, OBJ meshes;
+//! and the tensor readers the viewer and the evaluator share.
 
 use anyhow::{Context, Result};
-use glam::Vec3;
+use glam::{Mat4, Vec3};
+use partialbigrasp::geometry::se3::from_row_major;
 use safetensors::tensor::{Dtype, TensorView};
+use safetensors::SafeTensors;
 use std::collections::{BTreeMap, HashMap};
 use std::io::Write;
 use std::path::Path;
@@ -83,4 +86,34 @@ pub fn write_obj(path: &Path, verts: &[Vec3], tris: &[[u32; 3]], header: &str) -
         writeln!(w, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
     }
     Ok(())
+}
+
+/// Reads an f32 tensor (little endian); names the tensor when it is missing.
+pub fn f32s(st: &SafeTensors, name: &str) -> Result<Vec<f32>> {
+    let t = st.tensor(name).with_context(|| format!("tensor {name} missing"))?;
+    Ok(t.data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
+}
+
+/// Reads a u8 tensor.
+pub fn u8s(st: &SafeTensors, name: &str) -> Result<Vec<u8>> {
+    Ok(st.tensor(name).with_context(|| format!("tensor {name} missing"))?.data().to_vec())
+}
+
+/// Reads an i64 tensor (little endian).
+pub fn i64s(st: &SafeTensors, name: &str) -> Result<Vec<i64>> {
+    let t = st.tensor(name).with_context(|| format!("tensor {name} missing"))?;
+    Ok(t.data().chunks_exact(8).map(|b| i64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])).collect())
+}
+
+/// Row-major 4×4 blocks (16 floats each) → matrices.
+pub fn mats(v: &[f32]) -> Vec<Mat4> {
+    v.chunks_exact(16)
+        .map(|c| {
+            let mut r = [[0.0f32; 4]; 4];
+            for i in 0..4 {
+                r[i].copy_from_slice(&c[4 * i..4 * i + 4]);
+            }
+            from_row_major(r)
+        })
+        .collect()
 }

@@ -6,38 +6,14 @@
 //! centres joined by a line of its colour, contacts as white dots.
 
 use anyhow::{bail, Context, Result};
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use partialbigrasp::geometry::camera::Intrinsics;
 use partialbigrasp::geometry::gripper::GripperConfig;
-use partialbigrasp::geometry::se3::{from_row_major, grasp_centre, rigid_inverse};
+use partialbigrasp::geometry::se3::{grasp_centre, rigid_inverse};
 use safetensors::SafeTensors;
 use std::path::Path;
 
-fn f32s(st: &SafeTensors, name: &str) -> Result<Vec<f32>> {
-    let t = st.tensor(name).with_context(|| format!("tensor {name} missing"))?;
-    Ok(t.data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
-}
-
-fn u8s(st: &SafeTensors, name: &str) -> Result<Vec<u8>> {
-    Ok(st.tensor(name).with_context(|| format!("tensor {name} missing"))?.data().to_vec())
-}
-
-fn i64s(st: &SafeTensors, name: &str) -> Result<Vec<i64>> {
-    let t = st.tensor(name).with_context(|| format!("tensor {name} missing"))?;
-    Ok(t.data().chunks_exact(8).map(|b| i64::from_le_bytes(b.try_into().unwrap())).collect())
-}
-
-fn mats(v: &[f32]) -> Vec<Mat4> {
-    v.chunks_exact(16)
-        .map(|c| {
-            let mut r = [[0.0f32; 4]; 4];
-            for i in 0..4 {
-                r[i].copy_from_slice(&c[4 * i..4 * i + 4]);
-            }
-            from_row_major(r)
-        })
-        .collect()
-}
+use crate::io::{f32s, i64s, mats, u8s};
 
 struct Canvas {
     w: i32,

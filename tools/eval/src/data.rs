@@ -5,36 +5,14 @@
 use anyhow::{bail, Context, Result};
 use glam::{Mat4, Vec3};
 use partialbigrasp::geometry::gripper::GripperConfig;
-use partialbigrasp::geometry::se3::from_row_major;
 use partialbigrasp_data::force::ForceConfig;
 use partialbigrasp_data::solid::{PrimSpec, Solid};
 use safetensors::SafeTensors;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
-/// Reads an f32 tensor.
-pub fn f32s(st: &SafeTensors, name: &str) -> Result<Vec<f32>> {
-    let t = st.tensor(name).with_context(|| format!("tensor {name} missing"))?;
-    Ok(t.data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
-}
-
-/// Reads a u8 tensor.
-pub fn u8s(st: &SafeTensors, name: &str) -> Result<Vec<u8>> {
-    Ok(st.tensor(name).with_context(|| format!("tensor {name} missing"))?.data().to_vec())
-}
-
-/// Row-major 4×4 blocks → matrices.
-pub fn mats(v: &[f32]) -> Vec<Mat4> {
-    v.chunks_exact(16)
-        .map(|c| {
-            let mut r = [[0.0f32; 4]; 4];
-            for i in 0..4 {
-                r[i].copy_from_slice(&c[4 * i..4 * i + 4]);
-            }
-            from_row_major(r)
-        })
-        .collect()
-}
+/// The generator's tensor readers (`partialbigrasp_data::io`), re-exported for this crate.
+pub use partialbigrasp_data::io::{f32s, mats, u8s};
 
 fn vec3s(v: &[f32]) -> Vec<Vec3> {
     v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect()
