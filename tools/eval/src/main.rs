@@ -51,6 +51,26 @@ enum DeviceArg {
     Cpu,
 }
 
+/// What runs and how it is scored (shared by `run` and `meshes`).
+#[derive(clap::Args)]
+struct MethodArgs {
+    #[arg(long, value_enum, default_value = "model")]
+    method: Method,
+    /// Model directory (config.json + model.safetensors).
+    #[arg(long, default_value = "weights/default")]
+    model: PathBuf,
+    #[arg(long, value_enum, default_value = "local")]
+    refine: RefineArg,
+    /// Row name in the tables.
+    #[arg(long)]
+    name: String,
+    /// Simulate the first N pairs of each view for GS% (0 = none).
+    #[arg(long, default_value_t = 100)]
+    gs_pairs: usize,
+    #[arg(long, value_enum, default_value = "auto")]
+    device: DeviceArg,
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a method on every view of a split and score it (appends to --out, skips views already there).
@@ -59,16 +79,8 @@ enum Cmd {
         data: PathBuf,
         #[arg(long, default_value = "test")]
         split: String,
-        #[arg(long, value_enum, default_value = "model")]
-        method: Method,
-        /// Model directory (config.json + model.safetensors).
-        #[arg(long, default_value = "weights/default")]
-        model: PathBuf,
-        #[arg(long, value_enum, default_value = "local")]
-        refine: RefineArg,
-        /// Row name in the tables.
-        #[arg(long)]
-        name: String,
+        #[command(flatten)]
+        m: MethodArgs,
         /// Views per object (the first N; default all).
         #[arg(long)]
         views_per_object: Option<usize>,
@@ -78,11 +90,6 @@ enum Cmd {
         /// Skip the split's first N objects (with --limit: run a slice, e.g. in parallel into separate files).
         #[arg(long, default_value_t = 0)]
         offset: usize,
-        /// Simulate the first N pairs of each view for GS% (0 = none).
-        #[arg(long, default_value_t = 100)]
-        gs_pairs: usize,
-        #[arg(long, value_enum, default_value = "auto")]
-        device: DeviceArg,
         /// Inference overrides, `key=value` on the model config's `inference`
         /// (e.g. `mppi_samples=6`); recorded in the row's note by whoever reports it.
         #[arg(long = "set")]
@@ -125,18 +132,8 @@ enum Cmd {
         views: usize,
         #[arg(long, default_value_t = 2026)]
         seed: u64,
-        #[arg(long, value_enum, default_value = "model")]
-        method: Method,
-        #[arg(long, default_value = "weights/default")]
-        model: PathBuf,
-        #[arg(long, value_enum, default_value = "local")]
-        refine: RefineArg,
-        #[arg(long)]
-        name: String,
-        #[arg(long, default_value_t = 100)]
-        gs_pairs: usize,
-        #[arg(long, value_enum, default_value = "auto")]
-        device: DeviceArg,
+        #[command(flatten)]
+        m: MethodArgs,
         #[arg(long)]
         out: PathBuf,
     },
@@ -299,7 +296,16 @@ fn apply_overrides(o: InferenceConfig, set: &[String]) -> Result<InferenceConfig
 
 fn main() -> Result<()> {
     match Cli::parse().cmd {
-        Cmd::Run { data, split, method, model, refine, name, views_per_object, limit, offset, gs_pairs, device, set, out } => {
+        Cmd::Run {
+            data,
+            split,
+            m: MethodArgs { method, model, refine, name, gs_pairs, device },
+            views_per_object,
+            limit,
+            offset,
+            set,
+            out,
+        } => {
             let ds = Dataset::open(&data)?;
             let mut ids = ds.split(&split)?;
             ids.drain(..offset.min(ids.len()));
@@ -348,7 +354,7 @@ fn main() -> Result<()> {
             }
             Ok(())
         }
-        Cmd::Meshes { meshes, mesh_unit, views, seed, method, model, refine, name, gs_pairs, device, out } => {
+        Cmd::Meshes { meshes, mesh_unit, views, seed, m: MethodArgs { method, model, refine, name, gs_pairs, device }, out } => {
             use partialbigrasp_data::{grasps, mesh_import, rng::Rng, solid::Solid, views as gen_views};
             if matches!(method, Method::Labels) {
                 bail!("--method labels needs a dataset (use `run`)");
