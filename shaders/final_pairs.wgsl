@@ -37,8 +37,8 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     if (p >= P.k) {
         return;
     }
-    let o = 40u * p;
-    for (var i = 0u; i < 40u; i = i + 1u) {
+    let o = PAIR_LEN * p;
+    for (var i = 0u; i < PAIR_LEN; i = i + 1u) {
         out[o + i] = 0.0;
     }
     let s = slots[3u * p];
@@ -51,21 +51,21 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
         let u = u32(slots[3u * p + 1u + e]);
         let c = u32(uniq[u]);
         for (var i = 0u; i < 12u; i = i + 1u) {
-            out[o + 12u * e + i] = poses[12u * u + i];
+            out[o + PAIR_POSE + 12u * e + i] = poses[12u * u + i];
         }
-        out[o + 24u + e] = min(2.0 * abs(cand[16u * c + 13u]), P.max_width);
-        out[o + 26u + e] = cand[16u * c + 12u];
-        out[o + 29u + 2u * e] = evals[4u * u];
-        out[o + 30u + 2u * e] = evals[4u * (P.grasps + u)];
-        out[o + 33u + e] = f32(c);
-        out[o + 35u + 2u * e] = evals[4u * (P.grasps + u) + 1u];
-        out[o + 36u + 2u * e] = evals[4u * (P.grasps + u) + 2u];
+        out[o + PAIR_WIDTH + e] = min(2.0 * abs(cand[16u * c + 13u]), P.max_width);
+        out[o + PAIR_GRASPABILITY + e] = cand[16u * c + 12u];
+        out[o + PAIR_COST + 2u * e] = evals[4u * u];
+        out[o + PAIR_COST + 2u * e + 1u] = evals[4u * (P.grasps + u)];
+        out[o + PAIR_CANDIDATE + e] = f32(c);
+        out[o + PAIR_OCCUPANCY + 2u * e] = evals[4u * (P.grasps + u) + 1u];
+        out[o + PAIR_OCCUPANCY + 2u * e + 1u] = evals[4u * (P.grasps + u) + 2u];
         if (!(evals[4u * (P.grasps + u) + 1u] < P.max_outer && evals[4u * (P.grasps + u) + 2u] > P.min_inner)) {
             ok = false;
         }
     }
     let sc = scores[u32(s)];
-    out[o + 28u] = sc;
+    out[o + PAIR_SCORE] = sc;
     if (ok || P.validate == 0u) {
         fscore[p] = sc;
     } else {

@@ -51,7 +51,7 @@ fn main(@builtin(local_invocation_index) lid: u32) {
         cand[c] = -1.0;
     }
     if (lid == 0u) {
-        stats[0] = nvalid;
+        stats[STAT_GRASPABLE] = nvalid;
     }
     storageBarrier();
     var taken = 0u;
@@ -85,6 +85,6 @@ fn main(@builtin(local_invocation_index) lid: u32) {
         }
     }
     if (lid == 0u) {
-        stats[1] = f32(taken);
+        stats[STAT_CANDIDATES] = f32(taken);
     }
 }

@@ -35,7 +35,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     let u = e / P.samples;
     let s = e - u * P.samples;
     var xi: array<f32, 6>;
-    if (P.mode == 0u) {
+    if (P.mode == MODE_SAMPLE) {
         // Cholesky of Sigma (row-major 6x6), lower triangular L.
         var l: array<f32, 36>;
         for (var i = 0u; i < 6u; i = i + 1u) {
@@ -62,7 +62,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
             }
             xi[i] = acc;
         }
-    } else if (P.mode == 1u) {
+    } else if (P.mode == MODE_MEAN) {
         for (var d = 0u; d < 6u; d = d + 1u) {
             xi[d] = mu[6u * u + d];
         }
@@ -77,7 +77,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
         vec3<f32>(base[b + 1u], base[b + 4u], base[b + 7u]),
         vec3<f32>(base[b + 2u], base[b + 5u], base[b + 8u]));
     var tg = vec3<f32>(base[b + 9u], base[b + 10u], base[b + 11u]);
-    if (f32(u) >= stats[3]) {
+    if (f32(u) >= stats[STAT_UNIQUE]) {
         rg = mat3x3<f32>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
         tg = vec3<f32>(1.0e4, 1.0e4, 1.0e4);
     }

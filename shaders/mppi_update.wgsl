@@ -24,7 +24,7 @@ struct Params {
 @compute @workgroup_size(64)
 fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let u = (wid.x + wid.y * nwg.x) * 64u + lid;
-    if (u >= P.grasps || f32(u) >= stats[3]) {
+    if (u >= P.grasps || f32(u) >= stats[STAT_UNIQUE]) {
         return;
     }
     let s0 = u * P.samples;

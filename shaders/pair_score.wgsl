@@ -31,7 +31,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     }
     let i = u32(pairs[2u * p]);
     let j = u32(pairs[2u * p + 1u]);
-    let nc = u32(stats[1]);
+    let nc = u32(stats[STAT_CANDIDATES]);
     var s = -1.0;
     if (i < nc && j < nc && distance(centre(i), centre(j)) >= P.min_dist) {
         s = 0.5 * (1.0 / (1.0 + exp(-logits[2u * p])) + 1.0 / (1.0 + exp(-logits[2u * p + 1u])));

@@ -50,5 +50,5 @@ fn main(@builtin(local_invocation_index) lid: u32) {
             slots[3u * p + 1u + e] = slot_of[c];
         }
     }
-    stats[3] = f32(n);
+    stats[STAT_UNIQUE] = f32(n);
 }

@@ -108,8 +108,39 @@ pub enum Error {
     Input(String),
     /// A file could not be read or written.
     #[error(transparent)]
-    Io(#[from] crate::io::IoError),
+    Io(#[from] IoError),
 }
 
 /// Result alias for the engine.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Errors reading or writing files.
+#[derive(Debug, Error)]
+pub enum IoError {
+    /// The file could not be read or written.
+    #[error("cannot access '{path}': {source}")]
+    File {
+        /// Path.
+        path: String,
+        /// Cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file's content is not what the format requires.
+    #[error("'{path}': {reason}")]
+    Format {
+        /// Path.
+        path: String,
+        /// What is wrong and what to do.
+        reason: String,
+    },
+}
+
+impl IoError {
+    pub(crate) fn format(path: &std::path::Path, reason: impl Into<String>) -> Self {
+        IoError::Format { path: path.display().to_string(), reason: reason.into() }
+    }
+    pub(crate) fn file(path: &std::path::Path, source: std::io::Error) -> Self {
+        IoError::File { path: path.display().to_string(), source }
+    }
+}

@@ -13,6 +13,8 @@
 //!   encoder with the global residual) on any [`model::Backend`].
 #![warn(missing_docs)]
 
+pub mod backend;
+pub mod contract;
 pub mod cpu;
 pub mod error;
 pub mod geometry;

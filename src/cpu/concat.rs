@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/concat.wgsl`.
-pub use crate::kernels::concat::ConcatParams;
+pub use crate::contract::concat::ConcatParams;
 
 /// `y[o] = [a[o], b[o]]` along the inner axis.
 pub fn forward(p: &ConcatParams, a: &[f32], b: &[f32], y: &mut [f32]) {

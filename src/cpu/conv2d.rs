@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/conv2d.wgsl`.
-pub use crate::kernels::conv2d::Conv2dParams;
+pub use crate::contract::conv2d::Conv2dParams;
 
 /// Stride-1 convolution with zero padding `k/2`, optional ReLU.
 pub fn forward(p: &Conv2dParams, x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {

@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/conv_transpose.wgsl`.
-pub use crate::kernels::conv_transpose::ConvTransposeParams;
+pub use crate::contract::conv_transpose::ConvTransposeParams;
 
 /// `y[b,o,2i+dy,2j+dx] = bias[o] + Σ_c x[b,c,i,j] w[c,o,dy,dx]`.
 pub fn forward(p: &ConvTransposeParams, x: &[f32], w: &[f32], bias: &[f32], y: &mut [f32]) {

@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/critic_pairs.wgsl`.
-pub use crate::kernels::critic_pairs::CriticPairsParams;
+pub use crate::contract::critic_pairs::CriticPairsParams;
 
 /// `h[p] = relu(u[a_p] + v[b_p])`.
 pub fn forward(p: &CriticPairsParams, pairs: &[f32], u: &[f32], v: &[f32], h: &mut [f32]) {

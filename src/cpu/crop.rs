@@ -1,7 +1,7 @@
 //! CPU reference of `shaders/crop.wgsl`.
 use super::mppi_sample::pose_of;
-pub use crate::kernels::crop::CropParams;
-use crate::model::rng::{rng_u32, rng_unit};
+pub use crate::contract::crop::CropParams;
+use crate::contract::rng::{rng_u32, rng_unit};
 
 /// Crops `crops` records from `first`; writes points, counts and the records.
 pub fn forward(p: &CropParams, crops: usize, cloud: &[f32], rec: &[f32], pts: &mut [f32], counts: &mut [f32], rec_out: &mut [f32]) {

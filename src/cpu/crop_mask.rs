@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/crop_mask.wgsl`.
-pub use crate::kernels::crop_mask::CropMaskParams;
+pub use crate::contract::crop_mask::CropMaskParams;
 
 /// Zero the planes of crops with count 0.
 pub fn forward(p: &CropMaskParams, counts: &[f32], planes: &mut [f32]) {

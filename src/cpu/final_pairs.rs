@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/final_pairs.wgsl`.
-pub use crate::kernels::final_pairs::FinalPairsParams;
+pub use crate::contract::final_pairs::FinalPairsParams;
 
 /// Output records and validated scores; see the shader for the layout.
 pub fn forward(

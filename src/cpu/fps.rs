@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/fps.wgsl`.
-pub use crate::kernels::fps::FpsParams;
+pub use crate::contract::fps::FpsParams;
 
 /// Threshold + farthest-point sampling; writes `cand [k]`, `stats[0..2]`.
 pub fn forward(p: &FpsParams, records: &[f32], contacts: &[f32], cand: &mut [f32], stats: &mut [f32]) {

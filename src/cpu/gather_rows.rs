@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/gather_rows.wgsl`.
-pub use crate::kernels::gather_rows::GatherRowsParams;
+pub use crate::contract::gather_rows::GatherRowsParams;
 
 /// `out[i] = src[idx[i]]` (zero row for a negative index).
 pub fn forward(p: &GatherRowsParams, src: &[f32], idx: &[f32], out: &mut [f32]) {

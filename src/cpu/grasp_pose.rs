@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/grasp_pose.wgsl`.
-pub use crate::kernels::grasp_pose::GraspPoseParams;
+pub use crate::contract::grasp_pose::GraspPoseParams;
 
 fn norm(v: [f32; 3]) -> [f32; 3] {
     let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-8);

@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/linear.wgsl`.
-pub use crate::kernels::linear::{LinearParams, ADD, RELU_IN, RELU_OUT};
+pub use crate::contract::linear::{LinearParams, ADD, RELU_IN, RELU_OUT};
 
 /// `y = act(W act(x) + b) (+ add)`, row-major `x [rows][fin]`, `w [fout][fin]`.
 pub fn forward(p: &LinearParams, x: &[f32], w: &[f32], b: &[f32], add: Option<&[f32]>, y: &mut [f32]) {

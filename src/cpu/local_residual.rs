@@ -1,7 +1,7 @@
 //! CPU reference of `shaders/local_residual.wgsl` (SPEC §3.6).
 use super::plane_index::PLANE_PAD;
 use super::triplane_query::{sample3, taps3};
-pub use crate::kernels::local_residual::LocalResidualParams;
+pub use crate::contract::local_residual::LocalResidualParams;
 
 /// World point of the centre of cell `(i, j)` of local plane `pl` of a crop
 /// (`crop` = the 16-float record: R row-major, centre, size, scene index, pad).

@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/max_pool.wgsl`.
-pub use crate::kernels::max_pool::MaxPoolParams;
+pub use crate::contract::max_pool::MaxPoolParams;
 
 /// 2×2 stride-2 max-pool (floor of odd sizes).
 pub fn forward(p: &MaxPoolParams, x: &[f32], y: &mut [f32]) {

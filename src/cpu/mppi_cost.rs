@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/mppi_cost.wgsl`.
-pub use crate::kernels::mppi_cost::MppiCostParams;
+pub use crate::contract::mppi_cost::MppiCostParams;
 
 fn occ(v: f32) -> f32 {
     1.0 / (1.0 + (-v).exp())

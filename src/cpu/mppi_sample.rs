@@ -1,6 +1,6 @@
 //! CPU reference of `shaders/mppi_sample.wgsl` (and its SE(3) exponential).
-pub use crate::kernels::mppi_sample::MppiSampleParams;
-use crate::model::rng::rng_normal;
+pub use crate::contract::mppi_sample::MppiSampleParams;
+use crate::contract::rng::rng_normal;
 use glam::{Mat3, Vec3};
 
 /// SE(3) exponential of ξ = [ρ; φ], as `se3_exp` in WGSL (same Taylor switch).

@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/mppi_update.wgsl`.
-pub use crate::kernels::mppi_update::MppiUpdateParams;
+pub use crate::contract::mppi_update::MppiUpdateParams;
 
 /// Softmax-weighted mean and covariance per active grasp slot.
 pub fn forward(p: &MppiUpdateParams, cost: &[f32], xi: &[f32], stats: &[f32], mu: &mut [f32], sigma: &mut [f32]) {

@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/pair_score.wgsl`.
-pub use crate::kernels::pair_score::PairScoreParams;
+pub use crate::contract::pair_score::PairScoreParams;
 
 fn sig(v: f32) -> f32 {
     1.0 / (1.0 + (-v).exp())

@@ -1,6 +1,6 @@
 //! CPU reference of `shaders/plane_index.wgsl` and the triplane conventions of
 //! SPEC §2 (shared by the other CPU kernels).
-pub use crate::kernels::plane_index::PlaneIndexParams;
+pub use crate::contract::plane_index::PlaneIndexParams;
 
 /// `1 + padding 0.1 + 1e-5`, as in Convolutional Occupancy Networks.
 pub const PLANE_PAD: f32 = 1.10001;

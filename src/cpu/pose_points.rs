@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/pose_points.wgsl`.
-pub use crate::kernels::pose_points::{PosePointsParams, MODE_POSE, MODE_TRANSLATE};
+pub use crate::contract::pose_points::{PosePointsParams, MODE_POSE, MODE_TRANSLATE};
 
 /// `out[i][j] = (R_i q_j + t_i − centre) / scene_size`.
 pub fn forward(p: &PosePointsParams, poses: &[f32], pts: &[f32], scene: &[f32], out: &mut [f32]) {

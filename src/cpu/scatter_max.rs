@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/scatter_max.wgsl`.
-pub use crate::kernels::scatter_max::ScatterParams;
+pub use crate::contract::scatter_max::ScatterParams;
 
 /// Per plane cell max of each feature over its points, gathered back to the
 /// points and summed over the three planes. `idx` from [`super::plane_index`].

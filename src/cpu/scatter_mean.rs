@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/scatter_mean.wgsl`.
-pub use crate::kernels::scatter_max::ScatterParams;
+pub use crate::contract::scatter_max::ScatterParams;
 
 /// Mean of each feature over the points of each cell (0 where empty):
 /// `feat [batch][n][f]` → `planes [batch][3][f][R][R]`. Sums in point order.

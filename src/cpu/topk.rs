@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/topk.wgsl`.
-pub use crate::kernels::topk::TopKParams;
+pub use crate::contract::topk::TopKParams;
 
 /// The k largest non-negative scores, descending, lowest index on ties.
 pub fn forward(p: &TopKParams, scores: &[f32], sel: &mut [f32], stats: &mut [f32]) {

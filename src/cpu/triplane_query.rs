@@ -1,6 +1,6 @@
 //! CPU reference of `shaders/triplane_query.wgsl`.
 use super::plane_index::plane_uv;
-pub use crate::kernels::triplane_query::TriplaneQueryParams;
+pub use crate::contract::triplane_query::TriplaneQueryParams;
 
 /// Bilinear taps (align-corners, border clamp) of a plane coordinate: four
 /// offsets into an `R×R` plane and their weights.

@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/unique.wgsl`.
-pub use crate::kernels::unique::UniqueParams;
+pub use crate::contract::unique::UniqueParams;
 
 /// Unique grasps of the selected pairs, in order of first use.
 pub fn forward(p: &UniqueParams, sel: &[f32], pairs: &[f32], slots: &mut [f32], uniq: &mut [f32], stats: &mut [f32]) {

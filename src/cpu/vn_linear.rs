@@ -1,5 +1,5 @@
 //! CPU reference of `shaders/vn_linear.wgsl`.
-pub use crate::kernels::vn_linear::VnLinearParams;
+pub use crate::contract::vn_linear::VnLinearParams;
 
 /// `y[p,o,a] = Σ_k w[o,k] x[p,k,a] (+ add[p,o,a])`.
 pub fn forward(p: &VnLinearParams, x: &[f32], w: &[f32], add: Option<&[f32]>, y: &mut [f32]) {

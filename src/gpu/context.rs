@@ -46,6 +46,48 @@ pub struct GpuContext {
     /// Whether timestamp queries are available.
     pub timestamps: bool,
     pub(crate) pipelines: PipelineCache,
+    /// Dispatches, submits and host waits on this device so far.
+    pub counters: DeviceCounters,
+}
+
+/// Running totals of the device traffic that costs host time on a real GPU.
+#[derive(Debug, Default)]
+pub struct DeviceCounters {
+    dispatches: std::sync::atomic::AtomicUsize,
+    submits: std::sync::atomic::AtomicUsize,
+    waits: std::sync::atomic::AtomicUsize,
+}
+
+/// A snapshot of [`DeviceCounters`] (or a difference of two).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Counts {
+    /// Compute dispatches recorded.
+    pub dispatches: usize,
+    /// Command-buffer submissions.
+    pub submits: usize,
+    /// Host waits for the device (poll until idle; every readback is one).
+    pub host_waits: usize,
+}
+
+impl std::ops::Sub for Counts {
+    type Output = Counts;
+    fn sub(self, o: Counts) -> Counts {
+        Counts { dispatches: self.dispatches - o.dispatches, submits: self.submits - o.submits, host_waits: self.host_waits - o.host_waits }
+    }
+}
+
+impl DeviceCounters {
+    /// The totals now.
+    pub fn snapshot(&self) -> Counts {
+        use std::sync::atomic::Ordering::Relaxed;
+        Counts { dispatches: self.dispatches.load(Relaxed), submits: self.submits.load(Relaxed), host_waits: self.waits.load(Relaxed) }
+    }
+    pub(crate) fn dispatch(&self) {
+        self.dispatches.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+    pub(crate) fn submit(&self) {
+        self.submits.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
 }
 
 fn rank(info: &wgpu::AdapterInfo) -> u32 {
@@ -119,6 +161,7 @@ impl GpuContext {
                         limits,
                         timestamps: ts,
                         pipelines: PipelineCache::default(),
+                        counters: DeviceCounters::default(),
                     })
                 }
                 Err(e) => last_err = format!("{}: {e}", info.name),
@@ -139,6 +182,21 @@ impl GpuContext {
 
     /// Block until all submitted work is done.
     pub fn sync(&self) {
+        self.counters.waits.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
+    }
+}
+
+impl GpuContext {
+    /// Submit command buffers (counted).
+    pub(crate) fn submit(&self, cmds: impl IntoIterator<Item = wgpu::CommandBuffer>) {
+        self.counters.submit();
+        self.queue.submit(cmds);
+    }
+
+    /// Bytes of one params slot in a uniform ring: the adapter's dynamic-offset
+    /// alignment, at least 64 (every `Params` struct is at most 32 bytes).
+    pub fn uniform_slot(&self) -> u64 {
+        (self.limits.min_uniform_buffer_offset_alignment as u64).max(64)
     }
 }

@@ -1,9 +1,12 @@
 //! The GPU layer: adapter choice ([`GpuContext`]), buffers ([`GpuTensor`]),
-//! pipelines cached by shader and entry point, and a dispatch [`Stream`].
+//! pipelines cached by shader and entry point, and the dispatch [`Stream`].
 
 pub mod buffer;
 pub mod context;
 pub mod pipeline;
+pub mod stream;
 
-pub use buffer::{split_groups, GpuTensor, Stream};
-pub use context::{list_adapters, AdapterSummary, GpuContext};
+pub use crate::contract::split_groups;
+pub use buffer::GpuTensor;
+pub use stream::Stream;
+pub use context::{list_adapters, AdapterSummary, Counts, GpuContext};

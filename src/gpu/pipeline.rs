@@ -1,6 +1,7 @@
 //! Compute pipelines with explicit bind-group layouts, cached by (shader, entry point).
 //!
-//! Every kernel uses one bind group: binding 0 is the `Params` uniform, then the
+//! Every kernel uses one bind group: binding 0 is the `Params` uniform (a slot
+//! of the stream's uniform ring, bound with a dynamic offset), then the
 //! read-only storage buffers, then the read-write ones, in the order the shader
 //! declares them ([`crate::shaders::Shader::layout`]).
 
@@ -54,7 +55,7 @@ impl PipelineCache {
         let mut entries = vec![wgpu::BindGroupLayoutEntry {
             binding: 0,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: true, min_binding_size: None },
             count: None,
         }];
         for i in 0..n_read {

@@ -1,25 +1,12 @@
 //! Cell → point lists for the scatter kernels (`shaders/csr.wgsl`), built on the
 //! device from [`super::plane_index`]'s output. GPU-only plumbing: its result is
 //! checked through the scatter kernels' parity with the CPU reference.
+pub use crate::contract::csr::*;
 use crate::error::GpuError;
 use crate::gpu::{GpuTensor, Stream};
 use crate::shaders::Shader;
 
 use super::plane_index::{self, PlaneIndexParams};
-
-/// Params of every csr entry point.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct CsrParams {
-    /// Cells T = batch·3·R².
-    pub total: u32,
-    /// Points per batch element.
-    pub n: u32,
-    /// batch·3·n index entries.
-    pub entries: u32,
-    /// ⌈T / 1024⌉ scan blocks.
-    pub nblocks: u32,
-}
 
 /// Cell indices of a point set and the per-cell point lists, resident on the device.
 pub struct Cells {

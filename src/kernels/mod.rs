@@ -1,6 +1,7 @@
-//! Host side of every shader: its `#[repr(C)]` params struct (mirrored by the
-//! WGSL `Params`), the buffers it binds and its dispatch maths. One file per
-//! shader stem; the CPU reference of the same kernel is in [`crate::cpu`].
+//! The launch of every shader: how its buffers are bound and dispatched on a
+//! [`Stream`](crate::gpu::Stream). One file per shader stem; what a launch
+//! means (params, buffers, sizes, work) is its contract in [`crate::contract`],
+//! and the CPU reference of the same kernel is in [`crate::cpu`].
 
 pub mod concat;
 pub mod conv2d;
@@ -30,23 +31,4 @@ pub mod unique;
 pub mod vn_leaky_relu;
 pub mod vn_linear;
 
-use crate::gpu::buffer::{split_groups, MAX_GROUPS};
-
-/// Workgroups for a 1-D kernel over `n` items with `wg` invocations per group.
-pub fn groups_1d(n: usize, wg: usize) -> [u32; 3] {
-    split_groups(n.div_ceil(wg) as u32)
-}
-
-/// Workgroups for a GEMM-shaped kernel (`shaders/common/gemm.wgsl`): 32×64 tiles,
-/// M tiles on y, N tiles split over x and z.
-pub fn gemm_groups(m: usize, n: usize) -> [u32; 3] {
-    let nt = n.div_ceil(64) as u32;
-    let mt = m.div_ceil(32) as u32;
-    let z = nt.div_ceil(MAX_GROUPS).max(1);
-    [nt.div_ceil(z).max(1), mt.max(1), z]
-}
-
-/// Floating-point operations of a GEMM of that shape (2·M·N·K).
-pub fn gemm_flops(m: usize, n: usize, k: usize) -> f64 {
-    2.0 * m as f64 * n as f64 * k as f64
-}
+pub use crate::contract::{gemm_flops, gemm_groups, groups_1d, split_groups, MAX_GROUPS};

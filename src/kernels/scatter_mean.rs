@@ -4,12 +4,11 @@ use crate::gpu::{GpuTensor, Stream};
 use crate::shaders::Shader;
 
 use super::csr::Cells;
-use super::scatter_max::ScatterParams;
+use crate::contract::scatter_max::ScatterParams;
 
 /// Record splatting: `feat [batch][n][f]` → `planes [batch][3][f][R][R]`.
 pub fn record(s: &Stream, cells: &Cells, f: u32, feat: &GpuTensor, planes: &GpuTensor) -> Result<(), GpuError> {
     let c = &cells.p;
     let p = ScatterParams { n: c.n, batch: c.batch, res: c.res, f };
-    let n = (c.batch * 3 * f * c.res * c.res) as usize;
-    s.dispatch(Shader::ScatterMean, "main", &p, &[feat, &cells.offsets, &cells.list, planes], super::groups_1d(n, 256))
+    s.dispatch(Shader::ScatterMean, "main", &p, &[feat, &cells.offsets, &cells.list, planes], p.groups().2)
 }

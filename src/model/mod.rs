@@ -1,14 +1,13 @@
-//! The model: config ([`config`]), the weights-file contract ([`weights`]), the
-//! op set on two backends ([`backend`]) and the forward passes ([`net`]).
+//! The model: config ([`config`]), the weights-file contract ([`weights`]) and
+//! the network's forward passes ([`net`]), composed of the ops of a
+//! [`crate::backend::Backend`]. Nothing here runs a kernel directly.
 
-pub mod backend;
 pub mod config;
-pub mod count;
 pub mod net;
-pub mod rng;
 pub mod weights;
 
-pub use backend::{Backend, CpuBackend, GpuBackend};
+pub use crate::backend::{Backend, CpuBackend, GpuBackend};
+pub use crate::contract::rng;
 pub use config::Config;
 pub use net::{Family, Net};
 pub use weights::Weights;

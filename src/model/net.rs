@@ -5,11 +5,11 @@
 
 use std::collections::HashMap;
 
-use super::backend::Backend;
+use crate::backend::Backend;
 use super::config::{Config, NetConfig};
 use super::weights::Weights;
 use crate::error::Result;
-use crate::kernels::{
+use crate::contract::{
     concat::ConcatParams,
     conv2d::Conv2dParams,
     conv_transpose::ConvTransposeParams,
@@ -237,8 +237,8 @@ impl<B: Backend> Net<B> {
         if let Some(c) = counts {
             let rl = self.cfg.local.plane_res;
             let per = (3 * self.cfg.net.c_dim() * rl * rl) as u32;
-            let p = crate::kernels::crop_mask::CropMaskParams { crops: crops as u32, per, ..Default::default() };
-            self.backend.pipe(super::backend::PipeOp::CropMask { p, counts: c, planes: &pre })?;
+            let p = crate::contract::crop_mask::CropMaskParams { crops: crops as u32, per, ..Default::default() };
+            self.backend.pipe(crate::backend::PipeOp::CropMask { p, counts: c, planes: &pre })?;
         }
         if self.cfg.local.residual {
             let p = LocalResidualParams {

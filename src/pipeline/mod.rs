@@ -6,10 +6,25 @@
 //!
 //! Entry points: [`Engine::new`] / [`Engine::from_parts`] (weights uploaded
 //! once), [`Engine::grasp`] (one scene), [`Engine::grasp_batch`] (several).
+//!
+//! The stages, one file each, pass named structs of device tensors:
+//! `encode` ([`encode::Encoded`]: cloud, scene, global planes, grasp records) →
+//! `pairs` ([`pairs::TopPairs`]: candidates, pair scores, top pairs, unique
+//! grasps) → `refine` ([`refine::Refined`]: costs before, poses and costs
+//! after) → `output` (validated pairs read back with the stats). `run` holds
+//! the stage boundaries; `fixed` the per-engine constant buffers.
 
+mod encode;
+mod fixed;
 mod input;
+mod output;
+mod pairs;
+mod refine;
 mod result;
-mod stages;
+mod run;
+
+pub use fixed::{crop_chunk, CROP_CHUNK_MAX};
+pub use run::STAGES;
 
 pub use input::{resample, validate_cloud};
 pub use result::{Grasp, GraspPair, GraspResult, StageCounts};
@@ -20,7 +35,8 @@ use std::sync::Arc;
 use crate::error::{Error, ModelError, Result};
 use crate::gpu::GpuContext;
 use crate::model::config::InferenceConfig;
-use crate::model::{Config, CpuBackend, GpuBackend, Net, Weights};
+use crate::backend::{CountBackend, CpuBackend, GpuBackend, Work};
+use crate::model::{Config, Net, Weights};
 
 /// Which device the engine should use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,8 +50,8 @@ pub enum DeviceChoice {
 }
 
 enum Dev {
-    Gpu(Net<GpuBackend>, stages::Fixed<GpuBackend>),
-    Cpu(Net<CpuBackend>, stages::Fixed<CpuBackend>),
+    Gpu(Net<GpuBackend>, fixed::Fixed<GpuBackend>),
+    Cpu(Net<CpuBackend>, fixed::Fixed<CpuBackend>),
 }
 
 /// A loaded model on a device, reused across calls.
@@ -49,21 +65,30 @@ impl Engine {
     /// Load `dir/config.json` and `dir/model.safetensors` (validated) and put them on a device.
     pub fn new(dir: &Path, device: DeviceChoice) -> Result<Self> {
         let (cfg, w) = load_dir(dir)?;
-        Self::build(cfg, &w, device, false)
+        Self::build(cfg, &w, device, Timing::Off)
     }
 
-    /// Put an in-memory config + weights on a device.
+    /// Put an in-memory config + weights on a device. It waits for the device
+    /// only to read back (twice per scene); [`GraspResult::timings`] holds the
+    /// scene's total wall time.
     pub fn from_parts(cfg: Config, w: &Weights, device: DeviceChoice) -> Result<Self> {
-        Self::build(cfg, w, device, false)
+        Self::build(cfg, w, device, Timing::Off)
     }
 
-    /// As [`Engine::from_parts`], timing every kernel with timestamp queries
-    /// where the adapter has them ([`GraspResult::device_times`]); for benchmarks.
+    /// As [`Engine::from_parts`], waiting for the device at every stage
+    /// boundary so that [`GraspResult::timings`] holds per-stage wall times.
+    pub fn with_stage_timing(cfg: Config, w: &Weights, device: DeviceChoice) -> Result<Self> {
+        Self::build(cfg, w, device, Timing::Stages)
+    }
+
+    /// As [`Engine::with_stage_timing`], also timing every compute pass with
+    /// timestamp queries where the adapter has them ([`GraspResult::device_times`]);
+    /// for benchmarks.
     pub fn with_device_timing(cfg: Config, w: &Weights, device: DeviceChoice) -> Result<Self> {
-        Self::build(cfg, w, device, true)
+        Self::build(cfg, w, device, Timing::Device)
     }
 
-    fn build(cfg: Config, w: &Weights, device: DeviceChoice, timing: bool) -> Result<Self> {
+    fn build(cfg: Config, w: &Weights, device: DeviceChoice, timing: Timing) -> Result<Self> {
         cfg.validate().map_err(|reason| ModelError::Config { path: "<memory>".into(), reason })?;
         let gpu = match device {
             DeviceChoice::Cpu => None,
@@ -80,14 +105,14 @@ impl Engine {
             Some(ctx) => {
                 let ctx = Arc::new(ctx);
                 let path = format!("GPU: {}", ctx.describe());
-                let backend = if timing { GpuBackend::timed(&ctx) } else { GpuBackend::new(&ctx) };
+                let backend = if timing == Timing::Device { GpuBackend::timed(&ctx) } else { GpuBackend::new(&ctx) };
                 let net = Net::new(backend, &cfg, w)?;
-                let fixed = stages::Fixed::new(&net, &w.get("gripper.outer_points").data, &w.get("gripper.inner_points").data)?;
+                let fixed = fixed::Fixed::new(&net, w, timing != Timing::Off)?;
                 (Dev::Gpu(net, fixed), path)
             }
             None => {
                 let net = Net::new(CpuBackend, &cfg, w)?;
-                let fixed = stages::Fixed::new(&net, &w.get("gripper.outer_points").data, &w.get("gripper.inner_points").data)?;
+                let fixed = fixed::Fixed::new(&net, w, timing != Timing::Off)?;
                 (Dev::Cpu(net, fixed), "CPU reference path".to_string())
             }
         };
@@ -112,8 +137,8 @@ impl Engine {
         validate_cloud(cloud)?;
         let pts = resample(cloud, o.n_points, o.seed);
         let mut r = match &self.dev {
-            Dev::Gpu(net, f) => stages::run(net, f, &pts, o)?,
-            Dev::Cpu(net, f) => stages::run(net, f, &pts, o)?,
+            Dev::Gpu(net, f) => run::run(net, f, &pts, o)?,
+            Dev::Cpu(net, f) => run::run(net, f, &pts, o)?,
         };
         r.device = self.path.clone();
         r.input_points = cloud.len();
@@ -124,6 +149,17 @@ impl Engine {
     pub fn grasp_batch(&self, clouds: &[Vec<[f32; 3]>], opts: Option<&InferenceConfig>) -> Result<Vec<GraspResult>> {
         clouds.iter().map(|c| self.grasp(c, opts)).collect()
     }
+}
+
+/// How much an engine waits for the device to time itself.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Timing {
+    /// Waits only to read back.
+    Off,
+    /// Waits at every stage boundary (per-stage wall times).
+    Stages,
+    /// As `Stages`, plus timestamp queries around every compute pass.
+    Device,
 }
 
 /// Read and validate `dir/config.json` and `dir/model.safetensors`.
@@ -158,12 +194,11 @@ fn validate_opts(o: &InferenceConfig) -> Result<()> {
 /// `refined` unique grasps in the refinement (the data-dependent size; every
 /// other stage has fixed sizes), by running the stages on the counting
 /// backend. Returns (stage name, work) in order.
-pub fn stage_work(cfg: &Config, w: &Weights, opts: &InferenceConfig, refined: usize) -> Result<Vec<(String, crate::model::count::Work)>> {
-    use crate::model::count::{CountBackend, Work};
+pub fn stage_work(cfg: &Config, w: &Weights, opts: &InferenceConfig, refined: usize) -> Result<Vec<(String, Work)>> {
     let net = Net::new(CountBackend::with_reads(refined as f32), cfg, w)?;
-    let fixed = stages::Fixed::new(&net, &w.get("gripper.outer_points").data, &w.get("gripper.inner_points").data)?;
+    let fixed = fixed::Fixed::new(&net, w, true)?;
     let pts = vec![[0.0f32; 3]; opts.n_points];
-    let r = stages::run(&net, &fixed, &pts, opts)?;
+    let r = run::run(&net, &fixed, &pts, opts)?;
     let marks = net.backend.marks();
     let mut prev = Work::default();
     Ok(r.timings
@@ -175,4 +210,12 @@ pub fn stage_work(cfg: &Config, w: &Weights, opts: &InferenceConfig, refined: us
             (name.clone(), d)
         })
         .collect())
+}
+
+/// The crops per local-encoder batch an engine on `device` would use for `cfg`.
+pub fn engine_crop_chunk(e: &Engine) -> usize {
+    match &e.dev {
+        Dev::Gpu(_, f) => f.crop_chunk,
+        Dev::Cpu(_, f) => f.crop_chunk,
+    }
 }

@@ -57,8 +57,12 @@ pub struct GraspResult {
     pub counts: StageCounts,
     /// Why fewer pairs than requested came out, if so.
     pub reason: Option<String>,
-    /// Per-stage wall time (s), stages synchronized at their boundaries.
+    /// Per-stage wall time (s) when the engine times its stages (it then waits
+    /// for the device at every stage boundary: [`crate::pipeline::Engine::with_stage_timing`]);
+    /// otherwise one entry, `total`, the whole scene's wall time.
     pub timings: Vec<(String, f64)>,
+    /// Dispatches, submits and host waits per stage, on a device (`None` on the CPU path).
+    pub dispatch: Option<Vec<(String, crate::gpu::Counts)>>,
     /// Per-stage device time (s): the sum of every kernel's time between its
     /// timestamps, when the engine was made with timing on and the adapter has
     /// timestamp queries ([`crate::pipeline::Engine::with_device_timing`]).

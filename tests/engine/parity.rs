@@ -303,9 +303,9 @@ fn dispatches_past_65535_workgroups_are_split_and_cover_every_element() {
     cpu::crop_mask::forward(&p, &counts, &mut want);
     let s = Stream::new(gpu());
     let y = up(&planes);
-    let groups = groups_1d(crops * per, 256);
-    assert!(groups[1] > 1, "the dispatch must need a second dimension");
-    crop_mask::record(&s, &p, &[&up(&counts), &y], groups).unwrap();
+    use partialbigrasp::contract::Contract;
+    assert!(p.groups()[1] > 1, "the dispatch must need a second dimension");
+    crop_mask::record(&s, &p, &[&up(&counts), &y]).unwrap();
     let got = read(&s, &y);
     assert!(got[..per].iter().all(|&v| v == 0.0), "empty crop zeroed");
     assert_eq!(&got[per..], &want[per..], "the last element of the last workgroup row too");

@@ -1,0 +1,22 @@
+// Shared layouts of the pipeline kernels, mirrored from src/contract/layout.rs
+// (tests/engine/shaders.rs checks both agree).
+// Stats buffer slots (counts stored as f32).
+const STAT_GRASPABLE: u32 = 0u;
+const STAT_CANDIDATES: u32 = 1u;
+const STAT_TOP_PAIRS: u32 = 2u;
+const STAT_UNIQUE: u32 = 3u;
+const STAT_FINAL: u32 = 5u;
+// Pair output record: pose A at 0, pose B at 12 (R row-major, t), width +e,
+// graspability +e, score, cost before/after +2e, candidate +e, occupancy outer/inner +2e.
+const PAIR_POSE: u32 = 0u;
+const PAIR_WIDTH: u32 = 24u;
+const PAIR_GRASPABILITY: u32 = 26u;
+const PAIR_SCORE: u32 = 28u;
+const PAIR_COST: u32 = 29u;
+const PAIR_CANDIDATE: u32 = 33u;
+const PAIR_OCCUPANCY: u32 = 35u;
+const PAIR_LEN: u32 = 40u;
+// MPPI sampling modes.
+const MODE_SAMPLE: u32 = 0u;
+const MODE_MEAN: u32 = 1u;
+const MODE_ZERO: u32 = 2u;

@@ -1,0 +1,144 @@
+//! Options shared by the subcommands, and the helpers that turn them into a model, an engine and settings.
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use clap::{Args, ValueEnum};
+use partialbigrasp::io::rgbd;
+use partialbigrasp::model::config::{InferenceConfig, Refine};
+use partialbigrasp::{Config, DeviceChoice, Engine};
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Dev {
+    Auto,
+    Gpu,
+    Cpu,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum RefineArg {
+    Local,
+    Global,
+    None,
+}
+
+#[derive(Args, Clone)]
+pub struct Common {
+    /// Model directory (config.json + model.safetensors).
+    #[arg(long)]
+    pub weights: Option<PathBuf>,
+    /// Device: a wgpu adapter if any (auto), only a GPU adapter, or the CPU reference path.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub device: Dev,
+    /// Refinement: local (the method), global decoder, or none.
+    #[arg(long, value_enum)]
+    pub refine: Option<RefineArg>,
+    /// RNG seed (resampling, crops, MPPI).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Pairs to return.
+    #[arg(long)]
+    pub n_pairs: Option<usize>,
+    /// MPPI samples per grasp per iteration.
+    #[arg(long)]
+    pub mppi_samples: Option<usize>,
+    /// MPPI iterations.
+    #[arg(long)]
+    pub mppi_iters: Option<usize>,
+    /// Graspability threshold.
+    #[arg(long)]
+    pub threshold: Option<f32>,
+    /// Validation: keep a grasp only if its max outer occupancy is below this (default: the model's
+    /// config.json; the paper's is 0.2, the shipped models' 0.3, calibrated on val).
+    #[arg(long)]
+    pub max_outer: Option<f32>,
+    /// Validation: keep a grasp only if its max inner occupancy is above this (default: the model's
+    /// config.json; the paper's is 0.7, the shipped models' -1 = off, calibrated on val).
+    #[arg(long)]
+    pub min_inner: Option<f32>,
+    /// Keep every refined pair (skip the occupancy validation of SPEC §4 step 6).
+    #[arg(long, conflicts_with_all = ["max_outer", "min_inner"])]
+    pub no_validation: bool,
+}
+
+pub fn repo_path(rel: &str) -> PathBuf {
+    let p = PathBuf::from(rel);
+    if p.exists() {
+        return p;
+    }
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+pub fn weights_dir(c: &Common) -> PathBuf {
+    c.weights.clone().unwrap_or_else(|| repo_path("weights/default"))
+}
+
+pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
+    let mut o = cfg.inference.clone();
+    if let Some(r) = c.refine {
+        o.refine = match r {
+            RefineArg::Local => Refine::Local,
+            RefineArg::Global => Refine::Global,
+            RefineArg::None => Refine::None,
+        };
+    }
+    if let Some(s) = c.seed {
+        o.seed = s;
+    }
+    if let Some(n) = c.n_pairs {
+        o.n_pairs_out = n;
+    }
+    if let Some(n) = c.mppi_samples {
+        o.mppi_samples = n;
+    }
+    if let Some(n) = c.mppi_iters {
+        o.mppi_iters = n;
+    }
+    if let Some(t) = c.threshold {
+        o.grasp_threshold = t;
+    }
+    if let Some(v) = c.max_outer {
+        o.max_outer_occ = v;
+    }
+    if let Some(v) = c.min_inner {
+        o.min_inner_occ = v;
+    }
+    if c.no_validation {
+        o.max_outer_occ = f32::INFINITY;
+        o.min_inner_occ = f32::NEG_INFINITY;
+    }
+    o
+}
+
+pub fn device(d: Dev) -> DeviceChoice {
+    match d {
+        Dev::Auto => DeviceChoice::Auto,
+        Dev::Gpu => DeviceChoice::Gpu,
+        Dev::Cpu => DeviceChoice::Cpu,
+    }
+}
+
+/// The validated config + weights of the chosen model directory.
+pub fn model(c: &Common) -> anyhow::Result<(Config, partialbigrasp::model::Weights)> {
+    let dir = weights_dir(c);
+    if !dir.join("model.safetensors").exists() {
+        bail!(
+            "no model at '{}' (model.safetensors missing): pass --weights DIR, or make random weights with `partialbigrasp random-weights --out DIR`",
+            dir.display()
+        );
+    }
+    partialbigrasp::pipeline::load_dir(&dir).with_context(|| format!("loading the model from '{}'", dir.display()))
+}
+
+/// The engine for a one-off run: it waits at the stage boundaries so that the
+/// per-stage times it reports are wall times (at most 4 more host waits).
+pub fn engine(c: &Common, d: DeviceChoice) -> anyhow::Result<Engine> {
+    let (cfg, w) = model(c)?;
+    Ok(Engine::with_stage_timing(cfg, &w, d)?)
+}
+
+pub fn demo_cloud() -> anyhow::Result<(Vec<[f32; 3]>, String)> {
+    let d = repo_path("weights/demo");
+    let c = rgbd::cloud_from_rgbd(&d.join("depth.png"), Some(&d.join("mask.png")), &d.join("camera.json"))?;
+    Ok((c, format!("demo: {}", d.display())))
+}
+

@@ -1,0 +1,70 @@
+//! `partialbigrasp` command line: `info`, `grasp`, `bench`, `random-weights`.
+//! Built with the `cli` feature (on by default); the library needs neither clap nor anyhow.
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use partialbigrasp::model::weights::{random_weights, write_model_dir};
+use partialbigrasp::Config;
+
+mod args;
+mod bench;
+mod grasp;
+mod info;
+
+#[derive(Parser)]
+#[command(name = "partialbigrasp", version, about = "Bimanual grasp pairs from one partial view (wgpu engine)")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Adapters found, the one chosen, its backend and limits, and whether the CPU path would run.
+    Info,
+    /// Grasp pairs for one scene: a cloud file, an RGB-D triple, or the shipped demo.
+    Grasp(grasp::GraspArgs),
+    /// Throughput: per-stage time and work, latency percentiles, the CPU-path ratio.
+    Bench(bench::BenchArgs),
+    /// Write a random-but-valid model directory (config.json + model.safetensors).
+    RandomWeights {
+        /// `small`, `paper`, or a config.json path.
+        #[arg(long, default_value = "small")]
+        config: String,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let r = match cli.cmd {
+        Cmd::Info => info::info(),
+        Cmd::Grasp(a) => grasp::grasp(a),
+        Cmd::Bench(a) => bench::bench(a),
+        Cmd::RandomWeights { config, seed, out } => random(&config, seed, &out),
+    };
+    if let Err(e) = r {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn random(config: &str, seed: u64, out: &Path) -> anyhow::Result<()> {
+    let cfg = match config {
+        "small" => Config::small(),
+        "paper" => Config::paper(),
+        p => serde_json::from_str(&std::fs::read_to_string(p).with_context(|| format!("reading {p}"))?)
+            .with_context(|| format!("parsing {p}"))?,
+    };
+    cfg.validate().map_err(anyhow::Error::msg)?;
+    write_model_dir(out, &cfg, &random_weights(&cfg, seed))?;
+    println!("wrote random (untrained) weights for config '{}' to {}", cfg.name, out.display());
+    Ok(())
+}
+

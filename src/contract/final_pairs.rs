@@ -1,0 +1,39 @@
+//! Validation and output pair records (`shaders/final_pairs.wgsl`; see the shader for buffer layouts).
+//!
+//! The contract of `shaders/final_pairs.wgsl`, shared by its launch ([`crate::kernels::final_pairs`])
+//! and its CPU twin ([`crate::cpu::final_pairs`]).
+use super::{f, groups_1d, Bindings, Contract, Work};
+use crate::shaders::Shader;
+
+/// Params of `shaders/final_pairs.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct FinalPairsParams {
+    /// Selected pairs.
+    pub k: u32,
+    /// 1 to apply the occupancy validation.
+    pub validate: u32,
+    /// Max outer occupancy.
+    pub max_outer: f32,
+    /// Min inner occupancy.
+    pub min_inner: f32,
+    /// Gripper max opening (m).
+    pub max_width: f32,
+    /// Grasp slots U.
+    pub grasps: u32,
+    /// Padding.
+    pub _p0: u32,
+    /// Padding.
+    pub _p1: u32,
+}
+
+impl Contract for FinalPairsParams {
+    const SHADER: Shader = Shader::FinalPairs;
+    const BINDINGS: Bindings = Bindings { read: &["slots", "scores", "poses", "cand", "uniq", "evals"], write: &["out", "fscore"] };
+    fn groups(&self) -> [u32; 3] {
+        groups_1d(self.k as usize, 64)
+    }
+    fn work(&self) -> Work {
+        Work::new(f(self.k) * 20.0, f(self.k) * 80.0)
+    }
+}

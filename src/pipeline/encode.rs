@@ -1,0 +1,42 @@
+//! Stage 1 (SPEC §4 steps 1–2): the global encoding of the scene and the grasp
+//! heads on every contact.
+use crate::backend::Backend;
+use crate::error::Result;
+use crate::model::Net;
+
+/// The scene on the device after the global encoding.
+pub struct Encoded<B: Backend> {
+    /// `[n][3]` the resampled cloud, world frame.
+    pub cloud: B::T,
+    /// `[4]` the scene's normalization: centre (3), scene size.
+    pub scene: B::T,
+    /// `[3][c_dim][R][R]` the global triplanes `T_global_post`.
+    pub planes: B::T,
+    /// `[n][16]` one grasp record per contact (pose, p_g, offset, logit).
+    pub grasps: B::T,
+    /// Contacts.
+    pub n: usize,
+}
+
+/// Normalize the cloud into the scene cube (centre of its bounding box,
+/// `scene_size`), encode it and run the grasp heads on every point.
+pub fn encode<B: Backend>(net: &Net<B>, pts: &[[f32; 3]]) -> Result<Encoded<B>> {
+    let b = &net.backend;
+    let size = net.cfg.scene_size;
+    let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
+    for p in pts {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    let centre: [f32; 3] = std::array::from_fn(|a| 0.5 * (lo[a] + hi[a]));
+    let world: Vec<f32> = pts.iter().flatten().copied().collect();
+    let norm: Vec<f32> = pts.iter().flat_map(|p| (0..3).map(move |a| (p[a] - centre[a]) / size)).collect();
+    let n = pts.len();
+    let cloud = b.upload(&world)?;
+    let scene = b.upload(&[centre[0], centre[1], centre[2], size])?;
+    let planes = net.global_encode(&b.upload(&norm)?, 1, n)?;
+    let grasps = net.grasp_heads(&planes, &cloud, &scene, n)?;
+    Ok(Encoded { cloud, scene, planes, grasps, n })
+}

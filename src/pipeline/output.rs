@@ -1,0 +1,104 @@
+//! Stage 4 (SPEC §4 steps 6–7): occupancy validation of every top pair at its
+//! refined poses, the best `n_pairs_out`, and their records read back — with
+//! the stats, in one readback.
+use super::pairs::TopPairs;
+use super::refine::Refined;
+use super::result::{Grasp, GraspPair, StageCounts};
+use crate::backend::{Backend, PipeOp};
+use crate::contract::layout::{pair, stats};
+use crate::contract::{concat::ConcatParams, final_pairs::FinalPairsParams, gather_rows::GatherRowsParams, topk::TopKParams};
+use crate::error::Result;
+use crate::model::config::InferenceConfig;
+use crate::model::Net;
+
+/// What the host gets back at the end of a scene.
+pub struct Output {
+    /// The final pairs, best first.
+    pub pairs: Vec<GraspPair>,
+    /// Per-stage counts.
+    pub counts: StageCounts,
+}
+
+/// Run stage 4 and read the result back.
+pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o: &InferenceConfig, st: &B::T) -> Result<Output> {
+    let b = &net.backend;
+    let (u, kp, nout) = (r.grasps, top.kp, o.n_pairs_out);
+    let cp = ConcatParams { outer: 1, na: (u * 4) as u32, nb: (u * 4) as u32, _pad: 0 };
+    let evals = b.concat(&cp, &r.before, &r.after.cost)?;
+    let (out, fscore) = (b.alloc(kp * pair::LEN)?, b.alloc(kp)?);
+    let p = FinalPairsParams {
+        k: kp as u32,
+        validate: 1,
+        max_outer: o.max_outer_occ,
+        min_inner: o.min_inner_occ,
+        max_width: net.cfg.gripper.max_width,
+        grasps: u as u32,
+        ..Default::default()
+    };
+    b.pipe(PipeOp::FinalPairs {
+        p,
+        slots: &top.slots,
+        scores: &top.score,
+        poses: &r.after.poses,
+        cand: &top.cand,
+        uniq: &top.uniq,
+        evals: &evals,
+        out: &out,
+        fscore: &fscore,
+    })?;
+    let (fsel, work) = (b.alloc(nout)?, b.alloc(kp)?);
+    let p = TopKParams { n: kp as u32, k: nout as u32, slot: stats::FINAL as u32, _pad: 0 };
+    b.pipe(PipeOp::TopK { p, scores: &fscore, sel: &fsel, stats: st, work: &work })?;
+    let fin = b.alloc(nout * pair::LEN)?;
+    let p = GatherRowsParams { rows: nout as u32, width: pair::LEN as u32, ..Default::default() };
+    b.pipe(PipeOp::GatherRows { p, src: &out, idx: &fsel, out: &fin })?;
+    let mut back = b.read_many(&[&fin, &fscore, st])?.into_iter();
+    let (fin, fscore, s) = (back.next().unwrap_or_default(), back.next().unwrap_or_default(), back.next().unwrap_or_default());
+    let counts = StageCounts {
+        graspable_contacts: s[stats::GRASPABLE] as usize,
+        candidates: s[stats::CANDIDATES] as usize,
+        top_pairs: s[stats::TOP_PAIRS] as usize,
+        refined_grasps: s[stats::UNIQUE] as usize,
+        valid_pairs: fscore.iter().filter(|&&v| v >= 0.0).count(),
+    };
+    let got = s[stats::FINAL] as usize;
+    Ok(Output { pairs: fin.chunks(pair::LEN).take(got).map(parse_pair).collect(), counts })
+}
+
+/// Why fewer than `n_pairs_out` pairs came out, from the stage counts.
+pub fn reason(pairs: usize, c: &StageCounts, o: &InferenceConfig) -> Option<String> {
+    if pairs >= o.n_pairs_out {
+        None
+    } else if c.graspable_contacts == 0 {
+        Some(format!("no contact has graspability above {}", o.grasp_threshold))
+    } else if c.candidates < 2 {
+        Some(format!("only {} distinct graspable contact(s); a pair needs 2", c.candidates))
+    } else if c.top_pairs == 0 {
+        Some(format!("no candidate pair has its grasp centres at least {} m apart", o.min_pair_distance))
+    } else if c.valid_pairs < c.top_pairs {
+        Some(format!(
+            "{} of {} top pairs passed occupancy validation (max outer < {}, max inner > {})",
+            c.valid_pairs, c.top_pairs, o.max_outer_occ, o.min_inner_occ
+        ))
+    } else {
+        Some(format!("only {} candidate pairs exist (requested {})", c.top_pairs, o.n_pairs_out))
+    }
+}
+
+/// Decode one pair record ([`pair`] layout).
+fn parse_pair(r: &[f32]) -> GraspPair {
+    let grasp = |e: usize| {
+        let p = &r[pair::POSE + 12 * e..pair::POSE + 12 * e + 12];
+        Grasp {
+            pose: [[p[0], p[1], p[2], p[9]], [p[3], p[4], p[5], p[10]], [p[6], p[7], p[8], p[11]], [0.0, 0.0, 0.0, 1.0]],
+            width: r[pair::WIDTH + e],
+            graspability: r[pair::GRASPABILITY + e],
+            cost_before: r[pair::COST + 2 * e],
+            cost_after: r[pair::COST + 2 * e + 1],
+            max_outer_occupancy: r[pair::OCCUPANCY + 2 * e],
+            max_inner_occupancy: r[pair::OCCUPANCY + 2 * e + 1],
+            contact_index: r[pair::CANDIDATE + e] as usize,
+        }
+    };
+    GraspPair { score: r[pair::SCORE], a: grasp(0), b: grasp(1) }
+}

@@ -1,0 +1,185 @@
+//! Stage 3 (SPEC §5): batched MPPI over every unique grasp. Each evaluation
+//! samples poses around the current means, crops the cloud at every sample,
+//! re-encodes each crop with the local encoder (plus the global residual) and
+//! scores the gripper's outer / inner points in that field; `refine = global`
+//! scores them in the global field instead.
+use super::encode::Encoded;
+use super::fixed::Fixed;
+use super::pairs::TopPairs;
+use crate::backend::{Backend, PipeOp};
+use crate::contract::layout::sample_mode;
+use crate::contract::{
+    crop::CropParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
+    pose_points::PosePointsParams,
+};
+use crate::error::Result;
+use crate::model::config::{InferenceConfig, Refine};
+use crate::model::{Family, Net};
+
+/// Smallest variance MPPI's covariance update may reach.
+const SIGMA_FLOOR: f32 = 1e-8;
+
+/// One evaluation of `grasps × samples` poses.
+pub struct Eval<T> {
+    /// `[c][12]` sample poses (R row-major, t).
+    pub poses: T,
+    /// `[c][4]` cost J, max outer occupancy, max inner occupancy, contact term.
+    pub cost: T,
+    /// `[c][6]` the sampled twists ξ.
+    pub xi: T,
+}
+
+/// The refinement's result: the cost of every unique grasp before, and the
+/// evaluation of its final pose after.
+pub struct Refined<T> {
+    /// `[u][4]` costs at the unrefined poses.
+    pub before: T,
+    /// The final poses and their costs.
+    pub after: Eval<T>,
+    /// Unique grasps refined.
+    pub grasps: usize,
+}
+
+/// The MPPI state of one scene: the unique grasps, their means and covariances.
+struct Mppi<'a, B: Backend> {
+    net: &'a Net<B>,
+    fixed: &'a Fixed<B>,
+    o: &'a InferenceConfig,
+    enc: &'a Encoded<B>,
+    base: &'a B::T,
+    stats: &'a B::T,
+    mu: B::T,
+    sigma: B::T,
+    u: usize,
+    seed: u32,
+    field: Refine,
+}
+
+impl<B: Backend> Mppi<'_, B> {
+    /// Sample `samples` poses per grasp (`mode` from [`sample_mode`]) and score them.
+    fn evaluate(&self, mode: u32, samples: usize, iter: u32) -> Result<Eval<B::T>> {
+        let b = &self.net.backend;
+        let local = &self.net.cfg.local;
+        let c = self.u * samples;
+        let (xi, poses, crops) = (b.alloc(c * 6)?, b.alloc(c * 12)?, b.alloc(c * 16)?);
+        let p = MppiSampleParams {
+            grasps: self.u as u32,
+            samples: samples as u32,
+            iter,
+            seed: self.seed,
+            mode,
+            d_crop: local.d_crop,
+            crop_size: local.crop_size,
+            _pad: 0,
+        };
+        b.pipe(PipeOp::MppiSample { p, base: self.base, mu: &self.mu, sigma: &self.sigma, stats: self.stats, xi: &xi, pose: &poses, crop: &crops })?;
+        let cost = b.alloc(c * 4)?;
+        if self.field == Refine::Global {
+            self.global_cost(c, &poses, &xi, &cost)?;
+        } else {
+            self.local_cost(c, &crops, &xi, &cost)?;
+        }
+        Ok(Eval { poses, cost, xi })
+    }
+
+    fn cost_params(&self, crops: usize, first: usize) -> MppiCostParams {
+        let (no, ni) = (self.fixed.n_outer, self.fixed.n_inner);
+        MppiCostParams {
+            crops: crops as u32,
+            first: first as u32,
+            n_outer: no as u32,
+            n_inner: ni as u32,
+            k_top: (ni / 4).max(1) as u32,
+            w_free: self.o.w_free,
+            w_contact: self.o.w_contact,
+            w_reg: self.o.w_reg,
+        }
+    }
+
+    /// Score the gripper points of `c` poses in the global field.
+    fn global_cost(&self, c: usize, poses: &B::T, xi: &B::T, cost: &B::T) -> Result<()> {
+        let nq = self.fixed.n_outer + self.fixed.n_inner;
+        let pp = PosePointsParams { m: c as u32, nq: nq as u32, mode: 0, stride: 12 };
+        let q = self.net.backend.pose_points(&pp, poses, &self.fixed.gripper_q, &self.enc.scene)?;
+        let logits = self.net.decode(Family::Global, &self.enc.planes, &q, 1, c * nq)?;
+        self.net.backend.pipe(PipeOp::MppiCost { p: self.cost_params(c, 0), logits: &logits, xi, cost })
+    }
+
+    /// Crop, re-encode and score `c` crops, `fixed.crop_chunk` at a time.
+    fn local_cost(&self, c: usize, crops: &B::T, xi: &B::T, cost: &B::T) -> Result<()> {
+        let b = &self.net.backend;
+        let nl = self.net.cfg.local.n_local;
+        let nq = self.fixed.n_outer + self.fixed.n_inner;
+        let n = self.enc.n;
+        for start in (0..c).step_by(self.fixed.crop_chunk) {
+            let cn = self.fixed.crop_chunk.min(c - start);
+            let (pts, counts, rec, scratch) = (b.alloc(cn * nl * 3)?, b.alloc(cn)?, b.alloc(cn * 16)?, b.alloc(cn * n)?);
+            let p = CropParams { n: n as u32, n_local: nl as u32, first: start as u32, seed: self.seed };
+            b.pipe(PipeOp::Crop { p, crops: cn, cloud: &self.enc.cloud, rec: crops, scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec })?;
+            let post = self.net.local_encode(&pts, cn, &rec, &self.enc.scene, &self.enc.planes, Some(&counts))?;
+            let logits = self.net.decode(Family::Local, &post, &self.fixed.local_q, cn, nq)?;
+            b.pipe(PipeOp::MppiCost { p: self.cost_params(cn, start), logits: &logits, xi, cost })?;
+        }
+        Ok(())
+    }
+
+    /// One MPPI iteration: evaluate samples around the means, update means and covariances.
+    fn iterate(&self, it: usize) -> Result<()> {
+        let e = self.evaluate(sample_mode::SAMPLE, self.o.mppi_samples, it as u32 + 1)?;
+        let p = MppiUpdateParams {
+            grasps: self.u as u32,
+            samples: self.o.mppi_samples as u32,
+            lambda: self.o.lambda,
+            decay: self.o.sigma_decay,
+            floor: SIGMA_FLOOR,
+            ..Default::default()
+        };
+        self.net.backend.pipe(PipeOp::MppiUpdate { p, cost: &e.cost, xi: &e.xi, stats: self.stats, mu: &self.mu, sigma: &self.sigma })
+    }
+}
+
+/// Initial covariance of every grasp: diag(σ_t², σ_r²).
+fn sigma0(o: &InferenceConfig, u: usize) -> Vec<f32> {
+    let mut s = vec![0f32; 36];
+    for d in 0..3 {
+        s[7 * d] = o.sigma_t[d] * o.sigma_t[d];
+        s[7 * (d + 3)] = o.sigma_r[d] * o.sigma_r[d];
+    }
+    (0..u).flat_map(|_| s.iter().copied()).collect()
+}
+
+/// Run stage 3 on the `u` unique grasps of `top` (`refine = none` evaluates the
+/// unrefined poses only).
+pub fn refine<B: Backend>(
+    net: &Net<B>,
+    fixed: &Fixed<B>,
+    enc: &Encoded<B>,
+    top: &TopPairs<B>,
+    o: &InferenceConfig,
+    stats: &B::T,
+    u: usize,
+) -> Result<Refined<B::T>> {
+    let b = &net.backend;
+    let m = Mppi {
+        net,
+        fixed,
+        o,
+        enc,
+        base: &top.base,
+        stats,
+        mu: b.upload(&vec![0.0; u * 6])?,
+        sigma: b.upload(&sigma0(o, u))?,
+        u,
+        seed: (o.seed ^ (o.seed >> 32)) as u32,
+        field: if o.refine == Refine::Global { Refine::Global } else { Refine::Local },
+    };
+    let before = m.evaluate(sample_mode::ZERO, 1, 0)?;
+    if o.refine != Refine::None {
+        for it in 0..o.mppi_iters {
+            m.iterate(it)?;
+        }
+    }
+    let last = if o.refine == Refine::None { sample_mode::ZERO } else { sample_mode::MEAN };
+    let after = m.evaluate(last, 1, 0)?;
+    Ok(Refined { before: before.cost, after, grasps: u })
+}

@@ -1,0 +1,665 @@
+//! The 11 pipeline kernels (fps, gather_rows, pair_score, topk, unique,
+//! mppi_sample, crop, crop_mask, mppi_cost, mppi_update, final_pairs), GPU vs CPU
+//! reference, each driven through [`Backend::pipe`] so one generic function runs
+//! both sides. Inputs are random but *valid* for the kernel (the layouts of
+//! `shaders/<k>.wgsl`), on odd shapes (never a multiple of the workgroup size);
+//! every GPU output buffer starts NaN-poisoned, so an element the kernel fails to
+//! write fails the comparison. Buffers a kernel reads AND writes (stats, in-place
+//! planes, mu / sigma) start with the same real values on both sides. Indices and
+//! counts (stored as f32) must match exactly; floats within 1e-5 abs + 1e-4 rel.
+//! Each test also asserts that its input reaches the interesting paths (some
+//! contacts valid and some not, some pairs rejected, empty crops, ...).
+use partialbigrasp::backend::{Backend, CpuBackend, GpuBackend, PipeOp};
+use partialbigrasp::kernels::{
+    crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, gather_rows::GatherRowsParams,
+    mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pair_score::PairScoreParams,
+    topk::TopKParams, unique::UniqueParams,
+};
+use partialbigrasp::model::rng::SplitMix64;
+
+use crate::common::{assert_close, gpu, rand_vec};
+use crate::parity::rand_rot;
+
+/// A backend the parity tests run on, with the output allocation each side uses.
+trait Side: Backend {
+    /// An output buffer of `n` floats: NaN-poisoned on the GPU, zeroed on the CPU.
+    fn out(&self, n: usize) -> Self::T;
+}
+
+impl Side for CpuBackend {
+    fn out(&self, n: usize) -> Self::T {
+        self.alloc(n).unwrap()
+    }
+}
+
+impl Side for GpuBackend {
+    fn out(&self, n: usize) -> Self::T {
+        self.ctx.poisoned(n).unwrap()
+    }
+}
+
+fn up<B: Backend>(b: &B, v: &[f32]) -> B::T {
+    b.upload(v).unwrap()
+}
+fn rd<B: Backend>(b: &B, t: &B::T) -> Vec<f32> {
+    b.read(t).unwrap()
+}
+fn gpu_backend() -> GpuBackend {
+    GpuBackend::new(gpu())
+}
+
+/// Integer-valued outputs (indices, counts, copies): bit-for-bit equal values.
+#[track_caller]
+fn exact(what: &str, got: &[f32], want: &[f32]) {
+    assert_close(what, got, want, 0.0, 0.0);
+}
+/// Float outputs.
+#[track_caller]
+fn close(what: &str, got: &[f32], want: &[f32]) {
+    assert_close(what, got, want, 1e-5, 1e-4);
+}
+
+/// `v` rounded to a multiple of `step`.
+fn quant(v: f32, step: f32) -> f32 {
+    (v / step).round() * step
+}
+
+/// All unordered pairs (i < j) of `k` candidates, as the pipeline builds them.
+fn pair_list(k: usize) -> Vec<f32> {
+    (0..k).flat_map(|i| (i + 1..k).flat_map(move |j| [i as f32, j as f32])).collect()
+}
+
+/// A random permutation of 0..n.
+fn shuffled(rng: &mut SplitMix64, n: usize) -> Vec<usize> {
+    let mut v: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        v.swap(i, rng.below(i + 1));
+    }
+    v
+}
+
+/// A grasp record [16]: random rotation (row-major) at 0..9, `t` at 9..12, then
+/// `tail` at 12..16 (p_g, offset, ...).
+fn grasp_record(rng: &mut SplitMix64, t: [f32; 3], tail: [f32; 4]) -> Vec<f32> {
+    let mut r = rand_rot(rng).to_vec();
+    r.extend(t);
+    r.extend(tail);
+    r
+}
+
+/// Stats slots before a kernel runs: distinct sentinels, so a kernel that writes
+/// a slot it should not (or misses one it should) shows up.
+fn stats0() -> Vec<f32> {
+    (0..8).map(|i| 100.0 + i as f32).collect()
+}
+
+// ---------------------------------------------------------------- fps
+
+fn fps_on<B: Side>(b: &B, p: FpsParams, records: &[f32], contacts: &[f32]) -> (Vec<f32>, Vec<f32>) {
+    let (rec, con, stats) = (up(b, records), up(b, contacts), up(b, &stats0()));
+    let (cand, dist) = (b.out(p.k as usize), b.out(p.n as usize));
+    b.pipe(PipeOp::Fps { p, records: &rec, contacts: &con, cand: &cand, stats: &stats, dist: &dist }).unwrap();
+    (rd(b, &cand), rd(b, &stats))
+}
+
+#[test]
+fn fps_matches_cpu() {
+    let mut rng = SplitMix64::new(101);
+    let g = gpu_backend();
+    // (n, k, thr, grid): `grid` puts the contacts on a 3×3×3 lattice (many
+    // duplicates, so FPS runs out of distinct points and takes its early exit) and
+    // p_g on eighths (ties for the first pick). Otherwise contacts sit on a
+    // 1/256 grid in [-1, 1]³: squared distances are then exact in f32 on both
+    // sides (no FMA-vs-separate rounding to flip an argmax), and ties still occur.
+    for &(n, k, thr, grid) in &[(37usize, 7usize, 0.3f32, false), (1001, 64, 0.5, false), (203, 50, 0.2, true), (301, 9, 1.5, false)] {
+        let mut records = Vec::with_capacity(16 * n);
+        let mut contacts = Vec::with_capacity(3 * n);
+        for _ in 0..n {
+            let mut r = rand_vec(&mut rng, 16);
+            let pg = rng.next_f32();
+            r[12] = if grid { quant(pg, 0.125) } else { pg };
+            records.extend(r);
+            for _ in 0..3 {
+                let c = rng.next_f32() * 2.0 - 1.0;
+                contacts.push(if grid { quant(c, 1.0) * 0.5 } else { quant(c, 1.0 / 256.0) });
+            }
+        }
+        let p = FpsParams { n: n as u32, k: k as u32, thr, _pad: 0 };
+        let (want_c, want_s) = fps_on(&CpuBackend, p, &records, &contacts);
+        let (got_c, got_s) = fps_on(&g, p, &records, &contacts);
+        let what = format!("fps n {n} k {k} thr {thr} grid {grid}");
+        let (valid, taken) = (want_s[0] as usize, want_s[1] as usize);
+        if thr >= 1.0 {
+            // p_g < 1 everywhere: nothing valid, every candidate -1 (the degenerate path, on purpose)
+            assert_eq!((valid, taken), (0, 0), "{what}: stats");
+            assert!(want_c.iter().all(|&c| c == -1.0), "{what}: cand");
+        } else {
+            assert!(valid > 0 && valid < n, "{what}: want some contacts above the threshold and some below, got {valid}/{n}");
+            if grid {
+                assert!(taken > 1 && taken < k, "{what}: the lattice should exhaust distinct points (taken {taken} of {k})");
+            } else {
+                assert_eq!(taken, k.min(valid), "{what}: taken");
+            }
+            assert!(want_c[..taken].iter().all(|&c| c >= 0.0 && records[16 * c as usize + 12] > thr), "{what}: picks valid");
+            assert!(want_c[taken..].iter().all(|&c| c == -1.0), "{what}: -1 past the count");
+        }
+        exact(&format!("{what}: cand"), &got_c, &want_c);
+        exact(&format!("{what}: stats"), &got_s, &want_s);
+    }
+}
+
+// ---------------------------------------------------------------- gather_rows
+
+fn gather_on<B: Side>(b: &B, p: GatherRowsParams, src: &[f32], idx: &[f32]) -> Vec<f32> {
+    let (s, i) = (up(b, src), up(b, idx));
+    let out = b.out((p.rows * p.width) as usize);
+    b.pipe(PipeOp::GatherRows { p, src: &s, idx: &i, out: &out }).unwrap();
+    rd(b, &out)
+}
+
+#[test]
+fn gather_rows_matches_cpu() {
+    let mut rng = SplitMix64::new(102);
+    let g = gpu_backend();
+    // (source rows, output rows, width): output sizes 203·16, 37·40, 1001·7, 5·3
+    for &(n_src, rows, width) in &[(53usize, 203usize, 16usize), (29, 37, 40), (1001, 1001, 7), (3, 5, 3)] {
+        let src = rand_vec(&mut rng, n_src * width);
+        // every fifth-ish row is -1 (a zero row), the rest index real rows
+        let idx: Vec<f32> = (0..rows).map(|r| if r % 5 == 3 { -1.0 } else { rng.below(n_src) as f32 }).collect();
+        assert!(idx.iter().any(|&i| i < 0.0), "some negative indices");
+        let p = GatherRowsParams { rows: rows as u32, width: width as u32, ..Default::default() };
+        let want = gather_on(&CpuBackend, p, &src, &idx);
+        exact(&format!("gather_rows {n_src}→{rows}×{width}"), &gather_on(&g, p, &src, &idx), &want);
+    }
+}
+
+// ---------------------------------------------------------------- pair_score
+
+fn pair_score_on<B: Side>(b: &B, p: PairScoreParams, logits: &[f32], pairs: &[f32], rec: &[f32], stats: &[f32]) -> Vec<f32> {
+    let (l, pr, r, s) = (up(b, logits), up(b, pairs), up(b, rec), up(b, stats));
+    let score = b.out(p.pairs as usize);
+    b.pipe(PipeOp::PairScore { p, logits: &l, pairs: &pr, rec: &r, stats: &s, score: &score }).unwrap();
+    rd(b, &score)
+}
+
+#[test]
+fn pair_score_matches_cpu() {
+    let mut rng = SplitMix64::new(103);
+    let g = gpu_backend();
+    // (candidate slots k, real candidates nc = stats[1], min distance)
+    for &(k, nc, min_dist) in &[(37usize, 29usize, 0.45f32), (23, 23, 0.3), (5, 4, 0.1)] {
+        let pairs = pair_list(k);
+        let np = pairs.len() / 2;
+        let rec: Vec<f32> = (0..k)
+            .flat_map(|_| {
+                let t = [rng.next_f32() - 0.5, rng.next_f32() - 0.5, rng.next_f32() - 0.5];
+                let pg = rng.next_f32();
+                grasp_record(&mut rng, t, [pg, 0.02, 0.0, 0.0])
+            })
+            .collect();
+        let logits: Vec<f32> = rand_vec(&mut rng, 2 * np).iter().map(|v| 4.0 * v).collect();
+        let mut stats = stats0();
+        stats[1] = nc as f32;
+        let p = PairScoreParams { pairs: np as u32, depth: 0.1, min_dist, _pad: 0 };
+        let want = pair_score_on(&CpuBackend, p, &logits, &pairs, &rec, &stats);
+        let what = format!("pair_score k {k} nc {nc}");
+        let real = |q: usize| (pairs[2 * q] as usize) < nc && (pairs[2 * q + 1] as usize) < nc;
+        let scored = (0..np).filter(|&q| want[q] >= 0.0).count();
+        let too_close = (0..np).filter(|&q| real(q) && want[q] < 0.0).count();
+        assert!(scored > 0, "{what}: no pair scored");
+        if np > 100 {
+            assert!(too_close > 0, "{what}: no real pair is too close, the distance test is not exercised");
+        }
+        assert!((0..np).all(|q| real(q) || want[q] == -1.0), "{what}: pairs past stats[1] are -1");
+        assert!(want.iter().all(|&s| s == -1.0 || (s > 0.0 && s < 1.0)), "{what}: scores in (0, 1) or -1");
+        // sigmoid through exp: float tolerance; a -1 vs score mismatch is far outside it
+        close(&what, &pair_score_on(&g, p, &logits, &pairs, &rec, &stats), &want);
+    }
+}
+
+// ---------------------------------------------------------------- topk
+
+fn topk_on<B: Side>(b: &B, p: TopKParams, scores: &[f32]) -> (Vec<f32>, Vec<f32>) {
+    let (s, stats) = (up(b, scores), up(b, &stats0()));
+    let (sel, work) = (b.out(p.k as usize), b.out(p.n as usize));
+    b.pipe(PipeOp::TopK { p, scores: &s, sel: &sel, stats: &stats, work: &work }).unwrap();
+    (rd(b, &sel), rd(b, &stats))
+}
+
+#[test]
+fn topk_matches_cpu() {
+    let mut rng = SplitMix64::new(104);
+    let g = gpu_backend();
+    // (n, k, slot, fraction invalid, quantize to sixteenths (many ties, 0.0 included))
+    for &(n, k, slot, bad, ties) in
+        &[(1001usize, 37usize, 2u32, 0.3f32, true), (203, 150, 5, 0.4, false), (37, 37, 2, 0.1, true), (1001, 301, 5, 0.5, false)]
+    {
+        let scores: Vec<f32> = (0..n)
+            .map(|_| {
+                let v = rng.next_f32();
+                if rng.next_f32() < bad {
+                    -1.0
+                } else if ties {
+                    quant(v, 1.0 / 16.0)
+                } else {
+                    v
+                }
+            })
+            .collect();
+        let p = TopKParams { n: n as u32, k: k as u32, slot, _pad: 0 };
+        let (want_sel, want_st) = topk_on(&CpuBackend, p, &scores);
+        let what = format!("topk n {n} k {k}");
+        let nonneg = scores.iter().filter(|&&s| s >= 0.0).count();
+        let count = want_st[slot as usize] as usize;
+        assert_eq!(count, k.min(nonneg), "{what}: count");
+        assert!(want_sel[..count].iter().all(|&i| i >= 0.0), "{what}: selections");
+        if ties {
+            let vals: Vec<f32> = want_sel[..count].iter().map(|&i| scores[i as usize]).collect();
+            assert!(vals.windows(2).any(|w| w[0] == w[1]), "{what}: the tie-break path is not exercised");
+        }
+        let (got_sel, got_st) = topk_on(&g, p, &scores);
+        exact(&format!("{what}: sel"), &got_sel, &want_sel);
+        exact(&format!("{what}: stats"), &got_st, &want_st);
+    }
+    // k beyond the non-negative scores: the -1 tail is written too
+    let scores: Vec<f32> = (0..203).map(|i| if i % 7 == 0 { rng.next_f32() } else { -1.0 }).collect();
+    let p = TopKParams { n: 203, k: 64, slot: 2, _pad: 0 };
+    let (want_sel, want_st) = topk_on(&CpuBackend, p, &scores);
+    assert_eq!(want_st[2], 29.0, "29 non-negative scores");
+    assert!(want_sel[29..].iter().all(|&i| i == -1.0));
+    let (got_sel, got_st) = topk_on(&g, p, &scores);
+    exact("topk short: sel", &got_sel, &want_sel);
+    exact("topk short: stats", &got_st, &want_st);
+}
+
+// ---------------------------------------------------------------- unique
+
+fn unique_on<B: Side>(b: &B, p: UniqueParams, sel: &[f32], pairs: &[f32]) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    let (s, pr, stats) = (up(b, sel), up(b, pairs), up(b, &stats0()));
+    let (slots, uniq, map) = (b.out(3 * p.k as usize), b.out(p.kc as usize), b.out(p.kc as usize));
+    b.pipe(PipeOp::Unique { p, sel: &s, pairs: &pr, slots: &slots, uniq: &uniq, stats: &stats, map: &map }).unwrap();
+    (rd(b, &slots), rd(b, &uniq), rd(b, &stats))
+}
+
+#[test]
+fn unique_matches_cpu() {
+    let mut rng = SplitMix64::new(105);
+    let g = gpu_backend();
+    // (candidates kc, selections k, valid selections, only pairs among the first `lim` candidates)
+    for &(kc, k, nsel, lim) in &[(37usize, 64usize, 50usize, 37usize), (37, 203, 203, 37), (29, 37, 11, 13), (67, 5, 5, 67)] {
+        let pairs = pair_list(kc);
+        let np = pairs.len() / 2;
+        // distinct pair indices (as top-k gives them), restricted to pairs within `lim`
+        let eligible: Vec<usize> = (0..np).filter(|&q| (pairs[2 * q + 1] as usize) < lim).collect();
+        let order = shuffled(&mut rng, eligible.len());
+        let mut sel: Vec<f32> = order[..nsel].iter().map(|&o| eligible[o] as f32).collect();
+        sel.resize(k, -1.0);
+        let p = UniqueParams { k: k as u32, kc: kc as u32, ..Default::default() };
+        let (want_sl, want_u, want_st) = unique_on(&CpuBackend, p, &sel, &pairs);
+        let what = format!("unique kc {kc} k {k} sel {nsel}");
+        let nu = want_st[3] as usize;
+        assert!(nu >= 2 && nu <= lim.min(2 * nsel), "{what}: {nu} unique grasps");
+        if 2 * nsel > lim {
+            assert!(nu < 2 * nsel, "{what}: no candidate is reused, the dedup path is not exercised");
+        }
+        assert!(want_u[..nu].iter().all(|&c| c >= 0.0) && want_u[nu..].iter().all(|&c| c == -1.0), "{what}: uniq");
+        let (got_sl, got_u, got_st) = unique_on(&g, p, &sel, &pairs);
+        exact(&format!("{what}: slots"), &got_sl, &want_sl);
+        exact(&format!("{what}: uniq"), &got_u, &want_u);
+        exact(&format!("{what}: stats"), &got_st, &want_st);
+    }
+}
+
+// ---------------------------------------------------------------- mppi_sample
+
+struct SampleIn {
+    base: Vec<f32>,
+    mu: Vec<f32>,
+    sigma: Vec<f32>,
+    stats: Vec<f32>,
+}
+
+fn sample_on<B: Side>(b: &B, p: MppiSampleParams, i: &SampleIn) -> [Vec<f32>; 3] {
+    let (base, mu, sigma, stats) = (up(b, &i.base), up(b, &i.mu), up(b, &i.sigma), up(b, &i.stats));
+    let c = (p.grasps * p.samples) as usize;
+    let (xi, pose, crop) = (b.out(6 * c), b.out(12 * c), b.out(16 * c));
+    b.pipe(PipeOp::MppiSample { p, base: &base, mu: &mu, sigma: &sigma, stats: &stats, xi: &xi, pose: &pose, crop: &crop }).unwrap();
+    [rd(b, &xi), rd(b, &pose), rd(b, &crop)]
+}
+
+/// A random symmetric positive-definite 6×6 (row-major): s·(M Mᵀ)/6 + d·I.
+fn spd6(rng: &mut SplitMix64, s: f32, d: f32) -> Vec<f32> {
+    let m = rand_vec(rng, 36);
+    let mut a = vec![0f32; 36];
+    for i in 0..6 {
+        for j in 0..6 {
+            let dot: f32 = (0..6).map(|k| m[6 * i + k] * m[6 * j + k]).sum();
+            a[6 * i + j] = s * dot / 6.0 + if i == j { d } else { 0.0 };
+        }
+    }
+    a
+}
+
+#[test]
+fn mppi_sample_matches_cpu_in_every_mode() {
+    let mut rng = SplitMix64::new(106);
+    let g = gpu_backend();
+    // (grasp slots U, samples S, used slots stats[3]); U·S = 259, 37, 1001: not multiples of 64
+    for &(u, s, used) in &[(37usize, 7usize, 30usize), (37, 1, 37), (13, 77, 9)] {
+        let base: Vec<f32> = (0..u)
+            .flat_map(|_| {
+                let t = [rng.next_f32() - 0.5, rng.next_f32() - 0.5, rng.next_f32()];
+                let pg = rng.next_f32();
+                grasp_record(&mut rng, t, [pg, 0.02, 0.0, 0.0])
+            })
+            .collect();
+        let mu: Vec<f32> = rand_vec(&mut rng, 6 * u).iter().map(|v| 0.05 * v).collect();
+        // realistic scales (σ_t ≈ 2 cm, σ_r ≈ 0.1 rad) with full correlations; sampled
+        // rotations reach ~0.3 rad, past the Taylor switch of se3_exp
+        let sigma: Vec<f32> = (0..u).flat_map(|_| spd6(&mut rng, 0.01, 1e-4)).collect();
+        let mut stats = stats0();
+        stats[3] = used as f32;
+        let inp = SampleIn { base, mu, sigma, stats };
+        for mode in 0..3u32 {
+            let p = MppiSampleParams {
+                grasps: u as u32,
+                samples: s as u32,
+                iter: 3,
+                seed: 0x1234_5678 + mode,
+                mode,
+                d_crop: 0.07,
+                crop_size: 0.24,
+                _pad: 0,
+            };
+            let want = sample_on(&CpuBackend, p, &inp);
+            let what = format!("mppi_sample U {u} S {s} used {used} mode {mode}");
+            let xi_max = want[0].iter().fold(0f32, |a, &b| a.max(b.abs()));
+            match mode {
+                0 => assert!(xi_max > 0.1, "{what}: samples should spread (max |xi| {xi_max})"),
+                1 => assert_eq!(&want[0][..6], &inp.mu[..6], "{what}: xi = mu"),
+                _ => assert_eq!(xi_max, 0.0, "{what}: xi = 0"),
+            }
+            if used < u {
+                assert!(want[1][12 * s * used + 9] > 9000.0, "{what}: unused slots are moved far away");
+            }
+            let got = sample_on(&g, p, &inp);
+            // Cholesky, Box–Muller (log, cos) and se3_exp (sin, cos) on both sides: float tolerance
+            close(&format!("{what}: xi"), &got[0], &want[0]);
+            close(&format!("{what}: pose"), &got[1], &want[1]);
+            close(&format!("{what}: crop"), &got[2], &want[2]);
+        }
+    }
+}
+
+// ---------------------------------------------------------------- crop
+
+fn crop_on<B: Side>(b: &B, p: CropParams, crops: usize, cloud: &[f32], rec: &[f32]) -> [Vec<f32>; 3] {
+    let (c, r) = (up(b, cloud), up(b, rec));
+    let nl = p.n_local as usize;
+    let scratch = b.out(crops * p.n as usize);
+    let (pts, counts, rec_out) = (b.out(crops * nl * 3), b.out(crops), b.out(crops * 16));
+    b.pipe(PipeOp::Crop { p, crops, cloud: &c, rec: &r, scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec_out }).unwrap();
+    [rd(b, &pts), rd(b, &counts), rd(b, &rec_out)]
+}
+
+#[test]
+fn crop_matches_cpu() {
+    let mut rng = SplitMix64::new(107);
+    let g = gpu_backend();
+    // 23 crop records; the chunk is crops first..first + crops of them
+    let (all, n) = (23usize, 1001usize);
+    // sizes against a cloud of ~1000 points in [-1, 1]³: ~3, ~64, ~216, ~510 points
+    // inside, and a crop centred far away (empty)
+    let sizes = [0.3f32, 0.8, 1.2, 1.6, 0.5];
+    let rec: Vec<f32> = (0..all)
+        .flat_map(|i| {
+            let size = sizes[i % sizes.len()];
+            let c = if i % sizes.len() == 4 { [10.0, 10.0, 10.0] } else { [0.3 * rand_vec(&mut rng, 1)[0], 0.2, -0.1] };
+            grasp_record(&mut rng, c, [size, 0.0, 0.0, 0.0])
+        })
+        .collect();
+    // The cloud, minus points within 1e-4 of a crop's box faces: which side of the
+    // boundary such a point falls on depends on the last bit of R^T (p - c), where
+    // FMA contraction on one side legitimately differs (the kernel is not wrong).
+    let near_face = |q: [f32; 3]| {
+        (0..all).any(|k| {
+            let b = &rec[16 * k..16 * k + 16];
+            let d: Vec<f64> = (0..3).map(|a| q[a] as f64 - b[9 + a] as f64).collect();
+            (0..3).any(|a| {
+                let l = (0..3).map(|j| b[3 * j + a] as f64 * d[j]).sum::<f64>();
+                (l.abs() - 0.5 * b[12] as f64).abs() < 1e-4
+            })
+        })
+    };
+    let mut cloud = Vec::with_capacity(3 * n);
+    while cloud.len() < 3 * n {
+        let q = [rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0];
+        if !near_face(q) {
+            cloud.extend(q);
+        }
+    }
+    // (n_local, first, crops): n_local below and above the workgroup size, a chunk
+    // that starts past the first record, and one that is the whole set
+    for &(nl, first, crops) in &[(37usize, 5usize, 13usize), (301, 0, all), (64, 17, 6)] {
+        let p = CropParams { n: n as u32, n_local: nl as u32, first: first as u32, seed: 0xc0ffee };
+        let want = crop_on(&CpuBackend, p, crops, &cloud, &rec);
+        let what = format!("crop n_local {nl} first {first} crops {crops}");
+        let counts = &want[1];
+        assert!(counts.iter().any(|&c| c == 0.0), "{what}: an empty crop");
+        assert!(counts.iter().any(|&c| c > 0.0 && (c as usize) < nl), "{what}: a crop with fewer points than n_local");
+        assert!(counts.iter().any(|&c| c as usize > nl), "{what}: a crop with more points than n_local");
+        assert_eq!(&want[2][..], &rec[16 * first..16 * (first + crops)], "{what}: rec_out");
+        let got = crop_on(&g, p, crops, &cloud, &rec);
+        exact(&format!("{what}: counts"), &got[1], &want[1]);
+        exact(&format!("{what}: rec_out"), &got[2], &want[2]);
+        // the same source points (counts and the selection are exact); coordinates
+        // through one 3×3 product and a division
+        close(&format!("{what}: pts"), &got[0], &want[0]);
+    }
+}
+
+// ---------------------------------------------------------------- crop_mask
+
+fn crop_mask_on<B: Side>(b: &B, p: CropMaskParams, counts: &[f32], planes: &[f32]) -> Vec<f32> {
+    // in place: the planes start with real values on both sides
+    let (c, pl) = (up(b, counts), up(b, planes));
+    b.pipe(PipeOp::CropMask { p, counts: &c, planes: &pl }).unwrap();
+    rd(b, &pl)
+}
+
+#[test]
+fn crop_mask_matches_cpu() {
+    let mut rng = SplitMix64::new(108);
+    let g = gpu_backend();
+    for &(crops, per) in &[(13usize, 203usize), (37, 1), (3, 1001)] {
+        let counts: Vec<f32> = (0..crops).map(|k| if k % 3 == 1 { 0.0 } else { 1.0 + rng.below(500) as f32 }).collect();
+        let planes: Vec<f32> = rand_vec(&mut rng, crops * per).iter().map(|v| v + 2.0).collect(); // never 0
+        let p = CropMaskParams { crops: crops as u32, per: per as u32, ..Default::default() };
+        let want = crop_mask_on(&CpuBackend, p, &counts, &planes);
+        let what = format!("crop_mask {crops}×{per}");
+        assert!(want.iter().any(|&v| v == 0.0) && want.iter().any(|&v| v != 0.0), "{what}: some crops zeroed, some kept");
+        exact(&what, &crop_mask_on(&g, p, &counts, &planes), &want);
+    }
+}
+
+// ---------------------------------------------------------------- mppi_cost
+
+/// Costs of `all` crops, written chunk by chunk (`chunks` = (first, crops) with
+/// each chunk's own logits) into one poisoned buffer: together they cover it.
+fn cost_on<B: Side>(b: &B, p: MppiCostParams, all: usize, chunks: &[(usize, usize)], logits: &[Vec<f32>], xi: &[f32]) -> Vec<f32> {
+    let xi = up(b, xi);
+    let cost = b.out(4 * all);
+    let ls: Vec<B::T> = logits.iter().map(|l| up(b, l)).collect();
+    for (&(first, crops), l) in chunks.iter().zip(&ls) {
+        let p = MppiCostParams { first: first as u32, crops: crops as u32, ..p };
+        b.pipe(PipeOp::MppiCost { p, logits: l, xi: &xi, cost: &cost }).unwrap();
+    }
+    rd(b, &cost)
+}
+
+#[test]
+fn mppi_cost_matches_cpu() {
+    let mut rng = SplitMix64::new(109);
+    let g = gpu_backend();
+    // (all crops, chunk boundaries, outer points, inner points, k_top, logits on halves (ties))
+    for &(all, ref cuts, no, ni, k_top, ties) in &[
+        (203usize, vec![0usize, 128, 203], 13usize, 29usize, 7usize, false),
+        (37, vec![0, 37], 5, 4, 1, true),
+        (301, vec![0, 1, 257, 301], 21, 43, 10, true),
+    ] {
+        let chunks: Vec<(usize, usize)> = cuts.windows(2).map(|w| (w[0], w[1] - w[0])).collect();
+        let logits: Vec<Vec<f32>> = chunks
+            .iter()
+            .map(|&(_, c)| rand_vec(&mut rng, c * (no + ni)).iter().map(|&v| if ties { quant(4.0 * v, 0.5) } else { 4.0 * v }).collect())
+            .collect();
+        let xi: Vec<f32> = rand_vec(&mut rng, 6 * all).iter().map(|v| 0.2 * v).collect();
+        let p = MppiCostParams {
+            crops: 0,
+            first: 0,
+            n_outer: no as u32,
+            n_inner: ni as u32,
+            k_top: k_top as u32,
+            w_free: 1.3,
+            w_contact: 0.7,
+            w_reg: 0.5,
+        };
+        let want = cost_on(&CpuBackend, p, all, &chunks, &logits, &xi);
+        let what = format!("mppi_cost all {all} chunks {chunks:?} no {no} ni {ni} k_top {k_top}");
+        for c in want.chunks(4) {
+            assert!(c[3] > 0.0 && c[3] <= c[2] && c[1] > 0.0, "{what}: kth / max occupancies {c:?}");
+        }
+        // sigmoid through exp, then sums: float tolerance
+        close(&what, &cost_on(&g, p, all, &chunks, &logits, &xi), &want);
+    }
+}
+
+// ---------------------------------------------------------------- mppi_update
+
+fn update_on<B: Side>(b: &B, p: MppiUpdateParams, cost: &[f32], xi: &[f32], stats: &[f32], mu0: &[f32], sigma0: &[f32]) -> [Vec<f32>; 2] {
+    let (c, x, s) = (up(b, cost), up(b, xi), up(b, stats));
+    // read and written: real starting values on both sides (slots >= stats[3] keep them)
+    let (mu, sigma) = (up(b, mu0), up(b, sigma0));
+    b.pipe(PipeOp::MppiUpdate { p, cost: &c, xi: &x, stats: &s, mu: &mu, sigma: &sigma }).unwrap();
+    [rd(b, &mu), rd(b, &sigma)]
+}
+
+#[test]
+fn mppi_update_matches_cpu() {
+    let mut rng = SplitMix64::new(110);
+    let g = gpu_backend();
+    // (slots U, samples S, used slots, lambda); U = 67 spans two workgroups of 64
+    for &(u, s, used, lambda) in &[(37usize, 29usize, 30usize, 0.3f32), (67, 7, 67, 1.0), (5, 203, 3, 0.05)] {
+        let n = u * s;
+        let cost: Vec<f32> = (0..4 * n).map(|i| if i % 4 == 0 { 2.0 * rng.next_f32() } else { rng.next_f32() }).collect();
+        let xi: Vec<f32> = rand_vec(&mut rng, 6 * n).iter().map(|v| 0.1 * v).collect();
+        let mut stats = stats0();
+        stats[3] = used as f32;
+        let mu0: Vec<f32> = rand_vec(&mut rng, 6 * u);
+        let sigma0: Vec<f32> = (0..u).flat_map(|_| spd6(&mut rng, 0.01, 1e-4)).collect();
+        let p = MppiUpdateParams { grasps: u as u32, samples: s as u32, lambda, decay: 0.9, floor: 1e-4, ..Default::default() };
+        let [want_mu, want_sg] = update_on(&CpuBackend, p, &cost, &xi, &stats, &mu0, &sigma0);
+        let what = format!("mppi_update U {u} S {s} used {used} lambda {lambda}");
+        assert!(want_mu[..6 * used].iter().zip(&mu0).all(|(a, b)| a != b), "{what}: used slots updated");
+        assert_eq!(&want_mu[6 * used..], &mu0[6 * used..], "{what}: unused slots kept");
+        assert_eq!(&want_sg[36 * used..], &sigma0[36 * used..], "{what}: unused slots kept");
+        let [got_mu, got_sg] = update_on(&g, p, &cost, &xi, &stats, &mu0, &sigma0);
+        // softmax through exp and weighted sums over S samples: float tolerance
+        close(&format!("{what}: mu"), &got_mu, &want_mu);
+        close(&format!("{what}: sigma"), &got_sg, &want_sg);
+    }
+}
+
+// ---------------------------------------------------------------- final_pairs
+
+struct FinalIn {
+    slots: Vec<f32>,
+    scores: Vec<f32>,
+    poses: Vec<f32>,
+    cand: Vec<f32>,
+    uniq: Vec<f32>,
+    evals: Vec<f32>,
+}
+
+fn final_on<B: Side>(b: &B, p: FinalPairsParams, i: &FinalIn) -> [Vec<f32>; 2] {
+    let (sl, sc, po) = (up(b, &i.slots), up(b, &i.scores), up(b, &i.poses));
+    let (ca, un, ev) = (up(b, &i.cand), up(b, &i.uniq), up(b, &i.evals));
+    let (out, fscore) = (b.out(40 * p.k as usize), b.out(p.k as usize));
+    b.pipe(PipeOp::FinalPairs {
+        p,
+        slots: &sl,
+        scores: &sc,
+        poses: &po,
+        cand: &ca,
+        uniq: &un,
+        evals: &ev,
+        out: &out,
+        fscore: &fscore,
+    })
+    .unwrap();
+    [rd(b, &out), rd(b, &fscore)]
+}
+
+#[test]
+fn final_pairs_matches_cpu() {
+    let mut rng = SplitMix64::new(111);
+    let g = gpu_backend();
+    // (selected pairs k, of them real, grasp slots U, candidates kc, all pairs)
+    for &(k, real, u, kc, np) in &[(37usize, 30usize, 23usize, 29usize, 61usize), (67, 67, 41, 53, 203), (5, 2, 3, 7, 11)] {
+        let mut slots = Vec::with_capacity(3 * k);
+        for q in 0..k {
+            if q < real {
+                let a = rng.below(u);
+                let b = (a + 1 + rng.below(u - 1)) % u;
+                slots.extend([rng.below(np) as f32, a as f32, b as f32]);
+            } else {
+                slots.extend([-1.0; 3]);
+            }
+        }
+        let uniq: Vec<f32> = shuffled(&mut rng, kc)[..u].iter().map(|&c| c as f32).collect();
+        let cand: Vec<f32> = (0..kc)
+            .flat_map(|_| {
+                let t = rand_vec(&mut rng, 3);
+                // p_g at 12; offset at 13: 2|offset| is clamped to max_width 0.08 for |offset| > 0.04
+                let tail = [rng.next_f32(), 0.06 * (rng.next_f32() * 2.0 - 1.0), 0.0, 0.0];
+                grasp_record(&mut rng, [t[0], t[1], t[2]], tail)
+            })
+            .collect();
+        let inp = FinalIn {
+            slots,
+            scores: (0..np).map(|_| rng.next_f32()).collect(),
+            poses: rand_vec(&mut rng, 12 * u),
+            cand,
+            uniq,
+            // [2][U][4] (before, after): J, max o_outer, max o_inner, kth
+            evals: (0..8 * u).map(|_| rng.next_f32()).collect(),
+        };
+        for validate in [1u32, 0] {
+            let p = FinalPairsParams {
+                k: k as u32,
+                validate,
+                max_outer: 0.7,
+                min_inner: 0.3,
+                max_width: 0.08,
+                grasps: u as u32,
+                ..Default::default()
+            };
+            let [want_out, want_fs] = final_on(&CpuBackend, p, &inp);
+            let what = format!("final_pairs k {k} real {real} U {u} validate {validate}");
+            let kept = want_fs[..real].iter().filter(|&&s| s >= 0.0).count();
+            if validate == 0 {
+                assert_eq!(kept, real, "{what}: every real pair kept");
+            } else if real >= 20 {
+                assert!(kept > 0 && kept < real, "{what}: want pairs passing and failing validation, {kept} of {real} kept");
+            }
+            if real >= 20 {
+                let w: Vec<f32> = want_out.chunks(40).take(real).flat_map(|r| [r[24], r[25]]).collect();
+                assert!(w.iter().any(|&v| v == 0.08) && w.iter().any(|&v| v > 0.0 && v < 0.08), "{what}: clamped and unclamped widths");
+            }
+            assert!(want_fs[real..].iter().all(|&s| s == -1.0), "{what}: -1 past the real pairs");
+            let [got_out, got_fs] = final_on(&g, p, &inp);
+            // copies, min and abs only: exact
+            exact(&format!("{what}: out"), &got_out, &want_out);
+            exact(&format!("{what}: fscore"), &got_fs, &want_fs);
+        }
+    }
+}
