@@ -56,7 +56,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     }
     storageBarrier();
     workgroupBarrier();
-    let off = rng_unit(rng_u32(P.seed, g, 0x5eedu, 0u));
+    let off = rng_unit(rng_u32(P.seed, u32(rec[rb + 15u]), 0x5eedu, 0u));
     for (var j = lid; j < P.n_local; j = j + 256u) {
         var q = vec3<f32>(0.0);
         if (total > 0u) {

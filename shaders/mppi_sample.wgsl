@@ -1,10 +1,15 @@
 // MPPI sampling (SPEC 5): for grasp slot u and sample s, xi = mu_u + L_u z with
 // L_u the Cholesky factor of Sigma_u and z ~ N(0, I) from the counter RNG
-// (seed, u, iter, 6 s + dim); mode 1 uses xi = mu_u, mode 2 xi = 0. base [U][16]
+// (seed, u, iter, 6 s + dim); mode 1 uses xi = mu_u, mode 2 xi = 0; mode 3 samples
+// s < S-1 as mode 0 and gives the last sample of each grasp xi = 0 (an MPPI
+// iteration with the unrefined pose folded in). base [U][16]
 // are grasp records (R row-major, t first). The sample
 // pose is G_u exp(xi) (body frame). Writes xi [U*S][6], pose [U*S][12] (R
 // row-major, t) and the crop record [U*S][16] (R, crop centre t + d_crop a,
-// crop size, scene 0, pad). Slots u >= stats[3] (unused) get a far-away pose.
+// crop size, scene 0, pad, crop key). The crop key seeds the crop's resampling: the
+// sample's index u*S+s in an evaluation of S samples, as if mode 3's zero sample
+// (key u) and random samples (key u*(S-1)+s) had been evaluated apart.
+// Slots u >= stats[3] (unused) get a far-away pose.
 
 struct Params {
     grasps: u32,
@@ -35,7 +40,12 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     let u = e / P.samples;
     let s = e - u * P.samples;
     var xi: array<f32, 6>;
-    if (P.mode == MODE_SAMPLE) {
+    let zero_last = P.mode == MODE_SAMPLE_THEN_ZERO && s + 1u == P.samples;
+    var key = e;
+    if (P.mode == MODE_SAMPLE_THEN_ZERO) {
+        key = select(u * (P.samples - 1u) + s, u, zero_last);
+    }
+    if ((P.mode == MODE_SAMPLE || P.mode == MODE_SAMPLE_THEN_ZERO) && !zero_last) {
         // Cholesky of Sigma (row-major 6x6), lower triangular L.
         var l: array<f32, 36>;
         for (var i = 0u; i < 6u; i = i + 1u) {
@@ -100,5 +110,5 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     crop_out[c + 12u] = P.crop_size;
     crop_out[c + 13u] = 0.0;
     crop_out[c + 14u] = 0.0;
-    crop_out[c + 15u] = 0.0;
+    crop_out[c + 15u] = f32(key);
 }

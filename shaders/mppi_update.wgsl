@@ -1,6 +1,7 @@
 // MPPI update per grasp slot (SPEC 5): w_i = softmax(-(J_i - J_min) / lambda),
 // mu = sum w_i xi_i, Sigma = decay * sum w_i (xi_i - mu)(xi_i - mu)^T + floor I.
-// cost [U*S][4], xi [U*S][6] -> mu [U][6], sigma [U][36] (row-major).
+// cost [U*T][4], xi [U*T][6] -> mu [U][6], sigma [U][36] (row-major), over the
+// first S of the T = stride samples of each grasp (stride 0: T = S).
 // Slots u >= stats[3] are left unchanged.
 
 struct Params {
@@ -9,7 +10,7 @@ struct Params {
     lambda: f32,
     decay: f32,
     floor: f32,
-    _p0: u32,
+    stride: u32,
     _p1: u32,
     _p2: u32,
 }
@@ -27,7 +28,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     if (u >= P.grasps || f32(u) >= stats[STAT_UNIQUE]) {
         return;
     }
-    let s0 = u * P.samples;
+    let s0 = u * select(P.samples, P.stride, P.stride > 0u);
     var jmin = 3.0e38;
     for (var s = 0u; s < P.samples; s = s + 1u) {
         jmin = min(jmin, cost[4u * (s0 + s)]);

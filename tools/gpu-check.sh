@@ -117,9 +117,12 @@ B=(bench --json --device "${DEVICE:-gpu}" --scenes "${SCENES:-3}" --warmup "${WA
 summ() { # one line per bench JSON
     [[ -s $1 ]] && command -v python3 >/dev/null && python3 - "$1" <<'EOF' | tee -a "$S"
 import json, sys
-d = json.load(open(sys.argv[1])); l = d["latency_s"]; c = d.get("cpu_reference")
-print(f"  {d['config']} on {d['device']}: p50 {l['p50']:.3f}s p95 {l['p95']:.3f}s, {d['scenes_per_s']:.2f} scenes/s, "
-      f"{d['mppi_samples_per_s']:.0f} MPPI samples/s" + (f", CPU path {c['mean_s']:.2f}s = {c['cpu_over_device']:.1f}x" if c else ""))
+try:
+    d = json.load(open(sys.argv[1])); l = d["latency_s"]; c = d.get("cpu_reference")
+    print(f"  {d['config']} on {d['device']}: p50 {l['p50']:.3f}s p95 {l['p95']:.3f}s, {d['scenes_per_s']:.2f} scenes/s, "
+          f"{d['mppi_samples_per_s']:.0f} MPPI samples/s" + (f", CPU path {c['mean_s']:.2f}s = {c['cpu_over_device']:.1f}x" if c else ""))
+except Exception as e:
+    print(f"  {sys.argv[1]}: not summarised ({e!r})")
 EOF
 }
 step bench-default "${T_BENCH:-120}" "$OUT/bench-default.json" "$BIN" "${B[@]}" --cpu-scenes 0 --weights weights/default

@@ -20,3 +20,4 @@ const PAIR_LEN: u32 = 40u;
 const MODE_SAMPLE: u32 = 0u;
 const MODE_MEAN: u32 = 1u;
 const MODE_ZERO: u32 = 2u;
+const MODE_SAMPLE_THEN_ZERO: u32 = 3u;

@@ -50,6 +50,9 @@ pub mod sample_mode {
     pub const MEAN: u32 = 1;
     /// ξ = 0: the unrefined grasp.
     pub const ZERO: u32 = 2;
+    /// As `SAMPLE` for the first S − 1 samples of each grasp, ξ = 0 for the last:
+    /// the first MPPI iteration with the unrefined pose's evaluation folded in.
+    pub const SAMPLE_THEN_ZERO: u32 = 3;
 }
 
 /// Every constant above with its WGSL name, for the mirror test.
@@ -70,4 +73,5 @@ pub const WGSL_MIRROR: &[(&str, usize)] = &[
     ("MODE_SAMPLE", sample_mode::SAMPLE as usize),
     ("MODE_MEAN", sample_mode::MEAN as usize),
     ("MODE_ZERO", sample_mode::ZERO as usize),
+    ("MODE_SAMPLE_THEN_ZERO", sample_mode::SAMPLE_THEN_ZERO as usize),
 ];

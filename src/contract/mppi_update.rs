@@ -19,8 +19,8 @@ pub struct MppiUpdateParams {
     pub decay: f32,
     /// Diagonal variance floor.
     pub floor: f32,
-    /// Padding.
-    pub _p0: u32,
+    /// Samples per grasp in `cost` and `xi` (0: `samples`); the update reads the first `samples` of each grasp.
+    pub stride: u32,
     /// Padding.
     pub _p1: u32,
     /// Padding.

@@ -15,7 +15,7 @@ pub fn forward(p: &CropParams, crops: usize, cloud: &[f32], rec: &[f32], pts: &m
         let local = |i: usize| rt * (glam::Vec3::new(cloud[3 * i], cloud[3 * i + 1], cloud[3 * i + 2]) - c);
         let inside: Vec<usize> = (0..n).filter(|&i| local(i).abs().max_element() <= 0.5 * size).collect();
         let total = inside.len();
-        let off = rng_unit(rng_u32(p.seed, g as u32, 0x5eed, 0));
+        let off = rng_unit(rng_u32(p.seed, rb[15] as u32, 0x5eed, 0));
         for j in 0..nl {
             let q = if total == 0 {
                 glam::Vec3::ZERO

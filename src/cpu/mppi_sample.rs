@@ -1,4 +1,5 @@
 //! CPU reference of `shaders/mppi_sample.wgsl` (and its SE(3) exponential).
+use crate::contract::layout::{self, sample_mode};
 pub use crate::contract::mppi_sample::MppiSampleParams;
 use crate::contract::rng::rng_normal;
 use glam::{Mat3, Vec3};
@@ -39,7 +40,13 @@ pub fn forward(
     for e in 0..(p.grasps as usize * s_n) {
         let (u, s) = (e / s_n, e % s_n);
         let mut xi = [0f32; 6];
-        if p.mode == 0 {
+        let zero_last = p.mode == sample_mode::SAMPLE_THEN_ZERO && s + 1 == s_n;
+        let key = match (p.mode, zero_last) {
+            (sample_mode::SAMPLE_THEN_ZERO, true) => u,
+            (sample_mode::SAMPLE_THEN_ZERO, false) => u * (s_n - 1) + s,
+            _ => e,
+        };
+        if (p.mode == sample_mode::SAMPLE || p.mode == sample_mode::SAMPLE_THEN_ZERO) && !zero_last {
             let sg = &sigma[36 * u..36 * u + 36];
             let mut l = [0f32; 36];
             for i in 0..6 {
@@ -63,11 +70,11 @@ pub fn forward(
                 }
                 xi[i] = acc;
             }
-        } else if p.mode == 1 {
+        } else if p.mode == sample_mode::MEAN {
             xi.copy_from_slice(&mu[6 * u..6 * u + 6]);
         }
         let (mut rg, mut tg) = pose_of(&base[16 * u..16 * u + 12]);
-        if u as f32 >= stats[3] {
+        if u as f32 >= stats[layout::stats::UNIQUE] {
             rg = Mat3::IDENTITY;
             tg = Vec3::splat(1.0e4);
         }
@@ -83,6 +90,7 @@ pub fn forward(
         let cc = t + r.y_axis * p.d_crop;
         c[9..12].copy_from_slice(&cc.to_array());
         c[12] = p.crop_size;
-        c[13..16].fill(0.0);
+        c[13..15].fill(0.0);
+        c[15] = key as f32;
     }
 }

@@ -1,14 +1,16 @@
 //! CPU reference of `shaders/mppi_update.wgsl`.
+use crate::contract::layout::stats;
 pub use crate::contract::mppi_update::MppiUpdateParams;
 
-/// Softmax-weighted mean and covariance per active grasp slot.
-pub fn forward(p: &MppiUpdateParams, cost: &[f32], xi: &[f32], stats: &[f32], mu: &mut [f32], sigma: &mut [f32]) {
+/// Softmax-weighted mean and covariance per active grasp slot, over the first
+/// `samples` of every `stride` (0: `samples`) samples of a grasp.
+pub fn forward(p: &MppiUpdateParams, cost: &[f32], xi: &[f32], st: &[f32], mu: &mut [f32], sigma: &mut [f32]) {
     let s_n = p.samples as usize;
     for u in 0..p.grasps as usize {
-        if u as f32 >= stats[3] {
+        if u as f32 >= st[stats::UNIQUE] {
             continue;
         }
-        let s0 = u * s_n;
+        let s0 = u * if p.stride > 0 { p.stride as usize } else { s_n };
         let jmin = (0..s_n).map(|s| cost[4 * (s0 + s)]).fold(3.0e38f32, f32::min);
         let w: Vec<f32> = (0..s_n).map(|s| (-(cost[4 * (s0 + s)] - jmin) / p.lambda).exp()).collect();
         let wsum: f32 = w.iter().sum();

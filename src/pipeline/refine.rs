@@ -9,7 +9,7 @@ use super::pairs::TopPairs;
 use crate::backend::{Backend, PipeOp};
 use crate::contract::layout::sample_mode;
 use crate::contract::{
-    crop::CropParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
+    crop::CropParams, gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
     pose_points::PosePointsParams,
 };
 use crate::error::Result;
@@ -126,12 +126,35 @@ impl<B: Backend> Mppi<'_, B> {
     /// One MPPI iteration: evaluate samples around the means, update means and covariances.
     fn iterate(&self, it: usize) -> Result<()> {
         let e = self.evaluate(sample_mode::SAMPLE, self.o.mppi_samples, it as u32 + 1)?;
+        self.update(&e, self.o.mppi_samples)
+    }
+
+    /// The first iteration with the unrefined poses' evaluation folded in: one
+    /// batch of S + 1 samples per grasp, the last at ξ = 0, whose costs are the
+    /// "before" costs. The same numbers as evaluating the two apart (the crop
+    /// key keeps each crop's resampling), in one local-encoder pass.
+    fn first_iteration(&self) -> Result<B::T> {
+        let b = &self.net.backend;
+        let s = self.o.mppi_samples;
+        let e = self.evaluate(sample_mode::SAMPLE_THEN_ZERO, s + 1, 1)?;
+        self.update(&e, s + 1)?;
+        let idx: Vec<f32> = (0..self.u).map(|u| (u * (s + 1) + s) as f32).collect();
+        let before = b.alloc(self.u * 4)?;
+        let p = GatherRowsParams { rows: self.u as u32, width: 4, ..Default::default() };
+        b.pipe(PipeOp::GatherRows { p, src: &e.cost, idx: &b.upload(&idx)?, out: &before })?;
+        Ok(before)
+    }
+
+    /// Softmax update of the means and covariances from the first
+    /// `mppi_samples` of every `stride` samples of `e`.
+    fn update(&self, e: &Eval<B::T>, stride: usize) -> Result<()> {
         let p = MppiUpdateParams {
             grasps: self.u as u32,
             samples: self.o.mppi_samples as u32,
             lambda: self.o.lambda,
             decay: self.o.sigma_decay,
             floor: SIGMA_FLOOR,
+            stride: stride as u32,
             ..Default::default()
         };
         self.net.backend.pipe(PipeOp::MppiUpdate { p, cost: &e.cost, xi: &e.xi, stats: self.stats, mu: &self.mu, sigma: &self.sigma })
@@ -173,13 +196,16 @@ pub fn refine<B: Backend>(
         seed: (o.seed ^ (o.seed >> 32)) as u32,
         field: if o.refine == Refine::Global { Refine::Global } else { Refine::Local },
     };
-    let before = m.evaluate(sample_mode::ZERO, 1, 0)?;
-    if o.refine != Refine::None {
-        for it in 0..o.mppi_iters {
+    let before = if o.refine != Refine::None && o.mppi_iters > 0 {
+        let before = m.first_iteration()?;
+        for it in 1..o.mppi_iters {
             m.iterate(it)?;
         }
-    }
+        before
+    } else {
+        m.evaluate(sample_mode::ZERO, 1, 0)?.cost
+    };
     let last = if o.refine == Refine::None { sample_mode::ZERO } else { sample_mode::MEAN };
     let after = m.evaluate(last, 1, 0)?;
-    Ok(Refined { before: before.cost, after, grasps: u })
+    Ok(Refined { before, after, grasps: u })
 }

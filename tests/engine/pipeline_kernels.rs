@@ -12,8 +12,8 @@
 use partialbigrasp::backend::{Backend, CpuBackend, GpuBackend, PipeOp};
 use partialbigrasp::kernels::{
     crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, gather_rows::GatherRowsParams,
-    mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pair_score::PairScoreParams,
-    topk::TopKParams, unique::UniqueParams,
+    mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pair_score::PairScoreParams, topk::TopKParams,
+    unique::UniqueParams,
 };
 use partialbigrasp::model::rng::SplitMix64;
 
@@ -360,7 +360,7 @@ fn mppi_sample_matches_cpu_in_every_mode() {
         let mut stats = stats0();
         stats[3] = used as f32;
         let inp = SampleIn { base, mu, sigma, stats };
-        for mode in 0..3u32 {
+        for mode in 0..4u32 {
             let p = MppiSampleParams {
                 grasps: u as u32,
                 samples: s as u32,
@@ -377,14 +377,42 @@ fn mppi_sample_matches_cpu_in_every_mode() {
             match mode {
                 0 => assert!(xi_max > 0.1, "{what}: samples should spread (max |xi| {xi_max})"),
                 1 => assert_eq!(&want[0][..6], &inp.mu[..6], "{what}: xi = mu"),
-                _ => assert_eq!(xi_max, 0.0, "{what}: xi = 0"),
+                2 => assert_eq!(xi_max, 0.0, "{what}: xi = 0"),
+                _ => {
+                    // sample-then-zero: the last sample of every grasp is the unrefined pose
+                    for uu in 0..u {
+                        let last = &want[0][6 * (uu * s + s - 1)..6 * (uu * s + s)];
+                        assert!(last.iter().all(|&v| v == 0.0), "{what}: grasp {uu}'s last sample must be xi = 0");
+                    }
+                    assert!(s == 1 || xi_max > 0.1, "{what}: the other samples should spread (max |xi| {xi_max})");
+                }
             }
+            // the crop key (record slot 15) seeds each crop's resampling: the sample's
+            // index, or in mode 3 the index it would have in the unfolded evaluations
+            let keys: Vec<f32> = (0..u * s)
+                .map(|e| {
+                    let (uu, ss) = (e / s, e % s);
+                    match (mode, ss + 1 == s) {
+                        (3, true) => uu as f32,
+                        (3, false) => (uu * (s - 1) + ss) as f32,
+                        _ => e as f32,
+                    }
+                })
+                .collect();
+            let got_keys: Vec<f32> = (0..u * s).map(|e| want[2][16 * e + 15]).collect();
+            assert_eq!(got_keys, keys, "{what}: crop keys");
             if used < u {
                 assert!(want[1][12 * s * used + 9] > 9000.0, "{what}: unused slots are moved far away");
             }
             let got = sample_on(&g, p, &inp);
             // Cholesky, Box–Muller (log, cos) and se3_exp (sin, cos) on both sides: float tolerance
-            close(&format!("{what}: xi"), &got[0], &want[0]);
+            if mode == 2 || (mode == 3 && s == 1) {
+                // ξ = 0 is the whole answer (assert_close refuses an all-zero reference);
+                // a NaN (unwritten) element fails here too
+                assert!(got[0].iter().all(|&v| v == 0.0), "{what}: xi must be all zero");
+            } else {
+                close(&format!("{what}: xi"), &got[0], &want[0]);
+            }
             close(&format!("{what}: pose"), &got[1], &want[1]);
             close(&format!("{what}: crop"), &got[2], &want[2]);
         }
@@ -415,7 +443,8 @@ fn crop_matches_cpu() {
         .flat_map(|i| {
             let size = sizes[i % sizes.len()];
             let c = if i % sizes.len() == 4 { [10.0, 10.0, 10.0] } else { [0.3 * rand_vec(&mut rng, 1)[0], 0.2, -0.1] };
-            grasp_record(&mut rng, c, [size, 0.0, 0.0, 0.0])
+            // slot 15: the crop key that seeds the resampling offset
+            grasp_record(&mut rng, c, [size, 0.0, 0.0, (3 * i) as f32])
         })
         .collect();
     // The cloud, minus points within 1e-4 of a crop's box faces: which side of the
@@ -547,18 +576,28 @@ fn update_on<B: Side>(b: &B, p: MppiUpdateParams, cost: &[f32], xi: &[f32], stat
 fn mppi_update_matches_cpu() {
     let mut rng = SplitMix64::new(110);
     let g = gpu_backend();
-    // (slots U, samples S, used slots, lambda); U = 67 spans two workgroups of 64
-    for &(u, s, used, lambda) in &[(37usize, 29usize, 30usize, 0.3f32), (67, 7, 67, 1.0), (5, 203, 3, 0.05)] {
-        let n = u * s;
+    // (slots U, samples S, stride T ≥ S (0 = S), used slots, lambda); U = 67 spans two
+    // workgroups of 64; a stride reads the first S of every T samples (the folded first iteration)
+    for &(u, s, t, used, lambda) in &[(37usize, 29usize, 0usize, 30usize, 0.3f32), (67, 7, 0, 67, 1.0), (5, 203, 0, 3, 0.05), (41, 12, 13, 40, 0.05)] {
+        let n = u * t.max(s);
         let cost: Vec<f32> = (0..4 * n).map(|i| if i % 4 == 0 { 2.0 * rng.next_f32() } else { rng.next_f32() }).collect();
         let xi: Vec<f32> = rand_vec(&mut rng, 6 * n).iter().map(|v| 0.1 * v).collect();
         let mut stats = stats0();
         stats[3] = used as f32;
         let mu0: Vec<f32> = rand_vec(&mut rng, 6 * u);
         let sigma0: Vec<f32> = (0..u).flat_map(|_| spd6(&mut rng, 0.01, 1e-4)).collect();
-        let p = MppiUpdateParams { grasps: u as u32, samples: s as u32, lambda, decay: 0.9, floor: 1e-4, ..Default::default() };
+        let p = MppiUpdateParams { grasps: u as u32, samples: s as u32, lambda, decay: 0.9, floor: 1e-4, stride: t as u32, ..Default::default() };
         let [want_mu, want_sg] = update_on(&CpuBackend, p, &cost, &xi, &stats, &mu0, &sigma0);
-        let what = format!("mppi_update U {u} S {s} used {used} lambda {lambda}");
+        let what = format!("mppi_update U {u} S {s} T {t} used {used} lambda {lambda}");
+        if t > s {
+            // the samples past S in each stride must not count: poisoning them changes nothing
+            let mut c2 = cost.clone();
+            for e in (0..n).filter(|e| e % t >= s) {
+                c2[4 * e] = -1.0e3;
+            }
+            let [mu2, _] = update_on(&CpuBackend, p, &c2, &xi, &stats, &mu0, &sigma0);
+            assert_eq!(mu2, want_mu, "{what}: samples past S in the stride are ignored");
+        }
         assert!(want_mu[..6 * used].iter().zip(&mu0).all(|(a, b)| a != b), "{what}: used slots updated");
         assert_eq!(&want_mu[6 * used..], &mu0[6 * used..], "{what}: unused slots kept");
         assert_eq!(&want_sg[36 * used..], &sigma0[36 * used..], "{what}: unused slots kept");
@@ -584,18 +623,8 @@ fn final_on<B: Side>(b: &B, p: FinalPairsParams, i: &FinalIn) -> [Vec<f32>; 2] {
     let (sl, sc, po) = (up(b, &i.slots), up(b, &i.scores), up(b, &i.poses));
     let (ca, un, ev) = (up(b, &i.cand), up(b, &i.uniq), up(b, &i.evals));
     let (out, fscore) = (b.out(40 * p.k as usize), b.out(p.k as usize));
-    b.pipe(PipeOp::FinalPairs {
-        p,
-        slots: &sl,
-        scores: &sc,
-        poses: &po,
-        cand: &ca,
-        uniq: &un,
-        evals: &ev,
-        out: &out,
-        fscore: &fscore,
-    })
-    .unwrap();
+    b.pipe(PipeOp::FinalPairs { p, slots: &sl, scores: &sc, poses: &po, cand: &ca, uniq: &un, evals: &ev, out: &out, fscore: &fscore })
+        .unwrap();
     [rd(b, &out), rd(b, &fscore)]
 }
 
