@@ -84,6 +84,7 @@ registry! {
     MppiCost => "mppi_cost", [], ["main"], c::mppi_cost::MppiCostParams::BINDINGS;
     MppiUpdate => "mppi_update", [LAYOUT], ["main"], c::mppi_update::MppiUpdateParams::BINDINGS;
     FinalPairs => "final_pairs", [LAYOUT], ["main"], c::final_pairs::FinalPairsParams::BINDINGS;
+    FramePoints => "frame_points", [], ["main"], c::frame_points::FramePointsParams::BINDINGS;
 }
 
 impl Shader {

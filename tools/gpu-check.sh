@@ -18,6 +18,7 @@ OUT=${OUT:-./gpu-check-out}
 mkdir -p "$OUT"
 S=$OUT/summary.txt
 BUDGET=${BUDGET:-480}
+rm -f "$OUT"/{summary.txt,adapters.txt,tests.txt,bench.log,bench-default.json,bench-paper.json,bench-default-cpu.json}
 : >"$S"
 log() { echo "$*" | tee -a "$S"; }
 
@@ -44,7 +45,6 @@ step() {
     fi
     ((rc == 124 || rc == 137)) && rc="$rc(timeout)"
     printf '%-22s rc=%-5s %4ss  -> %s\n' "$name" "${rc:-?}" "$((SECONDS - t))" "$out" | tee -a "$S"
-    LAST_RC=$rc
 }
 
 # 1. loaders, driver files, GPU

@@ -170,6 +170,9 @@ impl Backend for CpuBackend {
             PipeOp::MppiUpdate { p, cost, xi, stats, mu, sigma } => {
                 c::mppi_update::forward(&p, &cost.borrow(), &xi.borrow(), &stats.borrow(), &mut mu.borrow_mut(), &mut sigma.borrow_mut())
             }
+            PipeOp::FramePoints { p, poses, crops, pts, out } => {
+                c::frame_points::forward(&p, &poses.borrow(), &crops.borrow(), &pts.borrow(), &mut out.borrow_mut())
+            }
             PipeOp::FinalPairs { p, slots, scores, poses, cand, uniq, evals, out, fscore } => c::final_pairs::forward(
                 &p,
                 &slots.borrow(),

@@ -178,6 +178,7 @@ impl Backend for GpuBackend {
             PipeOp::CropMask { p, counts, planes } => k::crop_mask::record(s, &p, &[counts, planes])?,
             PipeOp::MppiCost { p, logits, xi, cost } => k::mppi_cost::record(s, &p, &[logits, xi, cost])?,
             PipeOp::MppiUpdate { p, cost, xi, stats, mu, sigma } => k::mppi_update::record(s, &p, &[cost, xi, stats, mu, sigma])?,
+            PipeOp::FramePoints { p, poses, crops, pts, out } => k::frame_points::record(s, &p, &[poses, crops, pts, out])?,
             PipeOp::FinalPairs { p, slots, scores, poses, cand, uniq, evals, out, fscore } => {
                 k::final_pairs::record(s, &p, &[slots, scores, poses, cand, uniq, evals, out, fscore])?
             }

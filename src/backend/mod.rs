@@ -25,7 +25,7 @@ use crate::contract::{
     vn_linear::VnLinearParams,
 };
 use crate::contract::{
-    crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, gather_rows::GatherRowsParams,
+    crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, frame_points::FramePointsParams, gather_rows::GatherRowsParams,
     mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pair_score::PairScoreParams, topk::TopKParams,
     unique::UniqueParams,
 };
@@ -55,6 +55,8 @@ pub enum PipeOp<'a, T> {
     MppiCost { p: MppiCostParams, logits: &'a T, xi: &'a T, cost: &'a T },
     /// `shaders/mppi_update.wgsl`
     MppiUpdate { p: MppiUpdateParams, cost: &'a T, xi: &'a T, stats: &'a T, mu: &'a T, sigma: &'a T },
+    /// `shaders/frame_points.wgsl`
+    FramePoints { p: FramePointsParams, poses: &'a T, crops: &'a T, pts: &'a T, out: &'a T },
     /// `shaders/final_pairs.wgsl`
     FinalPairs {
         p: FinalPairsParams,
@@ -158,6 +160,7 @@ impl<T> PipeOp<'_, T> {
             PipeOp::CropMask { p, .. } => p.work(),
             PipeOp::MppiCost { p, .. } => p.work(),
             PipeOp::MppiUpdate { p, .. } => p.work(),
+            PipeOp::FramePoints { p, .. } => p.work(),
             PipeOp::FinalPairs { p, .. } => p.work(),
         }
     }

@@ -10,6 +10,7 @@ pub mod crop;
 pub mod crop_mask;
 pub mod final_pairs;
 pub mod fps;
+pub mod frame_points;
 pub mod gather_rows;
 pub mod grasp_pose;
 pub mod linear;

@@ -106,6 +106,19 @@ impl Default for LocalConfig {
     }
 }
 
+/// Where the local refinement scores its samples.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LocalField {
+    /// Every sample re-encodes its own crop (the paper, SPEC §5).
+    #[default]
+    PerSample,
+    /// One crop per grasp per iteration, at the current mean `G·exp(μ)`; every
+    /// sample's gripper points are moved into that crop's frame and scored in
+    /// its field (about `samples`× fewer local encodes).
+    PerIteration,
+}
+
 /// Which refinement runs (SPEC §4 ablations).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -136,6 +149,8 @@ pub struct InferenceConfig {
     pub n_pairs_out: usize,
     /// Refinement mode.
     pub refine: Refine,
+    /// Where `refine = local` scores its samples (default: per sample, the paper).
+    pub local_field: LocalField,
     /// MPPI samples per grasp per iteration.
     pub mppi_samples: usize,
     /// MPPI iterations.
@@ -172,6 +187,7 @@ impl Default for InferenceConfig {
             k_pairs: 200,
             n_pairs_out: 100,
             refine: Refine::Local,
+            local_field: LocalField::PerSample,
             mppi_samples: 12,
             mppi_iters: 4,
             sigma_t: [0.01, 0.01, 0.005],

@@ -2,18 +2,20 @@
 //! samples poses around the current means, crops the cloud at every sample,
 //! re-encodes each crop with the local encoder (plus the global residual) and
 //! scores the gripper's outer / inner points in that field; `refine = global`
-//! scores them in the global field instead.
+//! scores them in the global field instead. With `local_field = per_iteration`
+//! the iterations encode one crop per grasp, at its current mean, and score
+//! every sample's gripper points moved into that crop's frame.
 use super::encode::Encoded;
 use super::fixed::Fixed;
 use super::pairs::TopPairs;
 use crate::backend::{Backend, PipeOp};
 use crate::contract::layout::sample_mode;
 use crate::contract::{
-    crop::CropParams, gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
+    crop::CropParams, frame_points::FramePointsParams, gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
     pose_points::PosePointsParams,
 };
 use crate::error::Result;
-use crate::model::config::{InferenceConfig, Refine};
+use crate::model::config::{InferenceConfig, LocalField, Refine};
 use crate::model::{Family, Net};
 
 /// Smallest variance MPPI's covariance update may reach.
@@ -53,11 +55,43 @@ struct Mppi<'a, B: Backend> {
     u: usize,
     seed: u32,
     field: Refine,
+    per_iteration: bool,
 }
 
 impl<B: Backend> Mppi<'_, B> {
-    /// Sample `samples` poses per grasp (`mode` from [`sample_mode`]) and score them.
+    /// Sample `samples` poses per grasp (`mode` from [`sample_mode`]) and score
+    /// them, each in its own crop's field (or the global one).
     fn evaluate(&self, mode: u32, samples: usize, iter: u32) -> Result<Eval<B::T>> {
+        let (xi, poses, crops) = self.sample(mode, samples, iter)?;
+        let c = self.u * samples;
+        let cost = self.net.backend.alloc(c * 4)?;
+        if self.field == Refine::Global {
+            self.global_cost(c, &poses, &xi, &cost)?;
+        } else {
+            self.local_cost(c, &crops, &xi, &cost)?;
+        }
+        Ok(Eval { poses, cost, xi })
+    }
+
+    /// Sample `samples` poses per grasp and score them all in one field per
+    /// grasp: the crop at its current mean (`local_field = per_iteration`).
+    fn evaluate_in_mean_field(&self, mode: u32, samples: usize, iter: u32) -> Result<Eval<B::T>> {
+        let b = &self.net.backend;
+        let (xi, poses, _) = self.sample(mode, samples, iter)?;
+        let (_, _, mean_crops) = self.sample(sample_mode::MEAN, 1, 0)?;
+        let (u, nq) = (self.u, self.fixed.n_outer + self.fixed.n_inner);
+        let post = self.encode_crops(u, &mean_crops)?;
+        let p = FramePointsParams { grasps: u as u32, samples: samples as u32, nq: nq as u32, _pad: 0 };
+        let q = b.alloc(p.out_len())?;
+        b.pipe(PipeOp::FramePoints { p, poses: &poses, crops: &mean_crops, pts: &self.fixed.gripper_q, out: &q })?;
+        let logits = self.net.decode(Family::Local, &post, &q, u, samples * nq)?;
+        let cost = b.alloc(u * samples * 4)?;
+        b.pipe(PipeOp::MppiCost { p: self.cost_params(u * samples, 0), logits: &logits, xi: &xi, cost: &cost })?;
+        Ok(Eval { poses, cost, xi })
+    }
+
+    /// `(xi, poses, crop records)` of `samples` poses per grasp.
+    fn sample(&self, mode: u32, samples: usize, iter: u32) -> Result<(B::T, B::T, B::T)> {
         let b = &self.net.backend;
         let local = &self.net.cfg.local;
         let c = self.u * samples;
@@ -73,13 +107,27 @@ impl<B: Backend> Mppi<'_, B> {
             _pad: 0,
         };
         b.pipe(PipeOp::MppiSample { p, base: self.base, mu: &self.mu, sigma: &self.sigma, stats: self.stats, xi: &xi, pose: &poses, crop: &crops })?;
-        let cost = b.alloc(c * 4)?;
-        if self.field == Refine::Global {
-            self.global_cost(c, &poses, &xi, &cost)?;
+        Ok((xi, poses, crops))
+    }
+
+    /// Crop the cloud at `crops` records and encode them (one chunk: at most
+    /// the grasps, fewer than the crop chunk). Returns the local planes.
+    fn encode_crops(&self, n_crops: usize, crops: &B::T) -> Result<B::T> {
+        let b = &self.net.backend;
+        let (nl, n) = (self.net.cfg.local.n_local, self.enc.n);
+        let (pts, counts, rec, scratch) = (b.alloc(n_crops * nl * 3)?, b.alloc(n_crops)?, b.alloc(n_crops * 16)?, b.alloc(n_crops * n)?);
+        let p = CropParams { n: n as u32, n_local: nl as u32, first: 0, seed: self.seed };
+        b.pipe(PipeOp::Crop { p, crops: n_crops, cloud: &self.enc.cloud, rec: crops, scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec })?;
+        self.net.local_encode(&pts, n_crops, &rec, &self.enc.scene, &self.enc.planes, Some(&counts))
+    }
+
+    /// Sample and score one MPPI batch, in per-sample or per-iteration fields.
+    fn evaluate_batch(&self, mode: u32, samples: usize, iter: u32) -> Result<Eval<B::T>> {
+        if self.per_iteration {
+            self.evaluate_in_mean_field(mode, samples, iter)
         } else {
-            self.local_cost(c, &crops, &xi, &cost)?;
+            self.evaluate(mode, samples, iter)
         }
-        Ok(Eval { poses, cost, xi })
     }
 
     fn cost_params(&self, crops: usize, first: usize) -> MppiCostParams {
@@ -125,7 +173,7 @@ impl<B: Backend> Mppi<'_, B> {
 
     /// One MPPI iteration: evaluate samples around the means, update means and covariances.
     fn iterate(&self, it: usize) -> Result<()> {
-        let e = self.evaluate(sample_mode::SAMPLE, self.o.mppi_samples, it as u32 + 1)?;
+        let e = self.evaluate_batch(sample_mode::SAMPLE, self.o.mppi_samples, it as u32 + 1)?;
         self.update(&e, self.o.mppi_samples)
     }
 
@@ -136,7 +184,7 @@ impl<B: Backend> Mppi<'_, B> {
     fn first_iteration(&self) -> Result<B::T> {
         let b = &self.net.backend;
         let s = self.o.mppi_samples;
-        let e = self.evaluate(sample_mode::SAMPLE_THEN_ZERO, s + 1, 1)?;
+        let e = self.evaluate_batch(sample_mode::SAMPLE_THEN_ZERO, s + 1, 1)?;
         self.update(&e, s + 1)?;
         let idx: Vec<f32> = (0..self.u).map(|u| (u * (s + 1) + s) as f32).collect();
         let before = b.alloc(self.u * 4)?;
@@ -195,6 +243,7 @@ pub fn refine<B: Backend>(
         u,
         seed: (o.seed ^ (o.seed >> 32)) as u32,
         field: if o.refine == Refine::Global { Refine::Global } else { Refine::Local },
+        per_iteration: o.refine == Refine::Local && o.local_field == LocalField::PerIteration,
     };
     let before = if o.refine != Refine::None && o.mppi_iters > 0 {
         let before = m.first_iteration()?;

@@ -1,6 +1,6 @@
 //! The pipeline end to end on random weights: GPU vs CPU reference agree,
 //! determinism, and the shape of the answer.
-use partialbigrasp::model::config::Refine;
+use partialbigrasp::model::config::{LocalField, Refine};
 use partialbigrasp::model::rng::SplitMix64;
 use partialbigrasp::model::weights::random_weights;
 use partialbigrasp::{Config, DeviceChoice, Engine, GraspResult};
@@ -47,16 +47,17 @@ pub fn demo_cloud() -> Vec<[f32; 3]> {
     partialbigrasp::io::rgbd::cloud_from_rgbd(&d.join("depth.png"), Some(&d.join("mask.png")), &d.join("camera.json")).unwrap()
 }
 
-fn run_on(dev: DeviceChoice, cfg: &Config, refine: Refine, cloud: &[[f32; 3]]) -> GraspResult {
+fn run_on(dev: DeviceChoice, cfg: &Config, refine: Refine, field: LocalField, cloud: &[[f32; 3]]) -> GraspResult {
     let w = random_weights(cfg, 5);
     let e = Engine::from_parts(cfg.clone(), &w, dev).unwrap();
     let mut o = cfg.inference.clone();
     o.refine = refine;
+    o.local_field = field;
     e.grasp(cloud, Some(&o)).unwrap()
 }
 
 fn run(dev: DeviceChoice, cfg: &Config, refine: Refine) -> GraspResult {
-    run_on(dev, cfg, refine, &box_cloud(1))
+    run_on(dev, cfg, refine, LocalField::PerSample, &box_cloud(1))
 }
 
 #[test]
@@ -64,9 +65,16 @@ fn gpu_and_cpu_paths_select_the_same_pairs_with_close_poses_on_the_demo_scene() 
     crate::common::gpu();
     let cfg = small();
     let demo = demo_cloud();
-    for refine in [Refine::Local, Refine::Global, Refine::None] {
-        let g = run_on(DeviceChoice::Gpu, &cfg, refine, &demo);
-        let c = run_on(DeviceChoice::Cpu, &cfg, refine, &demo);
+    let fields = [
+        (Refine::Local, LocalField::PerSample),
+        (Refine::Local, LocalField::PerIteration),
+        (Refine::Global, LocalField::PerSample),
+        (Refine::None, LocalField::PerSample),
+    ];
+    for (refine, field) in fields {
+        let g = run_on(DeviceChoice::Gpu, &cfg, refine, field, &demo);
+        let c = run_on(DeviceChoice::Cpu, &cfg, refine, field, &demo);
+        let refine = format!("{refine:?}/{field:?}");
         assert_eq!(g.counts, c.counts, "{refine:?}: stage counts");
         assert_eq!(g.pairs.len(), cfg.inference.n_pairs_out, "{refine:?}: {:?}", g.reason);
         for (i, (pg, pc)) in g.pairs.iter().zip(&c.pairs).enumerate() {

@@ -11,7 +11,8 @@
 //! contacts valid and some not, some pairs rejected, empty crops, ...).
 use partialbigrasp::backend::{Backend, CpuBackend, GpuBackend, PipeOp};
 use partialbigrasp::kernels::{
-    crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, gather_rows::GatherRowsParams,
+    crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, frame_points::FramePointsParams,
+    gather_rows::GatherRowsParams,
     mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pair_score::PairScoreParams, topk::TopKParams,
     unique::UniqueParams,
 };
@@ -690,5 +691,69 @@ fn final_pairs_matches_cpu() {
             exact(&format!("{what}: out"), &got_out, &want_out);
             exact(&format!("{what}: fscore"), &got_fs, &want_fs);
         }
+    }
+}
+
+// ---------------------------------------------------------------- frame_points
+
+fn frame_on<B: Side>(b: &B, p: FramePointsParams, poses: &[f32], crops: &[f32], pts: &[f32]) -> Vec<f32> {
+    let (po, cr, q) = (up(b, poses), up(b, crops), up(b, pts));
+    let out = b.out(p.out_len());
+    b.pipe(PipeOp::FramePoints { p, poses: &po, crops: &cr, pts: &q, out: &out }).unwrap();
+    rd(b, &out)
+}
+
+#[test]
+fn frame_points_matches_cpu_and_maps_the_mean_pose_to_the_canonical_crop_frame() {
+    let mut rng = SplitMix64::new(120);
+    let g = gpu_backend();
+    // (grasps, samples, gripper points): 41 × 13 × 105 = 55 965 points, not a multiple of 256
+    for &(u, s, nq) in &[(41usize, 13usize, 105usize), (3, 1, 7), (7, 29, 37)] {
+        let (d_crop, size) = (0.1f32, 0.24f32);
+        // the mean pose of each grasp, and its crop record: centre t + d_crop · approach (R's y column)
+        let means: Vec<Vec<f32>> = (0..u)
+            .map(|_| {
+                let t = [rng.next_f32(), rng.next_f32(), rng.next_f32()];
+                grasp_record(&mut rng, t, [0.0; 4])
+            })
+            .collect();
+        let crops: Vec<f32> = means
+            .iter()
+            .flat_map(|m| {
+                let c = [m[9] + d_crop * m[1], m[10] + d_crop * m[4], m[11] + d_crop * m[7]];
+                m[..9].iter().copied().chain(c).chain([size, 0.0, 0.0, 0.0]).collect::<Vec<f32>>()
+            })
+            .collect();
+        // samples: the mean itself (s = 0) and random poses near it
+        let poses: Vec<f32> = (0..u * s)
+            .flat_map(|e| {
+                let m = &means[e / s];
+                if e % s == 0 {
+                    m[..12].to_vec()
+                } else {
+                    let mut r = grasp_record(&mut rng, [0.0; 3], [0.0; 4])[..12].to_vec();
+                    for (k, v) in r[9..12].iter_mut().enumerate() {
+                        *v = m[9 + k] + 0.05 * (rng.next_f32() - 0.5);
+                    }
+                    r
+                }
+            })
+            .collect();
+        let pts: Vec<f32> = rand_vec(&mut rng, 3 * nq).iter().map(|v| 0.06 * v).collect();
+        let p = FramePointsParams { grasps: u as u32, samples: s as u32, nq: nq as u32, _pad: 0 };
+        let want = frame_on(&CpuBackend, p, &poses, &crops, &pts);
+        let what = format!("frame_points U {u} S {s} nq {nq}");
+        // analytic: a sample at its mean pose lands on the canonical crop-frame points (q − d_crop·y) / size
+        for uu in 0..u {
+            for j in 0..nq {
+                let o = 3 * ((uu * s) * nq + j);
+                let canon = [pts[3 * j] / size, (pts[3 * j + 1] - d_crop) / size, pts[3 * j + 2] / size];
+                for k in 0..3 {
+                    assert!((want[o + k] - canon[k]).abs() < 1e-5, "{what}: grasp {uu} point {j}: {} vs {}", want[o + k], canon[k]);
+                }
+            }
+        }
+        // rotation products and a division on both sides: float tolerance
+        close(&what, &frame_on(&g, p, &poses, &crops, &pts), &want);
     }
 }

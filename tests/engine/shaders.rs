@@ -207,6 +207,7 @@ fn params_structs_match_their_wgsl_mirror() {
     check!(c, Shader::MppiUpdate, mppi_update::MppiUpdateParams { grasps, samples, lambda, decay, floor, stride, _p1, _p2 });
     // WGSL numbers this struct's padding from 1, Rust from 0.
     check!(c, Shader::FinalPairs, final_pairs::FinalPairsParams { k, validate, max_outer, min_inner, max_width, grasps, _p1 = _p0, _p2 = _p1 });
+    check!(c, Shader::FramePoints, frame_points::FramePointsParams { grasps, samples, nq, _pad });
 
     // Every shader with a uniform Params struct has a check above.
     for s in Shader::ALL {

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use partialbigrasp::io::rgbd;
-use partialbigrasp::model::config::{InferenceConfig, Refine};
+use partialbigrasp::model::config::{InferenceConfig, LocalField, Refine};
 use partialbigrasp::{Config, DeviceChoice, Engine};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -12,6 +12,12 @@ pub enum Dev {
     Auto,
     Gpu,
     Cpu,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum LocalFieldArg {
+    PerSample,
+    PerIteration,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -32,6 +38,10 @@ pub struct Common {
     /// Refinement: local (the method), global decoder, or none.
     #[arg(long, value_enum)]
     pub refine: Option<RefineArg>,
+    /// Local refinement field: every sample re-encodes its crop (per-sample, the paper), or one
+    /// crop per grasp per iteration at the current mean (per-iteration, ~samples× fewer encodes).
+    #[arg(long, value_enum)]
+    pub local_field: Option<LocalFieldArg>,
     /// RNG seed (resampling, crops, MPPI).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -79,6 +89,12 @@ pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
             RefineArg::Local => Refine::Local,
             RefineArg::Global => Refine::Global,
             RefineArg::None => Refine::None,
+        };
+    }
+    if let Some(f) = c.local_field {
+        o.local_field = match f {
+            LocalFieldArg::PerSample => LocalField::PerSample,
+            LocalFieldArg::PerIteration => LocalField::PerIteration,
         };
     }
     if let Some(s) = c.seed {

@@ -12,7 +12,7 @@ use std::time::Instant;
 use clap::Args;
 use partialbigrasp::backend::Work;
 use partialbigrasp::gpu::Counts;
-use partialbigrasp::model::config::InferenceConfig;
+use partialbigrasp::model::config::{InferenceConfig, LocalField};
 use partialbigrasp::model::Weights;
 use partialbigrasp::{Config, DeviceChoice, Engine, GraspResult};
 use serde_json::{json, Value};
@@ -33,6 +33,10 @@ pub struct BenchArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Also time the refinement with the other `local_field` setting (same
+    /// scenes, timed engine) and report both side by side.
+    #[arg(long)]
+    pub compare_local_field: bool,
     #[command(flatten)]
     pub common: Common,
 }
@@ -116,6 +120,31 @@ fn stage_rows(timed: &Runs, untimed: &Runs, cpu: Option<&Runs>, work: &[(String,
         .collect()
 }
 
+/// Refinement wall time, device time and work for both `local_field` settings.
+fn compare_local_field(e: &Engine, cfg: &Config, w: &Weights, o: &InferenceConfig, pts: &[[f32; 3]], scenes: usize) -> anyhow::Result<Value> {
+    let mut rows = serde_json::Map::new();
+    for field in [LocalField::PerSample, LocalField::PerIteration] {
+        let of = InferenceConfig { local_field: field, ..o.clone() };
+        let runs = run(e, pts, &of, scenes, 0)?;
+        let work = stage_work(cfg, w, &of, &runs)?;
+        let i = runs[0].1.timings.iter().position(|(k, _)| k == "refinement").unwrap_or(2);
+        let wk = work.get(i).map(|x| x.1).unwrap_or_default();
+        let dev: Option<Vec<f64>> =
+            runs.iter().map(|(_, r)| r.device_times.as_ref().and_then(|d| d.iter().find(|(k, _)| k == "refinement").map(|e| e.1))).collect();
+        let name = format!("{field:?}");
+        rows.insert(
+            name,
+            json!({
+                "refinement_s": mean(runs.iter().map(|(_, r)| r.timings[i].1)), "refinement_device_s": dev.map(|v| mean(v.into_iter())),
+                "refinement_gflop": wk.flops / 1e9, "scene_s": mean(runs.iter().map(|(t, _)| *t)),
+                "refined_grasps": mean(runs.iter().map(|(_, r)| r.counts.refined_grasps as f64)),
+                "pairs": mean(runs.iter().map(|(_, r)| r.pairs.len() as f64)),
+            }),
+        );
+    }
+    Ok(Value::Object(rows))
+}
+
 fn latency(rs: &Runs) -> Value {
     let lat: Vec<f64> = rs.iter().map(|(t, _)| *t).collect();
     json!({"p50": pct(&lat, 0.5), "p95": pct(&lat, 0.95), "mean": mean(lat.iter().copied())})
@@ -152,6 +181,18 @@ fn print_table(doc: &Value) {
         f(&doc["mppi_samples_per_s"], 0),
         f(&doc["timed_latency_s"]["mean"], 3)
     );
+    if let Some(m) = doc["local_field_comparison"].as_object() {
+        for (k, v) in m {
+            println!(
+                "local_field {k}: refinement {} s ({} s on the device), {} GFLOP, scene {} s, {} pairs",
+                f(&v["refinement_s"], 3),
+                f(&v["refinement_device_s"], 3),
+                f(&v["refinement_gflop"], 2),
+                f(&v["scene_s"], 3),
+                f(&v["pairs"], 1)
+            );
+        }
+    }
     if let Some(c) = doc["cpu_reference"]["mean_s"].as_f64() {
         println!("CPU reference path: {c:.3} s/scene = {}× the device", f(&doc["cpu_reference"]["cpu_over_device"], 2));
     }
@@ -175,6 +216,7 @@ pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
         None
     };
     let work = stage_work(&cfg, &w, &o, &timed)?;
+    let field_cmp = if a.compare_local_field { Some(compare_local_field(&timed_engine, &cfg, &w, &o, &pts, a.scenes.max(1))?) } else { None };
     let total: f64 = untimed.iter().map(|(t, _)| *t).sum();
     let samples: usize = untimed.iter().map(|(_, r)| r.mppi_samples).sum();
     let cpu_mean = cpu.as_ref().map(|c| mean(c.iter().map(|(t, _)| *t)));
@@ -193,6 +235,8 @@ pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
         "mppi_samples_per_s": samples as f64 / total,
         "per_scene": {"dispatches": whole(|c| c.dispatches), "submits": whole(|c| c.submits), "host_waits": whole(|c| c.host_waits)},
         "stages": stage_rows(&timed, &untimed, cpu.as_ref(), &work),
+        "local_field": format!("{:?}", o.local_field),
+        "local_field_comparison": field_cmp,
         "cpu_reference": cpu_mean.map(|c| json!({"scenes": a.cpu_scenes, "mean_s": c, "cpu_over_device": c / (total / untimed.len() as f64)})),
         "timing_note": "stage seconds: timed engine (submit + wait at each stage boundary, timestamps per compute pass); latency and per-scene counters: untimed engine (waits only to read back)",
     });
