@@ -25,6 +25,14 @@ pub struct MppiCostParams {
     pub w_contact: f32,
     /// Weight of |xi|^2.
     pub w_reg: f32,
+    /// Outer points in the collision term (the mean of the `k_outer` largest; 1 = the max).
+    pub k_outer: u32,
+    /// Weight of the collision term (0: the paper's cost).
+    pub w_collide: f32,
+    /// Padding.
+    pub _p0: u32,
+    /// Padding.
+    pub _p1: u32,
 }
 
 impl Contract for MppiCostParams {
@@ -34,6 +42,6 @@ impl Contract for MppiCostParams {
         groups_1d(self.crops as usize, 64)
     }
     fn work(&self) -> Work {
-        Work::new(f(self.crops) * f(self.n_inner * self.n_inner + 10 * (self.n_outer + self.n_inner)), f(self.crops * (self.n_outer + self.n_inner + 10)))
+        Work::new(f(self.crops) * f(self.n_inner * self.n_inner + self.n_outer * self.n_outer + 10 * (self.n_outer + self.n_inner)), f(self.crops * (self.n_outer + self.n_inner + 10)))
     }
 }

@@ -15,6 +15,14 @@ pub fn forward(p: &MppiCostParams, logits: &[f32], xi: &[f32], cost: &mut [f32])
         let inner: Vec<f32> = l[no..].iter().map(|&v| occ(v)).collect();
         let sum_o: f32 = outer.iter().sum();
         let max_o = outer.iter().fold(0f32, |a, &b| a.max(b));
+        let mut top_o = 0f32;
+        for (a, &oa) in outer.iter().enumerate() {
+            let rank = outer.iter().enumerate().filter(|&(c, &oc)| oc > oa || (oc == oa && c < a)).count();
+            if rank < p.k_outer as usize {
+                top_o += oa;
+            }
+        }
+        top_o /= (p.k_outer as usize).min(no).max(1) as f32;
         let max_i = inner.iter().fold(0f32, |a, &b| a.max(b));
         let mut kth = 0.0;
         for (a, &oa) in inner.iter().enumerate() {
@@ -24,7 +32,7 @@ pub fn forward(p: &MppiCostParams, logits: &[f32], xi: &[f32], cost: &mut [f32])
             }
         }
         let x2: f32 = xi[6 * g..6 * g + 6].iter().map(|v| v * v).sum();
-        cost[4 * g] = p.w_free * sum_o / no.max(1) as f32 + p.w_contact * (1.0 - kth) + p.w_reg * x2;
+        cost[4 * g] = p.w_free * sum_o / no.max(1) as f32 + p.w_collide * top_o + p.w_contact * (1.0 - kth) + p.w_reg * x2;
         cost[4 * g + 1] = max_o;
         cost[4 * g + 2] = max_i;
         cost[4 * g + 3] = kth;

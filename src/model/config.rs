@@ -165,6 +165,11 @@ pub struct InferenceConfig {
     pub w_contact: f32,
     /// Cost weight of |ξ|².
     pub w_reg: f32,
+    /// Cost weight of the collision term: the mean occupancy of the `k_outer`
+    /// most occupied outer points (0 = off, the paper's cost).
+    pub w_collide: f32,
+    /// Outer points in the collision term (1 = the max).
+    pub k_outer: usize,
     /// MPPI temperature λ.
     pub lambda: f32,
     /// Covariance decay per iteration.
@@ -195,6 +200,8 @@ impl Default for InferenceConfig {
             w_free: 1.0,
             w_contact: 1.0,
             w_reg: 1.0,
+            w_collide: 0.0,
+            k_outer: 1,
             lambda: 0.05,
             sigma_decay: 0.9,
             max_outer_occ: 0.2,

@@ -141,6 +141,10 @@ impl<B: Backend> Mppi<'_, B> {
             w_free: self.o.w_free,
             w_contact: self.o.w_contact,
             w_reg: self.o.w_reg,
+            k_outer: self.o.k_outer.max(1) as u32,
+            w_collide: self.o.w_collide,
+            _p0: 0,
+            _p1: 0,
         }
     }
 

@@ -552,9 +552,19 @@ fn mppi_cost_matches_cpu() {
             w_free: 1.3,
             w_contact: 0.7,
             w_reg: 0.5,
+            // the collision term: the mean of the k_outer most occupied outer points
+            // (1 = max; more than n_outer = all of them)
+            k_outer: [1, 3, 50][no % 3],
+            w_collide: 0.9,
+            _p0: 0,
+            _p1: 0,
         };
         let want = cost_on(&CpuBackend, p, all, &chunks, &logits, &xi);
-        let what = format!("mppi_cost all {all} chunks {chunks:?} no {no} ni {ni} k_top {k_top}");
+        // analytic: with only the collision term and k_outer = 1, J is the max outer occupancy
+        let only = MppiCostParams { w_free: 0.0, w_contact: 0.0, w_reg: 0.0, k_outer: 1, w_collide: 1.0, ..p };
+        let max_only = cost_on(&CpuBackend, only, all, &chunks, &logits, &xi);
+        assert!(max_only.chunks(4).all(|c| c[0] == c[1]), "mppi_cost: the collision term with k_outer = 1 is the max outer occupancy");
+        let what = format!("mppi_cost all {all} chunks {chunks:?} no {no} ni {ni} k_top {k_top} k_outer {}", p.k_outer);
         for c in want.chunks(4) {
             assert!(c[3] > 0.0 && c[3] <= c[2] && c[1] > 0.0, "{what}: kth / max occupancies {c:?}");
         }

@@ -188,6 +188,7 @@ fn eval_view(
 ) -> Result<ViewRecord> {
     let t0 = Instant::now();
     let mut occ = Vec::new();
+    let mut cost = Vec::new();
     let (pairs, timings, reason, dev): (Vec<(f32, Mat4, Mat4)>, _, _, String) = match engine {
         Some(e) => {
             let r = e.grasp(cloud, opts)?;
@@ -197,6 +198,7 @@ fn eval_view(
                 .iter()
                 .map(|p| [p.a.max_outer_occupancy, p.a.max_inner_occupancy, p.b.max_outer_occupancy, p.b.max_inner_occupancy])
                 .collect();
+            cost = r.pairs.iter().map(|p| [p.a.cost_before, p.a.cost_after, p.b.cost_before, p.b.cost_after]).collect();
             (p, r.timings.clone(), r.reason.clone(), r.device.clone())
         }
         None if labels.is_some() => {
@@ -214,6 +216,9 @@ fn eval_view(
     let (mut recs, n_enclosed, n_positive) = score_pairs(obj, sim, &pairs, gs_pairs, sim_cfg);
     for (r, o) in recs.iter_mut().zip(occ) {
         r.occ = Some(o);
+    }
+    for (r, c) in recs.iter_mut().zip(cost) {
+        r.cost = Some(c);
     }
     Ok(ViewRecord {
         method: name.to_string(),

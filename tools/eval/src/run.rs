@@ -37,6 +37,11 @@ pub struct PairRecord {
     /// `sweep` re-applies thresholds from them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub occ: Option<[f32; 4]>,
+    /// The engine's refinement cost J before and after, of grasp A then of
+    /// grasp B (model runs only); "after" is always scored in a crop re-encoded
+    /// at the final pose, whatever `local_field` the refinement used.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cost: Option<[f32; 4]>,
 }
 
 /// One evaluated view.
@@ -117,7 +122,7 @@ pub fn score_pairs(
         } else {
             (None, None, None)
         };
-        out.push(PairRecord { score, a: to_row_major(a), b: to_row_major(b), outcome, gs, rise, tilt, occ: None });
+        out.push(PairRecord { score, a: to_row_major(a), b: to_row_major(b), outcome, gs, rise, tilt, occ: None, cost: None });
     }
     let (enc, tot) = coverage(obj, &valid);
     (out, enc, tot)
