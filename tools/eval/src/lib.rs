@@ -6,11 +6,13 @@
 //! Modules: [`data`] reads the generator's files; [`score`] FC / PC /
 //! coverage; [`sim`] the rapier3d lift-and-hold trial (GS%); [`baseline`]
 //! antipodal sampling on the partial cloud; [`run`] the per-view records
-//! (JSONL); [`report`] the tables; [`sweep`] offline re-validation over a threshold grid;
+//! (JSONL); [`ceiling`] every candidate pair on the true object against the
+//! critic's ranking; [`report`] the tables; [`sweep`] offline re-validation over a threshold grid;
 //! [`draw`] the pictures.
 #![warn(missing_docs)]
 
 pub mod baseline;
+pub mod ceiling;
 pub mod data;
 pub mod draw;
 pub mod report;

@@ -15,7 +15,7 @@ use partialbigrasp_eval::baseline::{baseline_pairs, BaselineConfig};
 use partialbigrasp_eval::data::{Dataset, Object, View};
 use partialbigrasp_eval::run::{append, done_keys, read_records, score_pairs, sim_object, ViewRecord};
 use partialbigrasp_eval::sim::{SimConfig, SimObject};
-use partialbigrasp_eval::{report, sweep};
+use partialbigrasp_eval::{ceiling, report, sweep};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -97,6 +97,35 @@ enum Cmd {
         /// Output JSONL.
         #[arg(long)]
         out: PathBuf,
+    },
+    /// The pairing ceiling: every pair of each view's candidate grasps (refine none,
+    /// validation off, all pairs kept) scored on the true object, against the
+    /// critic's ranking (appends to --out, skips views already there; prints the table).
+    Ceiling {
+        #[arg(long, default_value = "/work/data/partialbigrasp-v1")]
+        data: PathBuf,
+        #[arg(long, default_value = "test")]
+        split: String,
+        /// Model directory.
+        #[arg(long, default_value = "weights/default")]
+        model: PathBuf,
+        #[arg(long, value_enum, default_value = "cpu")]
+        device: DeviceArg,
+        /// Views per object (the first N; default all).
+        #[arg(long)]
+        views_per_object: Option<usize>,
+        /// At most this many objects (0 = all).
+        #[arg(long, default_value_t = 0)]
+        limit: usize,
+        /// Skip the split's first N objects.
+        #[arg(long, default_value_t = 0)]
+        offset: usize,
+        /// Output JSONL (one record per view).
+        #[arg(long)]
+        out: PathBuf,
+        /// Other JSONL files to include in the printed table (parallel slices).
+        #[arg(long, num_args = 0..)]
+        with: Vec<PathBuf>,
     },
     /// Aggregate JSONL runs into tables (markdown + JSON).
     Table {
@@ -399,6 +428,16 @@ fn main() -> Result<()> {
             }
             Ok(())
         }
+        Cmd::Ceiling { data, split, model, device, views_per_object, limit, offset, out, with } => {
+            ceiling(&data, &split, &model, device, views_per_object, limit, offset, &out)?;
+            let mut views = Vec::new();
+            for f in std::iter::once(&out).chain(&with) {
+                let text = std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?;
+                views.extend(text.lines().filter_map(|l| serde_json::from_str::<ceiling::CeilingView>(l).ok()));
+            }
+            print!("{}", ceiling::table(&views));
+            Ok(())
+        }
         Cmd::Table { runs, out, note, title, views_per_object, common } => {
             let mut recs = Vec::new();
             for r in &runs {
@@ -460,4 +499,69 @@ fn main() -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// `ceiling`: every candidate pair of every view, scored on the true object.
+#[allow(clippy::too_many_arguments)]
+fn ceiling(
+    data: &std::path::Path,
+    split: &str,
+    model: &std::path::Path,
+    device: DeviceArg,
+    views_per_object: Option<usize>,
+    limit: usize,
+    offset: usize,
+    out: &std::path::Path,
+) -> Result<()> {
+    let ds = Dataset::open(data)?;
+    let mut ids = ds.split(split)?;
+    ids.drain(..offset.min(ids.len()));
+    if limit > 0 {
+        ids.truncate(limit);
+    }
+    let nv = views_per_object.unwrap_or(ds.views_per_object()).min(ds.views_per_object());
+    let (engine, opts) = load_engine(Method::Model, model, device, RefineArg::None)?;
+    let (Some(engine), Some(mut o)) = (engine, opts) else { bail!("the ceiling needs a model") };
+    let all = o.n_candidates * (o.n_candidates - 1) / 2;
+    o.k_pairs = all;
+    o.n_pairs_out = all;
+    o.max_outer_occ = f32::INFINITY;
+    o.min_inner_occ = f32::NEG_INFINITY;
+    let mut done = std::collections::HashSet::new();
+    if let Ok(text) = std::fs::read_to_string(out) {
+        for v in text.lines().filter_map(|l| serde_json::from_str::<ceiling::CeilingView>(l).ok()) {
+            done.insert((v.object, v.view));
+        }
+    }
+    let t0 = Instant::now();
+    for id in &ids {
+        let obj = ds.object(id)?;
+        for v in 0..nv {
+            if done.contains(&(id.clone(), v)) {
+                continue;
+            }
+            let view = View::load(&ds.root.join("objects").join(id), v)?;
+            let r = engine.grasp(&view.cloud, Some(&o))?;
+            let pairs: Vec<(f32, Mat4, Mat4)> = r.pairs.iter().map(|p| (p.score, from_row_major(p.a.pose), from_row_major(p.b.pose))).collect();
+            let c = ceiling::ceiling_view(&obj, v, &pairs);
+            eprintln!(
+                "{id} ({}) view {v}: {} grasps, {} close, {} pairs, {} FC, critic p@100 {:.2}, best {:.2} (elapsed {:.0} s)",
+                c.category,
+                c.grasps,
+                c.closed,
+                c.pairs,
+                c.fc,
+                c.critic_p100,
+                c.best_p100,
+                t0.elapsed().as_secs_f64()
+            );
+            if let Some(d) = out.parent() {
+                std::fs::create_dir_all(d)?;
+            }
+            use std::io::Write;
+            let mut f = std::fs::OpenOptions::new().create(true).append(true).open(out)?;
+            writeln!(f, "{}", serde_json::to_string(&c)?)?;
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,162 @@
+//! The pairing ceiling (issue 10): every pair of a view's candidate grasps,
+//! scored on the true object, against the critic's ranking of the same pairs.
+//!
+//! The engine runs with `refine = none`, validation off and every candidate
+//! pair kept (`k_pairs = n_pairs_out = K(K−1)/2`), so what comes back is each
+//! pair of the (up to) 200 FPS candidates that is ≥ `min_pair_distance` apart,
+//! with the critic's score. Each distinct grasp is closed on the exact solid
+//! and collision-checked once; each pair of closing grasps goes through the
+//! dataset's force test. Per view this gives how many candidates close on the
+//! object at all, how many pairs are force-closed (and collision-free), the FC
+//! share the best possible top-100 would reach, and the critic's AP and
+//! precision@100 on this view.
+use std::collections::HashMap;
+
+use glam::{DVec3, Mat4, Vec3};
+use partialbigrasp_data::force::{force_test, Contact};
+use partialbigrasp_data::grasps::{close_on, gripper_collides, swept_boxes};
+use serde::{Deserialize, Serialize};
+
+use crate::data::Object;
+
+/// Pairs in the ranking the tables report (the paper's top 100).
+pub const TOP: usize = 100;
+
+/// One view's ceiling.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct CeilingView {
+    /// Object id.
+    pub object: String,
+    /// Category.
+    pub category: String,
+    /// View index.
+    pub view: usize,
+    /// Distinct candidate grasps in the pairs.
+    pub grasps: usize,
+    /// Grasps whose both fingers touch the object when closed.
+    pub closed: usize,
+    /// Grasps whose open gripper does not intersect the object.
+    pub collision_free: usize,
+    /// Grasps that close and are collision-free.
+    pub closed_free: usize,
+    /// Candidate pairs scored.
+    pub pairs: usize,
+    /// Force-closed pairs.
+    pub fc: usize,
+    /// Force-closed pairs with neither gripper colliding.
+    pub fc_free: usize,
+    /// FC share of the critic's top-100 (precision@100).
+    pub critic_p100: f64,
+    /// Share of FC ∧ collision-free pairs in the critic's top 100.
+    pub critic_p100_free: f64,
+    /// Average precision of the critic's ranking for FC (None without an FC pair).
+    pub critic_ap: Option<f64>,
+    /// FC share a perfect ranking's top 100 would reach: min(FC, 100) / min(pairs, 100).
+    pub best_p100: f64,
+}
+
+/// Close one grasp on the solid: (contacts, normals) or None; collision.
+type GraspOutcome = (Option<([Vec3; 2], [Vec3; 2])>, bool);
+
+fn key(m: &Mat4) -> [u32; 16] {
+    m.to_cols_array().map(f32::to_bits)
+}
+
+/// Average precision of `ranked` labels (best first); None when no positive.
+pub fn average_precision(ranked: &[bool]) -> Option<f64> {
+    let (mut hits, mut sum) = (0usize, 0.0);
+    for (i, &y) in ranked.iter().enumerate() {
+        if y {
+            hits += 1;
+            sum += hits as f64 / (i + 1) as f64;
+        }
+    }
+    (hits > 0).then(|| sum / hits as f64)
+}
+
+/// Score every pair `(critic score, A, B)` of one view on the true object.
+pub fn ceiling_view(obj: &Object, view: usize, pairs: &[(f32, Mat4, Mat4)]) -> CeilingView {
+    let boxes = swept_boxes(&obj.gripper, 0.0);
+    let mut grasps: HashMap<[u32; 16], GraspOutcome> = HashMap::new();
+    let mut outcome = |m: &Mat4| -> GraspOutcome {
+        *grasps.entry(key(m)).or_insert_with(|| (close_on(&obj.solid, *m, &obj.gripper), gripper_collides(&obj.solid, &boxes, *m, false)))
+    };
+    let mut labels: Vec<(f32, bool, bool)> = Vec::with_capacity(pairs.len());
+    for (score, a, b) in pairs {
+        let ((ca, pa), (cb, pb)) = (outcome(a), outcome(b));
+        let fc = match (ca, cb) {
+            (Some((pa_, na)), Some((pb_, nb))) => {
+                let c = |p: Vec3, n: Vec3| Contact { p: p.as_dvec3(), n: n.as_dvec3() };
+                let contacts = [c(pa_[0], na[0]), c(pa_[1], na[1]), c(pb_[0], nb[0]), c(pb_[1], nb[1])];
+                force_test(&contacts, DVec3::from(obj.com.as_dvec3()), obj.mass as f64, &obj.force).pass
+            }
+            _ => false,
+        };
+        labels.push((*score, fc, fc && !pa && !pb));
+    }
+    labels.sort_by(|x, y| y.0.total_cmp(&x.0));
+    let top = labels.len().min(TOP);
+    let fc = labels.iter().filter(|l| l.1).count();
+    let share = |n: usize| if top == 0 { 0.0 } else { n as f64 / top as f64 };
+    let ranked: Vec<bool> = labels.iter().map(|l| l.1).collect();
+    let outcomes: Vec<&GraspOutcome> = grasps.values().collect();
+    CeilingView {
+        object: obj.id.clone(),
+        category: obj.category.clone(),
+        view,
+        grasps: outcomes.len(),
+        closed: outcomes.iter().filter(|o| o.0.is_some()).count(),
+        collision_free: outcomes.iter().filter(|o| !o.1).count(),
+        closed_free: outcomes.iter().filter(|o| o.0.is_some() && !o.1).count(),
+        pairs: labels.len(),
+        fc,
+        fc_free: labels.iter().filter(|l| l.2).count(),
+        critic_p100: share(labels[..top].iter().filter(|l| l.1).count()),
+        critic_p100_free: share(labels[..top].iter().filter(|l| l.2).count()),
+        critic_ap: average_precision(&ranked),
+        best_p100: share(fc.min(top)),
+    }
+}
+
+/// The ceiling table over views (markdown), pooled and per category.
+pub fn table(views: &[CeilingView]) -> String {
+    let mut by_cat: Vec<(String, Vec<&CeilingView>)> = Vec::new();
+    for v in views {
+        match by_cat.iter_mut().find(|(c, _)| *c == v.category) {
+            Some(e) => e.1.push(v),
+            None => by_cat.push((v.category.clone(), vec![v])),
+        }
+    }
+    by_cat.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut s = String::from(
+        "| subset | views | candidate grasps | close on the object % | collision-free % | close ∧ collision-free % | candidate pairs | FC pairs | FC ∧ collision-free pairs | views with an FC pair | best possible top-100 FC % | critic top-100 FC % | critic top-100 FC ∧ ¬PC % | critic per-view AP (views with FC) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut row = |name: &str, vs: &[&CeilingView]| {
+        let sum = |f: fn(&CeilingView) -> usize| vs.iter().map(|v| f(v)).sum::<usize>();
+        let g = sum(|v| v.grasps).max(1) as f64;
+        let mean = |f: fn(&CeilingView) -> f64| 100.0 * vs.iter().map(|v| f(v)).sum::<f64>() / vs.len().max(1) as f64;
+        let aps: Vec<f64> = vs.iter().filter_map(|v| v.critic_ap).collect();
+        let ap = if aps.is_empty() { "—".to_string() } else { format!("{:.3} ({})", aps.iter().sum::<f64>() / aps.len() as f64, aps.len()) };
+        s.push_str(&format!(
+            "| {name} | {} | {} | {:.1} | {:.1} | {:.1} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {ap} |\n",
+            vs.len(),
+            sum(|v| v.grasps),
+            100.0 * sum(|v| v.closed) as f64 / g,
+            100.0 * sum(|v| v.collision_free) as f64 / g,
+            100.0 * sum(|v| v.closed_free) as f64 / g,
+            sum(|v| v.pairs),
+            sum(|v| v.fc),
+            sum(|v| v.fc_free),
+            vs.iter().filter(|v| v.fc > 0).count(),
+            mean(|v| v.best_p100),
+            mean(|v| v.critic_p100),
+            mean(|v| v.critic_p100_free),
+        ));
+    };
+    let all: Vec<&CeilingView> = views.iter().collect();
+    row("all", &all);
+    for (c, vs) in &by_cat {
+        row(c, vs);
+    }
+    s
+}
