@@ -188,4 +188,3 @@ impl Backend for CpuBackend {
         Ok(())
     }
 }
-

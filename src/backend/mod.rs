@@ -16,19 +16,18 @@ pub use cpu::{CpuBackend, CpuTensor};
 pub use gpu::GpuBackend;
 
 pub use crate::contract::Work;
-use crate::error::Result;
-use crate::gpu::Counts;
 use crate::contract::{
     concat::ConcatParams, conv2d::Conv2dParams, conv_transpose::ConvTransposeParams, critic_pairs::CriticPairsParams,
     grasp_pose::GraspPoseParams, linear::LinearParams, local_residual::LocalResidualParams, max_pool::MaxPoolParams,
-    plane_index::PlaneIndexParams, pose_points::PosePointsParams, triplane_query::TriplaneQueryParams,
-    vn_linear::VnLinearParams,
+    plane_index::PlaneIndexParams, pose_points::PosePointsParams, triplane_query::TriplaneQueryParams, vn_linear::VnLinearParams,
 };
 use crate::contract::{
-    crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, frame_points::FramePointsParams, gather_rows::GatherRowsParams,
-    mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pair_score::PairScoreParams, topk::TopKParams,
-    unique::UniqueParams,
+    crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, frame_points::FramePointsParams,
+    gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
+    pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams,
 };
+use crate::error::Result;
+use crate::gpu::Counts;
 
 /// A pipeline kernel with its params and buffers (shader order), for
 /// [`Backend::pipe`]. Outputs are written in place into buffers the caller
@@ -143,7 +142,6 @@ pub trait Backend {
         None
     }
 }
-
 
 impl<T> PipeOp<'_, T> {
     /// FLOPs and bytes of the op, from its kernel's contract.

@@ -42,6 +42,9 @@ impl Contract for MppiCostParams {
         groups_1d(self.crops as usize, 64)
     }
     fn work(&self) -> Work {
-        Work::new(f(self.crops) * f(self.n_inner * self.n_inner + self.n_outer * self.n_outer + 10 * (self.n_outer + self.n_inner)), f(self.crops * (self.n_outer + self.n_inner + 10)))
+        Work::new(
+            f(self.crops) * f(self.n_inner * self.n_inner + self.n_outer * self.n_outer + 10 * (self.n_outer + self.n_inner)),
+            f(self.crops * (self.n_outer + self.n_inner + 10)),
+        )
     }
 }

@@ -61,7 +61,8 @@ impl std::fmt::Debug for GpuTensor {
     }
 }
 
-pub(crate) const USAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_SRC).union(wgpu::BufferUsages::COPY_DST);
+pub(crate) const USAGE: wgpu::BufferUsages =
+    wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_SRC).union(wgpu::BufferUsages::COPY_DST);
 
 impl GpuContext {
     pub(crate) fn check_size(&self, len: usize) -> Result<u64, GpuError> {

@@ -8,5 +8,5 @@ pub mod stream;
 
 pub use crate::contract::split_groups;
 pub use buffer::GpuTensor;
-pub use stream::Stream;
 pub use context::{list_adapters, AdapterSummary, Counts, GpuContext};
+pub use stream::Stream;

@@ -5,10 +5,9 @@
 
 use std::collections::HashMap;
 
-use crate::backend::Backend;
 use super::config::{Config, NetConfig};
 use super::weights::Weights;
-use crate::error::Result;
+use crate::backend::Backend;
 use crate::contract::{
     concat::ConcatParams,
     conv2d::Conv2dParams,
@@ -24,6 +23,7 @@ use crate::contract::{
     triplane_query::TriplaneQueryParams,
     vn_linear::VnLinearParams,
 };
+use crate::error::Result;
 
 /// Weights resident on a backend, plus the config.
 pub struct Net<B: Backend> {

@@ -32,10 +32,10 @@ pub use result::{Grasp, GraspPair, GraspResult, StageCounts};
 use std::path::Path;
 use std::sync::Arc;
 
+use crate::backend::{CountBackend, CpuBackend, GpuBackend, Work};
 use crate::error::{Error, ModelError, Result};
 use crate::gpu::GpuContext;
 use crate::model::config::InferenceConfig;
-use crate::backend::{CountBackend, CpuBackend, GpuBackend, Work};
 use crate::model::{Config, Net, Weights};
 
 /// Which device the engine should use.

@@ -11,8 +11,8 @@ use super::pairs::TopPairs;
 use crate::backend::{Backend, PipeOp};
 use crate::contract::layout::sample_mode;
 use crate::contract::{
-    crop::CropParams, frame_points::FramePointsParams, gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
-    pose_points::PosePointsParams,
+    crop::CropParams, frame_points::FramePointsParams, gather_rows::GatherRowsParams, mppi_cost::MppiCostParams,
+    mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pose_points::PosePointsParams,
 };
 use crate::error::Result;
 use crate::model::config::{InferenceConfig, LocalField, Refine};
@@ -106,7 +106,16 @@ impl<B: Backend> Mppi<'_, B> {
             crop_size: local.crop_size,
             _pad: 0,
         };
-        b.pipe(PipeOp::MppiSample { p, base: self.base, mu: &self.mu, sigma: &self.sigma, stats: self.stats, xi: &xi, pose: &poses, crop: &crops })?;
+        b.pipe(PipeOp::MppiSample {
+            p,
+            base: self.base,
+            mu: &self.mu,
+            sigma: &self.sigma,
+            stats: self.stats,
+            xi: &xi,
+            pose: &poses,
+            crop: &crops,
+        })?;
         Ok((xi, poses, crops))
     }
 
@@ -117,7 +126,16 @@ impl<B: Backend> Mppi<'_, B> {
         let (nl, n) = (self.net.cfg.local.n_local, self.enc.n);
         let (pts, counts, rec, scratch) = (b.alloc(n_crops * nl * 3)?, b.alloc(n_crops)?, b.alloc(n_crops * 16)?, b.alloc(n_crops * n)?);
         let p = CropParams { n: n as u32, n_local: nl as u32, first: 0, seed: self.seed };
-        b.pipe(PipeOp::Crop { p, crops: n_crops, cloud: &self.enc.cloud, rec: crops, scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec })?;
+        b.pipe(PipeOp::Crop {
+            p,
+            crops: n_crops,
+            cloud: &self.enc.cloud,
+            rec: crops,
+            scratch: &scratch,
+            pts: &pts,
+            counts: &counts,
+            rec_out: &rec,
+        })?;
         self.net.local_encode(&pts, n_crops, &rec, &self.enc.scene, &self.enc.planes, Some(&counts))
     }
 
@@ -167,7 +185,16 @@ impl<B: Backend> Mppi<'_, B> {
             let cn = self.fixed.crop_chunk.min(c - start);
             let (pts, counts, rec, scratch) = (b.alloc(cn * nl * 3)?, b.alloc(cn)?, b.alloc(cn * 16)?, b.alloc(cn * n)?);
             let p = CropParams { n: n as u32, n_local: nl as u32, first: start as u32, seed: self.seed };
-            b.pipe(PipeOp::Crop { p, crops: cn, cloud: &self.enc.cloud, rec: crops, scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec })?;
+            b.pipe(PipeOp::Crop {
+                p,
+                crops: cn,
+                cloud: &self.enc.cloud,
+                rec: crops,
+                scratch: &scratch,
+                pts: &pts,
+                counts: &counts,
+                rec_out: &rec,
+            })?;
             let post = self.net.local_encode(&pts, cn, &rec, &self.enc.scene, &self.enc.planes, Some(&counts))?;
             let logits = self.net.decode(Family::Local, &post, &self.fixed.local_q, cn, nq)?;
             b.pipe(PipeOp::MppiCost { p: self.cost_params(cn, start), logits: &logits, xi, cost })?;

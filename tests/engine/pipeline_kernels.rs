@@ -12,9 +12,8 @@
 use partialbigrasp::backend::{Backend, CpuBackend, GpuBackend, PipeOp};
 use partialbigrasp::kernels::{
     crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, frame_points::FramePointsParams,
-    gather_rows::GatherRowsParams,
-    mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pair_score::PairScoreParams, topk::TopKParams,
-    unique::UniqueParams,
+    gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
+    pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams,
 };
 use partialbigrasp::model::rng::SplitMix64;
 
@@ -589,7 +588,9 @@ fn mppi_update_matches_cpu() {
     let g = gpu_backend();
     // (slots U, samples S, stride T ≥ S (0 = S), used slots, lambda); U = 67 spans two
     // workgroups of 64; a stride reads the first S of every T samples (the folded first iteration)
-    for &(u, s, t, used, lambda) in &[(37usize, 29usize, 0usize, 30usize, 0.3f32), (67, 7, 0, 67, 1.0), (5, 203, 0, 3, 0.05), (41, 12, 13, 40, 0.05)] {
+    for &(u, s, t, used, lambda) in
+        &[(37usize, 29usize, 0usize, 30usize, 0.3f32), (67, 7, 0, 67, 1.0), (5, 203, 0, 3, 0.05), (41, 12, 13, 40, 0.05)]
+    {
         let n = u * t.max(s);
         let cost: Vec<f32> = (0..4 * n).map(|i| if i % 4 == 0 { 2.0 * rng.next_f32() } else { rng.next_f32() }).collect();
         let xi: Vec<f32> = rand_vec(&mut rng, 6 * n).iter().map(|v| 0.1 * v).collect();
@@ -597,7 +598,15 @@ fn mppi_update_matches_cpu() {
         stats[3] = used as f32;
         let mu0: Vec<f32> = rand_vec(&mut rng, 6 * u);
         let sigma0: Vec<f32> = (0..u).flat_map(|_| spd6(&mut rng, 0.01, 1e-4)).collect();
-        let p = MppiUpdateParams { grasps: u as u32, samples: s as u32, lambda, decay: 0.9, floor: 1e-4, stride: t as u32, ..Default::default() };
+        let p = MppiUpdateParams {
+            grasps: u as u32,
+            samples: s as u32,
+            lambda,
+            decay: 0.9,
+            floor: 1e-4,
+            stride: t as u32,
+            ..Default::default()
+        };
         let [want_mu, want_sg] = update_on(&CpuBackend, p, &cost, &xi, &stats, &mu0, &sigma0);
         let what = format!("mppi_update U {u} S {s} T {t} used {used} lambda {lambda}");
         if t > s {

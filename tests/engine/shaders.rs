@@ -203,7 +203,11 @@ fn params_structs_match_their_wgsl_mirror() {
     check!(c, Shader::MppiSample, mppi_sample::MppiSampleParams { grasps, samples, iter, seed, mode, d_crop, crop_size, _pad });
     check!(c, Shader::Crop, crop::CropParams { n, n_local, first, seed });
     check!(c, Shader::CropMask, crop_mask::CropMaskParams { crops, per, _p0, _p1 });
-    check!(c, Shader::MppiCost, mppi_cost::MppiCostParams { crops, first, n_outer, n_inner, k_top, w_free, w_contact, w_reg, k_outer, w_collide, _p0, _p1 });
+    check!(
+        c,
+        Shader::MppiCost,
+        mppi_cost::MppiCostParams { crops, first, n_outer, n_inner, k_top, w_free, w_contact, w_reg, k_outer, w_collide, _p0, _p1 }
+    );
     check!(c, Shader::MppiUpdate, mppi_update::MppiUpdateParams { grasps, samples, lambda, decay, floor, stride, _p1, _p2 });
     // WGSL numbers this struct's padding from 1, Rust from 0.
     check!(c, Shader::FinalPairs, final_pairs::FinalPairsParams { k, validate, max_outer, min_inner, max_width, grasps, _p1 = _p0, _p2 = _p1 });

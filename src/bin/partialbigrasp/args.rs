@@ -157,4 +157,3 @@ pub fn demo_cloud() -> anyhow::Result<(Vec<[f32; 3]>, String)> {
     let c = rgbd::cloud_from_rgbd(&d.join("depth.png"), Some(&d.join("mask.png")), &d.join("camera.json"))?;
     Ok((c, format!("demo: {}", d.display())))
 }
-

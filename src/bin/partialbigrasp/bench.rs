@@ -86,10 +86,8 @@ fn stage_work(cfg: &Config, w: &Weights, o: &InferenceConfig, runs: &Runs) -> an
 
 /// Mean counters of stage `name` over the untimed scenes.
 fn stage_counts(runs: &Runs, name: &str) -> Option<Value> {
-    let per: Option<Vec<Counts>> = runs
-        .iter()
-        .map(|(_, r)| r.dispatch.as_ref().and_then(|d| d.iter().find(|(k, _)| k == name).map(|e| e.1)))
-        .collect();
+    let per: Option<Vec<Counts>> =
+        runs.iter().map(|(_, r)| r.dispatch.as_ref().and_then(|d| d.iter().find(|(k, _)| k == name).map(|e| e.1))).collect();
     let per = per?;
     let m = |f: fn(&Counts) -> usize| mean(per.iter().map(|c| f(c) as f64));
     Some(json!({"dispatches": m(|c| c.dispatches), "submits": m(|c| c.submits), "host_waits": m(|c| c.host_waits)}))
@@ -106,10 +104,8 @@ fn stage_rows(timed: &Runs, untimed: &Runs, cpu: Option<&Runs>, work: &[(String,
         .map(|(i, name)| {
             let t = secs(timed, i);
             let wk = work.iter().find(|(n, _)| n == name).map(|(_, w)| *w).unwrap_or_default();
-            let dev: Option<Vec<f64>> = timed
-                .iter()
-                .map(|(_, r)| r.device_times.as_ref().and_then(|d| d.iter().find(|(k, _)| k == name).map(|e| e.1)))
-                .collect();
+            let dev: Option<Vec<f64>> =
+                timed.iter().map(|(_, r)| r.device_times.as_ref().and_then(|d| d.iter().find(|(k, _)| k == name).map(|e| e.1))).collect();
             let ct = cpu.map(|c| secs(c, i));
             json!({
                 "stage": name, "seconds": t, "device_seconds": dev.map(|v| mean(v.into_iter())),
@@ -121,7 +117,14 @@ fn stage_rows(timed: &Runs, untimed: &Runs, cpu: Option<&Runs>, work: &[(String,
 }
 
 /// Refinement wall time, device time and work for both `local_field` settings.
-fn compare_local_field(e: &Engine, cfg: &Config, w: &Weights, o: &InferenceConfig, pts: &[[f32; 3]], scenes: usize) -> anyhow::Result<Value> {
+fn compare_local_field(
+    e: &Engine,
+    cfg: &Config,
+    w: &Weights,
+    o: &InferenceConfig,
+    pts: &[[f32; 3]],
+    scenes: usize,
+) -> anyhow::Result<Value> {
     let mut rows = serde_json::Map::new();
     for field in [LocalField::PerSample, LocalField::PerIteration] {
         let of = InferenceConfig { local_field: field, ..o.clone() };
@@ -129,8 +132,10 @@ fn compare_local_field(e: &Engine, cfg: &Config, w: &Weights, o: &InferenceConfi
         let work = stage_work(cfg, w, &of, &runs)?;
         let i = runs[0].1.timings.iter().position(|(k, _)| k == "refinement").unwrap_or(2);
         let wk = work.get(i).map(|x| x.1).unwrap_or_default();
-        let dev: Option<Vec<f64>> =
-            runs.iter().map(|(_, r)| r.device_times.as_ref().and_then(|d| d.iter().find(|(k, _)| k == "refinement").map(|e| e.1))).collect();
+        let dev: Option<Vec<f64>> = runs
+            .iter()
+            .map(|(_, r)| r.device_times.as_ref().and_then(|d| d.iter().find(|(k, _)| k == "refinement").map(|e| e.1)))
+            .collect();
         let name = format!("{field:?}");
         rows.insert(
             name,
@@ -216,7 +221,8 @@ pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
         None
     };
     let work = stage_work(&cfg, &w, &o, &timed)?;
-    let field_cmp = if a.compare_local_field { Some(compare_local_field(&timed_engine, &cfg, &w, &o, &pts, a.scenes.max(1))?) } else { None };
+    let field_cmp =
+        if a.compare_local_field { Some(compare_local_field(&timed_engine, &cfg, &w, &o, &pts, a.scenes.max(1))?) } else { None };
     let total: f64 = untimed.iter().map(|(t, _)| *t).sum();
     let samples: usize = untimed.iter().map(|(_, r)| r.mppi_samples).sum();
     let cpu_mean = cpu.as_ref().map(|c| mean(c.iter().map(|(t, _)| *t)));

@@ -95,4 +95,3 @@ pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
     }
     Ok(())
 }
-

@@ -67,4 +67,3 @@ fn random(config: &str, seed: u64, out: &Path) -> anyhow::Result<()> {
     println!("wrote random (untrained) weights for config '{}' to {}", cfg.name, out.display());
     Ok(())
 }
-

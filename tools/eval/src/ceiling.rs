@@ -136,7 +136,8 @@ pub fn table(views: &[CeilingView]) -> String {
         let g = sum(|v| v.grasps).max(1) as f64;
         let mean = |f: fn(&CeilingView) -> f64| 100.0 * vs.iter().map(|v| f(v)).sum::<f64>() / vs.len().max(1) as f64;
         let aps: Vec<f64> = vs.iter().filter_map(|v| v.critic_ap).collect();
-        let ap = if aps.is_empty() { "—".to_string() } else { format!("{:.3} ({})", aps.iter().sum::<f64>() / aps.len() as f64, aps.len()) };
+        let ap =
+            if aps.is_empty() { "—".to_string() } else { format!("{:.3} ({})", aps.iter().sum::<f64>() / aps.len() as f64, aps.len()) };
         s.push_str(&format!(
             "| {name} | {} | {} | {:.1} | {:.1} | {:.1} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {ap} |\n",
             vs.len(),

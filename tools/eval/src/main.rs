@@ -542,7 +542,8 @@ fn ceiling(
             }
             let view = View::load(&ds.root.join("objects").join(id), v)?;
             let r = engine.grasp(&view.cloud, Some(&o))?;
-            let pairs: Vec<(f32, Mat4, Mat4)> = r.pairs.iter().map(|p| (p.score, from_row_major(p.a.pose), from_row_major(p.b.pose))).collect();
+            let pairs: Vec<(f32, Mat4, Mat4)> =
+                r.pairs.iter().map(|p| (p.score, from_row_major(p.a.pose), from_row_major(p.b.pose))).collect();
             let c = ceiling::ceiling_view(&obj, v, &pairs);
             eprintln!(
                 "{id} ({}) view {v}: {} grasps, {} close, {} pairs, {} FC, critic p@100 {:.2}, best {:.2} (elapsed {:.0} s)",

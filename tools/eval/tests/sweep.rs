@@ -5,7 +5,17 @@ use partialbigrasp_eval::sweep::{default_grid, sweep};
 
 fn pair(score: f32, occ: Option<[f32; 4]>, fc: bool, pc: bool) -> PairRecord {
     let eye = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
-    PairRecord { score, a: eye, b: eye, outcome: PairScore { closed: true, fc, residual: 0.0, pc }, gs: None, rise: None, tilt: None, occ, cost: None }
+    PairRecord {
+        score,
+        a: eye,
+        b: eye,
+        outcome: PairScore { closed: true, fc, residual: 0.0, pc },
+        gs: None,
+        rise: None,
+        tilt: None,
+        occ,
+        cost: None,
+    }
 }
 
 fn view(object: &str, pairs: Vec<PairRecord>) -> ViewRecord {
