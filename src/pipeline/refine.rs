@@ -80,7 +80,7 @@ impl<B: Backend> Mppi<'_, B> {
         let (xi, poses, _) = self.sample(mode, samples, iter)?;
         let (_, _, mean_crops) = self.sample(sample_mode::MEAN, 1, 0)?;
         let (u, nq) = (self.u, self.fixed.n_outer + self.fixed.n_inner);
-        let post = self.encode_crops(u, &mean_crops)?;
+        let post = self.encode_crops(u, &mean_crops, 0)?;
         let p = FramePointsParams { grasps: u as u32, samples: samples as u32, nq: nq as u32, _pad: 0 };
         let q = b.alloc(p.out_len())?;
         b.pipe(PipeOp::FramePoints { p, poses: &poses, crops: &mean_crops, pts: &self.fixed.gripper_q, out: &q })?;
@@ -119,13 +119,13 @@ impl<B: Backend> Mppi<'_, B> {
         Ok((xi, poses, crops))
     }
 
-    /// Crop the cloud at `crops` records and encode them (one chunk: at most
-    /// the grasps, fewer than the crop chunk). Returns the local planes.
-    fn encode_crops(&self, n_crops: usize, crops: &B::T) -> Result<B::T> {
+    /// Crop the cloud at records `first..first + n_crops` of `crops` and encode
+    /// those crops (one chunk). Returns their local planes.
+    fn encode_crops(&self, n_crops: usize, crops: &B::T, first: usize) -> Result<B::T> {
         let b = &self.net.backend;
         let (nl, n) = (self.net.cfg.local.n_local, self.enc.n);
         let (pts, counts, rec, scratch) = (b.alloc(n_crops * nl * 3)?, b.alloc(n_crops)?, b.alloc(n_crops * 16)?, b.alloc(n_crops * n)?);
-        let p = CropParams { n: n as u32, n_local: nl as u32, first: 0, seed: self.seed };
+        let p = CropParams { n: n as u32, n_local: nl as u32, first: first as u32, seed: self.seed };
         b.pipe(PipeOp::Crop {
             p,
             crops: n_crops,
@@ -178,24 +178,10 @@ impl<B: Backend> Mppi<'_, B> {
     /// Crop, re-encode and score `c` crops, `fixed.crop_chunk` at a time.
     fn local_cost(&self, c: usize, crops: &B::T, xi: &B::T, cost: &B::T) -> Result<()> {
         let b = &self.net.backend;
-        let nl = self.net.cfg.local.n_local;
         let nq = self.fixed.n_outer + self.fixed.n_inner;
-        let n = self.enc.n;
         for start in (0..c).step_by(self.fixed.crop_chunk) {
             let cn = self.fixed.crop_chunk.min(c - start);
-            let (pts, counts, rec, scratch) = (b.alloc(cn * nl * 3)?, b.alloc(cn)?, b.alloc(cn * 16)?, b.alloc(cn * n)?);
-            let p = CropParams { n: n as u32, n_local: nl as u32, first: start as u32, seed: self.seed };
-            b.pipe(PipeOp::Crop {
-                p,
-                crops: cn,
-                cloud: &self.enc.cloud,
-                rec: crops,
-                scratch: &scratch,
-                pts: &pts,
-                counts: &counts,
-                rec_out: &rec,
-            })?;
-            let post = self.net.local_encode(&pts, cn, &rec, &self.enc.scene, &self.enc.planes, Some(&counts))?;
+            let post = self.encode_crops(cn, crops, start)?;
             let logits = self.net.decode(Family::Local, &post, &self.fixed.local_q, cn, nq)?;
             b.pipe(PipeOp::MppiCost { p: self.cost_params(cn, start), logits: &logits, xi, cost })?;
         }

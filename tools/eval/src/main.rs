@@ -71,6 +71,32 @@ struct MethodArgs {
     device: DeviceArg,
 }
 
+/// Which views of a split a command visits (shared by `run` and `ceiling`).
+#[derive(clap::Args, Clone, Copy)]
+struct Selection {
+    /// Views per object (the first N; default all).
+    #[arg(long)]
+    views_per_object: Option<usize>,
+    /// At most this many objects (0 = all).
+    #[arg(long, default_value_t = 0)]
+    limit: usize,
+    /// Skip the split's first N objects (with --limit: run a slice, e.g. in parallel into separate files).
+    #[arg(long, default_value_t = 0)]
+    offset: usize,
+}
+
+impl Selection {
+    /// The selected object ids of `split` and the views per object.
+    fn apply(&self, ds: &Dataset, split: &str) -> Result<(Vec<String>, usize)> {
+        let mut ids = ds.split(split)?;
+        ids.drain(..self.offset.min(ids.len()));
+        if self.limit > 0 {
+            ids.truncate(self.limit);
+        }
+        Ok((ids, self.views_per_object.unwrap_or(ds.views_per_object()).min(ds.views_per_object())))
+    }
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a method on every view of a split and score it (appends to --out, skips views already there).
@@ -81,15 +107,8 @@ enum Cmd {
         split: String,
         #[command(flatten)]
         m: MethodArgs,
-        /// Views per object (the first N; default all).
-        #[arg(long)]
-        views_per_object: Option<usize>,
-        /// At most this many objects (0 = all).
-        #[arg(long, default_value_t = 0)]
-        limit: usize,
-        /// Skip the split's first N objects (with --limit: run a slice, e.g. in parallel into separate files).
-        #[arg(long, default_value_t = 0)]
-        offset: usize,
+        #[command(flatten)]
+        sel: Selection,
         /// Inference overrides, `key=value` on the model config's `inference`
         /// (e.g. `mppi_samples=6`); recorded in the row's note by whoever reports it.
         #[arg(long = "set")]
@@ -111,15 +130,8 @@ enum Cmd {
         model: PathBuf,
         #[arg(long, value_enum, default_value = "cpu")]
         device: DeviceArg,
-        /// Views per object (the first N; default all).
-        #[arg(long)]
-        views_per_object: Option<usize>,
-        /// At most this many objects (0 = all).
-        #[arg(long, default_value_t = 0)]
-        limit: usize,
-        /// Skip the split's first N objects.
-        #[arg(long, default_value_t = 0)]
-        offset: usize,
+        #[command(flatten)]
+        sel: Selection,
         /// Output JSONL (one record per view).
         #[arg(long)]
         out: PathBuf,
@@ -330,23 +342,9 @@ fn apply_overrides(o: InferenceConfig, set: &[String]) -> Result<InferenceConfig
 
 fn main() -> Result<()> {
     match Cli::parse().cmd {
-        Cmd::Run {
-            data,
-            split,
-            m: MethodArgs { method, model, refine, name, gs_pairs, device },
-            views_per_object,
-            limit,
-            offset,
-            set,
-            out,
-        } => {
+        Cmd::Run { data, split, m: MethodArgs { method, model, refine, name, gs_pairs, device }, sel, set, out } => {
             let ds = Dataset::open(&data)?;
-            let mut ids = ds.split(&split)?;
-            ids.drain(..offset.min(ids.len()));
-            if limit > 0 {
-                ids.truncate(limit);
-            }
-            let nv = views_per_object.unwrap_or(ds.views_per_object()).min(ds.views_per_object());
+            let (ids, nv) = sel.apply(&ds, &split)?;
             let (engine, opts) = load_engine(method, &model, device, refine)?;
             let opts = opts.map(|o| apply_overrides(o, &set)).transpose()?;
             let done = done_keys(&out)?;
@@ -428,8 +426,8 @@ fn main() -> Result<()> {
             }
             Ok(())
         }
-        Cmd::Ceiling { data, split, model, device, views_per_object, limit, offset, out, with } => {
-            ceiling(&data, &split, &model, device, views_per_object, limit, offset, &out)?;
+        Cmd::Ceiling { data, split, model, device, sel, out, with } => {
+            ceiling(&data, &split, &model, device, sel, &out)?;
             let mut views = Vec::new();
             for f in std::iter::once(&out).chain(&with) {
                 let text = std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?;
@@ -502,24 +500,16 @@ fn main() -> Result<()> {
 }
 
 /// `ceiling`: every candidate pair of every view, scored on the true object.
-#[allow(clippy::too_many_arguments)]
 fn ceiling(
     data: &std::path::Path,
     split: &str,
     model: &std::path::Path,
     device: DeviceArg,
-    views_per_object: Option<usize>,
-    limit: usize,
-    offset: usize,
+    sel: Selection,
     out: &std::path::Path,
 ) -> Result<()> {
     let ds = Dataset::open(data)?;
-    let mut ids = ds.split(split)?;
-    ids.drain(..offset.min(ids.len()));
-    if limit > 0 {
-        ids.truncate(limit);
-    }
-    let nv = views_per_object.unwrap_or(ds.views_per_object()).min(ds.views_per_object());
+    let (ids, nv) = sel.apply(&ds, split)?;
     let (engine, opts) = load_engine(Method::Model, model, device, RefineArg::None)?;
     let (Some(engine), Some(mut o)) = (engine, opts) else { bail!("the ceiling needs a model") };
     let all = o.n_candidates * (o.n_candidates - 1) / 2;
