@@ -59,15 +59,15 @@ pub fn parse_npy(b: &[u8]) -> Result<Vec<[f32; 3]>, String> {
     };
     let descr = field("descr").ok_or("NPY header lacks descr")?;
     let dtype = descr.trim_start_matches('\'').split('\'').next().unwrap_or("").to_string();
-    if field("fortran_order").map_or(false, |f| f.starts_with("True")) {
-        return Err("Fortran-order NPY is not supported; save with np.ascontiguousarray".into());
-    }
+    let fortran = field("fortran_order").is_some_and(|f| f.starts_with("True"));
     let shape_s = field("shape").ok_or("NPY header lacks shape")?;
     let inner = shape_s.trim_start_matches('(').split(')').next().unwrap_or("");
     let shape: Vec<usize> =
         inner.split(',').map(str::trim).filter(|s| !s.is_empty()).map(|s| s.parse().map_err(|_| "bad shape")).collect::<Result<_, _>>()?;
-    if shape.len() != 2 || shape[1] < 3 {
-        return Err(format!("NPY shape {shape:?}: expected [N, 3] (or [N, k ≥ 3], first three columns used)"));
+    // Exactly N × 3: an N × k array with k > 3 (XYZRGB, XYZ + normals, …) is
+    // rejected rather than guessed at, so no column is silently dropped.
+    if shape.len() != 2 || shape[1] != 3 {
+        return Err(format!("NPY shape {shape:?}: expected [N, 3] points (x, y, z); pass cloud[:, :3] for an array with more columns"));
     }
     let (n, k) = (shape[0], shape[1]);
     let data = &b[start + hlen..];
@@ -78,10 +78,14 @@ pub fn parse_npy(b: &[u8]) -> Result<Vec<[f32; 3]>, String> {
         ">f8" => (8, |x| f64::from_be_bytes([x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]]) as f32),
         d => return Err(format!("NPY dtype '{d}' is not supported; use float32 or float64")),
     };
-    if data.len() < n * k * size {
-        return Err(format!("NPY data truncated: {} bytes for shape [{n}, {k}] of {dtype}", data.len()));
+    // checked: a header may claim any shape; the data must hold it before anything is allocated
+    let need = n.checked_mul(k * size).ok_or_else(|| format!("NPY shape [{n}, {k}] is too large"))?;
+    if data.len() < need {
+        return Err(format!("NPY data truncated: {} bytes for shape [{n}, {k}] of {dtype} ({need} needed)", data.len()));
     }
-    Ok((0..n).map(|i| std::array::from_fn(|a| f(&data[(i * k + a) * size..]))).collect())
+    // C order: element (i, a) at i·3 + a; Fortran order (column-major): at a·N + i
+    let at = |i: usize, a: usize| if fortran { a * n + i } else { i * k + a };
+    Ok((0..n).map(|i| std::array::from_fn(|a| f(&data[at(i, a) * size..]))).collect())
 }
 
 #[derive(Clone, Copy)]
@@ -186,7 +190,9 @@ pub fn parse_ply(b: &[u8]) -> Result<Vec<[f32; 3]>, String> {
     match format {
         "ascii" => {
             let text = std::str::from_utf8(body).map_err(|_| "PLY ascii body is not text")?;
-            let mut out = Vec::with_capacity(n);
+            // the header's count is a claim: reserve no more than the text can hold
+            // (a vertex line is at least "0 0 0\n")
+            let mut out = Vec::with_capacity(n.min(text.len() / 6 + 1));
             for (i, l) in text.lines().filter(|l| !l.trim().is_empty()).take(n).enumerate() {
                 let v: Vec<&str> = l.split_whitespace().collect();
                 if v.len() < props.len() {
@@ -211,7 +217,8 @@ pub fn parse_ply(b: &[u8]) -> Result<Vec<[f32; 3]>, String> {
                 })
                 .collect();
             let stride: usize = props.iter().map(|(_, t)| t.size()).sum();
-            if body.len() < n * stride {
+            let need = n.checked_mul(stride).ok_or_else(|| format!("PLY declares {n} vertices of {stride} bytes: too large"))?;
+            if body.len() < need {
                 return Err(format!("PLY binary body truncated: {} bytes for {n} vertices of {stride}", body.len()));
             }
             Ok((0..n)
@@ -254,6 +261,38 @@ mod tests {
             }
         }
         assert_eq!(parse_npy(&npy).unwrap(), pts);
+        // the same points saved column-major (np.asfortranarray), float64
+        let header = "{'descr': '<f8', 'fortran_order': True, 'shape': (2, 3), }";
+        let mut f = npy_header(header);
+        for a in 0..3 {
+            for p in pts {
+                f.extend((p[a] as f64).to_le_bytes());
+            }
+        }
+        assert_eq!(parse_npy(&f).unwrap(), pts, "Fortran order is read column-major");
+    }
+
+    fn npy_header(header: &str) -> Vec<u8> {
+        let mut npy = b"\x93NUMPY\x01\x00".to_vec();
+        let pad = 64 - (10 + header.len() + 1) % 64;
+        let h = format!("{header}{}\n", " ".repeat(pad));
+        npy.extend((h.len() as u16).to_le_bytes());
+        npy.extend(h.as_bytes());
+        npy
+    }
+
+    #[test]
+    fn npy_shapes_that_are_not_n_by_3_or_that_the_data_cannot_hold_are_errors() {
+        let mut four = npy_header("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 4), }");
+        four.extend([0u8; 32]);
+        assert!(parse_npy(&four).unwrap_err().contains("cloud[:, :3]"), "an N × 4 array is rejected, not cut");
+        // a header that claims 10¹² points over 36 bytes of data: an error, no allocation
+        let mut huge = npy_header("{'descr': '<f4', 'fortran_order': False, 'shape': (1000000000000, 3), }");
+        huge.extend([0u8; 36]);
+        assert!(parse_npy(&huge).unwrap_err().contains("truncated"));
+        // a shape whose byte count overflows usize
+        let over = npy_header("{'descr': '<f8', 'fortran_order': False, 'shape': (4611686018427387904, 3), }");
+        assert!(parse_npy(&over).unwrap_err().contains("too large"));
     }
 
     #[test]
@@ -266,5 +305,10 @@ mod tests {
         assert!(parse_ply(b"hello").is_err());
         assert!(parse_xyz(b"1 2\n").unwrap_err().contains("line 1"));
         assert!(parse_npy(b"\x93NUMPY\x01\x00\x10\x00{'descr': '<i4'").is_err());
+        // vertex counts no body can hold: errors, without reserving or indexing past the data
+        let ascii = b"ply\nformat ascii 1.0\nelement vertex 1000000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n";
+        assert!(parse_ply(ascii).unwrap_err().contains("declares 1000000000000"));
+        let bin = b"ply\nformat binary_little_endian 1.0\nelement vertex 2305843009213693952\nproperty double x\nproperty double y\nproperty double z\nend_header\n\0\0\0\0";
+        assert!(parse_ply(bin).unwrap_err().contains("too large"), "a count whose byte size overflows");
     }
 }
