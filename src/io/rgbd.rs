@@ -103,11 +103,46 @@ pub fn parse_camera(text: &str) -> Result<Camera, String> {
     if !cam_to_world.is_finite() || (cam_to_world.row(3) - Vec4::W).length() > 1e-5 {
         return Err("cam_to_world is not a rigid transform (last row must be 0 0 0 1)".into());
     }
-    Ok(Camera { width: dims("width"), height: dims("height"), fx, fy, cx, cy, depth_scale, cam_to_world })
+    let (width, height) = (dims("width"), dims("height"));
+    for (k, d) in [("width", width), ("height", height)] {
+        if d.is_some_and(|d| d == 0 || d > MAX_SIDE) {
+            return Err(format!("camera {k} {} must be in 1..={MAX_SIDE} pixels", d.unwrap_or(0)));
+        }
+    }
+    Ok(Camera { width, height, fx, fy, cx, cy, depth_scale, cam_to_world })
 }
 
-fn read_gray16(path: &Path) -> Result<(u32, u32, Vec<u16>), IoError> {
-    let img = image::open(path).map_err(|e| IoError::format(path, format!("cannot read the image: {e}")))?;
+/// Largest image side accepted (pixels) when the camera JSON gives the size.
+pub const MAX_SIDE: u32 = 16_384;
+/// Largest image side accepted when the camera JSON does not give the size.
+pub const MAX_SIDE_UNKNOWN: u32 = 4096;
+
+/// Decode an image whose size the camera says (or at most
+/// [`MAX_SIDE_UNKNOWN`]²): the decoder refuses larger headers before it
+/// allocates, and allocates at most 8 bytes a pixel (16-bit RGBA).
+fn open_image(path: &Path, size: (Option<u32>, Option<u32>), what: &str) -> Result<image::DynamicImage, IoError> {
+    let (w, h) = (size.0.unwrap_or(MAX_SIDE_UNKNOWN), size.1.unwrap_or(MAX_SIDE_UNKNOWN));
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(w);
+    limits.max_image_height = Some(h);
+    limits.max_alloc = Some(8 * w as u64 * h as u64 + (1 << 20));
+    let mut r = image::ImageReader::open(path).map_err(|e| IoError::file(path, e))?;
+    r.limits(limits);
+    let r = r.with_guessed_format().map_err(|e| IoError::file(path, e))?;
+    r.decode().map_err(|e| match e {
+        image::ImageError::Limits(_) if size.0.is_some() => {
+            IoError::format(path, format!("the {what} is larger than {w}×{h}, the size it must have: intrinsics do not match"))
+        }
+        image::ImageError::Limits(_) => IoError::format(
+            path,
+            format!("the {what} is larger than {w}×{h}: give width/height in the camera JSON to read larger images (up to {MAX_SIDE})"),
+        ),
+        e => IoError::format(path, format!("cannot read the {what}: {e}")),
+    })
+}
+
+fn read_gray16(path: &Path, size: (Option<u32>, Option<u32>)) -> Result<(u32, u32, Vec<u16>), IoError> {
+    let img = open_image(path, size, "mask")?;
     Ok((img.width(), img.height(), img.into_luma16().into_raw()))
 }
 
@@ -115,7 +150,7 @@ fn read_gray16(path: &Path) -> Result<(u32, u32, Vec<u16>), IoError> {
 pub fn cloud_from_rgbd(depth: &Path, mask: Option<&Path>, camera: &Path) -> Result<Vec<[f32; 3]>, IoError> {
     let text = std::fs::read_to_string(camera).map_err(|e| IoError::file(camera, e))?;
     let cam = parse_camera(&text).map_err(|r| IoError::format(camera, r))?;
-    let dimg = image::open(depth).map_err(|e| IoError::format(depth, format!("cannot read the depth image: {e}")))?;
+    let dimg = open_image(depth, (cam.width, cam.height), "depth image")?;
     if !matches!(dimg, image::DynamicImage::ImageLuma16(_)) {
         return Err(IoError::format(depth, format!("depth must be a 16-bit grayscale PNG, got {:?}", dimg.color())));
     }
@@ -128,7 +163,7 @@ pub fn cloud_from_rgbd(depth: &Path, mask: Option<&Path>, camera: &Path) -> Resu
     }
     let m = match mask {
         Some(mp) => {
-            let (mw, mh, mv) = read_gray16(mp)?;
+            let (mw, mh, mv) = read_gray16(mp, (Some(w), Some(h)))?;
             if (mw, mh) != (w, h) {
                 return Err(IoError::format(mp, format!("mask is {mw}×{mh} but the depth image is {w}×{h}")));
             }
