@@ -56,10 +56,6 @@ impl CountBackend {
     }
 }
 
-fn scatter(c: &PlaneIndexParams, f: usize) -> ScatterParams {
-    ScatterParams { n: c.n, batch: c.batch, res: c.res, f: f as u32 }
-}
-
 impl Backend for CountBackend {
     type T = usize;
     type Cells = (PlaneIndexParams, usize);
@@ -85,12 +81,12 @@ impl Backend for CountBackend {
         Ok((*p, 0))
     }
     fn scatter_max(&self, c: &Self::Cells, f: usize, _feat: &usize) -> Result<usize> {
-        let p = scatter(&c.0, f);
+        let p = ScatterParams::on(&c.0, f);
         self.add(p.max_work());
         self.out(p.pooled_len())
     }
     fn scatter_mean(&self, c: &Self::Cells, f: usize, _feat: &usize) -> Result<usize> {
-        let p = scatter(&c.0, f);
+        let p = ScatterParams::on(&c.0, f);
         self.add(p.mean_work());
         self.out(p.planes_len())
     }

@@ -46,15 +46,13 @@ impl Backend for CpuBackend {
         Ok((*p, idx))
     }
     fn scatter_max(&self, cells: &Self::Cells, f: usize, feat: &CpuTensor) -> Result<CpuTensor> {
-        let c = &cells.0;
-        let p = ScatterParams { n: c.n, batch: c.batch, res: c.res, f: f as u32 };
+        let p = ScatterParams::on(&cells.0, f);
         let mut y = vec![0.0; p.pooled_len()];
         cpu::scatter_max::forward(&p, &feat.borrow(), &cells.1, &mut y);
         Ok(y.into())
     }
     fn scatter_mean(&self, cells: &Self::Cells, f: usize, feat: &CpuTensor) -> Result<CpuTensor> {
-        let c = &cells.0;
-        let p = ScatterParams { n: c.n, batch: c.batch, res: c.res, f: f as u32 };
+        let p = ScatterParams::on(&cells.0, f);
         let mut y = vec![0.0; p.planes_len()];
         cpu::scatter_mean::forward(&p, &feat.borrow(), &cells.1, &mut y);
         Ok(y.into())

@@ -71,12 +71,12 @@ impl Backend for GpuBackend {
         Ok(kernels::csr::build(&self.stream, p, pts)?)
     }
     fn scatter_max(&self, cells: &Self::Cells, f: usize, feat: &GpuTensor) -> Result<GpuTensor> {
-        let y = self.out(ScatterParams { f: f as u32, ..scatter(&cells.p) }.pooled_len())?;
+        let y = self.out(ScatterParams::on(&cells.p, f).pooled_len())?;
         kernels::scatter_max::record(&self.stream, cells, f as u32, feat, &y)?;
         Ok(y)
     }
     fn scatter_mean(&self, cells: &Self::Cells, f: usize, feat: &GpuTensor) -> Result<GpuTensor> {
-        let y = self.out(ScatterParams { f: f as u32, ..scatter(&cells.p) }.planes_len())?;
+        let y = self.out(ScatterParams::on(&cells.p, f).planes_len())?;
         kernels::scatter_mean::record(&self.stream, cells, f as u32, feat, &y)?;
         Ok(y)
     }
@@ -185,8 +185,4 @@ impl Backend for GpuBackend {
         }
         Ok(())
     }
-}
-
-fn scatter(c: &PlaneIndexParams) -> ScatterParams {
-    ScatterParams { n: c.n, batch: c.batch, res: c.res, f: 0 }
 }

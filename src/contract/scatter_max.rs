@@ -2,6 +2,7 @@
 //!
 //! The contract of `shaders/scatter_max.wgsl`, shared by its launch ([`crate::kernels::scatter_max`])
 //! and its CPU twin ([`crate::cpu::scatter_max`]).
+use super::plane_index::PlaneIndexParams;
 use super::{f, groups_1d, Bindings, Work};
 
 /// `feat [batch][n][f]` → `pooled [batch][n][f]`.
@@ -24,6 +25,10 @@ pub const BINDINGS: Bindings = Bindings { read: &["feat", "idx", "offsets", "lis
 pub const MEAN_BINDINGS: Bindings = Bindings { read: &["feat", "offsets", "list"], write: &["planes"] };
 
 impl ScatterParams {
+    /// `f` features per point scattered on the planes of a point set indexed with `p`.
+    pub fn on(p: &PlaneIndexParams, f: usize) -> Self {
+        Self { n: p.n, batch: p.batch, res: p.res, f: f as u32 }
+    }
     /// Plane cells `batch·3·R²`.
     pub fn cells(&self) -> usize {
         (self.batch * 3 * self.res * self.res) as usize

@@ -107,12 +107,12 @@ impl GpuContext {
 
     /// Read f32 data back (blocks until all submitted work is done).
     pub fn read_f32(&self, t: &GpuTensor) -> Result<Vec<f32>, GpuError> {
-        Ok(bytemuck::cast_slice(&self.read_bytes(t)?).to_vec())
+        Ok(self.read_many_f32(&[t])?.pop().unwrap_or_default())
     }
 
     /// Read u32 data back.
     pub fn read_u32(&self, t: &GpuTensor) -> Result<Vec<u32>, GpuError> {
-        Ok(bytemuck::cast_slice(&self.read_bytes(t)?).to_vec())
+        Ok(bytemuck::cast_slice(&self.read_f32(t)?).to_vec())
     }
 
     /// Read several tensors back with one copy submission and one host wait.
@@ -155,10 +155,5 @@ impl GpuContext {
         drop(view);
         staging.unmap();
         Ok(out)
-    }
-
-    fn read_bytes(&self, t: &GpuTensor) -> Result<Vec<u8>, GpuError> {
-        let v = self.read_many_f32(&[t])?.pop().unwrap_or_default();
-        Ok(bytemuck::cast_slice(&v).to_vec())
     }
 }

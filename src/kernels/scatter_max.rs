@@ -8,9 +8,8 @@ use super::csr::Cells;
 
 /// Record pooling: per-cell max, then gather back summed over the planes.
 pub fn record(s: &Stream, cells: &Cells, f: u32, feat: &GpuTensor, pooled: &GpuTensor) -> Result<(), GpuError> {
-    let c = &cells.p;
-    let p = ScatterParams { n: c.n, batch: c.batch, res: c.res, f };
-    let scratch = s.scratch(p.cells() * f as usize)?;
+    let p = ScatterParams::on(&cells.p, f as usize);
+    let scratch = s.scratch(p.planes_len())?;
     let (cell_max, gather, _) = p.groups();
     let b: [&GpuTensor; 6] = [feat, &cells.idx, &cells.offsets, &cells.list, &scratch, pooled];
     s.dispatch(Shader::ScatterMax, "cell_max", &p, &b, cell_max)?;

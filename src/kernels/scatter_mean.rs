@@ -8,7 +8,6 @@ use crate::contract::scatter_max::ScatterParams;
 
 /// Record splatting: `feat [batch][n][f]` → `planes [batch][3][f][R][R]`.
 pub fn record(s: &Stream, cells: &Cells, f: u32, feat: &GpuTensor, planes: &GpuTensor) -> Result<(), GpuError> {
-    let c = &cells.p;
-    let p = ScatterParams { n: c.n, batch: c.batch, res: c.res, f };
+    let p = ScatterParams::on(&cells.p, f as usize);
     s.dispatch(Shader::ScatterMean, "main", &p, &[feat, &cells.offsets, &cells.list, planes], p.groups().2)
 }

@@ -30,6 +30,13 @@ pub struct Fixed<B: Backend> {
     pub timing: bool,
 }
 
+impl<B: Backend> Fixed<B> {
+    /// Gripper query points (outer + inner).
+    pub fn nq(&self) -> usize {
+        self.n_outer + self.n_inner
+    }
+}
+
 /// Unordered (i < j) and ordered ((i, j), (j, i)) pair lists of `k` candidates.
 pub fn pair_lists(k: usize) -> (Vec<f32>, Vec<f32>) {
     let mut u = Vec::with_capacity(k * (k - 1));

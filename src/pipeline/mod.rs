@@ -124,6 +124,15 @@ impl Engine {
         &self.cfg
     }
 
+    /// Crops per local-encoder batch in the refinement: as many as this
+    /// device's largest storage binding holds ([`crop_chunk`]).
+    pub fn crop_chunk(&self) -> usize {
+        match &self.dev {
+            Dev::Gpu(_, f) => f.crop_chunk,
+            Dev::Cpu(_, f) => f.crop_chunk,
+        }
+    }
+
     /// What runs: the adapter, or the CPU reference path.
     pub fn device(&self) -> &str {
         &self.path
@@ -210,12 +219,4 @@ pub fn stage_work(cfg: &Config, w: &Weights, opts: &InferenceConfig, refined: us
             (name.clone(), d)
         })
         .collect())
-}
-
-/// The crops per local-encoder batch an engine on `device` would use for `cfg`.
-pub fn engine_crop_chunk(e: &Engine) -> usize {
-    match &e.dev {
-        Dev::Gpu(_, f) => f.crop_chunk,
-        Dev::Cpu(_, f) => f.crop_chunk,
-    }
 }

@@ -79,7 +79,7 @@ impl<B: Backend> Mppi<'_, B> {
         let b = &self.net.backend;
         let (xi, poses, _) = self.sample(mode, samples, iter)?;
         let (_, _, mean_crops) = self.sample(sample_mode::MEAN, 1, 0)?;
-        let (u, nq) = (self.u, self.fixed.n_outer + self.fixed.n_inner);
+        let (u, nq) = (self.u, self.fixed.nq());
         let post = self.encode_crops(u, &mean_crops, 0)?;
         let p = FramePointsParams { grasps: u as u32, samples: samples as u32, nq: nq as u32, _pad: 0 };
         let q = b.alloc(p.out_len())?;
@@ -168,7 +168,7 @@ impl<B: Backend> Mppi<'_, B> {
 
     /// Score the gripper points of `c` poses in the global field.
     fn global_cost(&self, c: usize, poses: &B::T, xi: &B::T, cost: &B::T) -> Result<()> {
-        let nq = self.fixed.n_outer + self.fixed.n_inner;
+        let nq = self.fixed.nq();
         let pp = PosePointsParams { m: c as u32, nq: nq as u32, mode: 0, stride: 12 };
         let q = self.net.backend.pose_points(&pp, poses, &self.fixed.gripper_q, &self.enc.scene)?;
         let logits = self.net.decode(Family::Global, &self.enc.planes, &q, 1, c * nq)?;
@@ -178,7 +178,7 @@ impl<B: Backend> Mppi<'_, B> {
     /// Crop, re-encode and score `c` crops, `fixed.crop_chunk` at a time.
     fn local_cost(&self, c: usize, crops: &B::T, xi: &B::T, cost: &B::T) -> Result<()> {
         let b = &self.net.backend;
-        let nq = self.fixed.n_outer + self.fixed.n_inner;
+        let nq = self.fixed.nq();
         for start in (0..c).step_by(self.fixed.crop_chunk) {
             let cn = self.fixed.crop_chunk.min(c - start);
             let post = self.encode_crops(cn, crops, start)?;

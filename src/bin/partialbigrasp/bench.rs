@@ -84,6 +84,13 @@ fn stage_work(cfg: &Config, w: &Weights, o: &InferenceConfig, runs: &Runs) -> an
     Ok(work)
 }
 
+/// Mean device time (timestamp queries) of stage `name`, when every run has it.
+fn device_secs(runs: &Runs, name: &str) -> Option<f64> {
+    let v: Option<Vec<f64>> =
+        runs.iter().map(|(_, r)| r.device_times.as_ref().and_then(|d| d.iter().find(|(k, _)| k == name).map(|e| e.1))).collect();
+    v.map(|v| mean(v.into_iter()))
+}
+
 /// Mean counters of stage `name` over the untimed scenes.
 fn stage_counts(runs: &Runs, name: &str) -> Option<Value> {
     let per: Option<Vec<Counts>> =
@@ -104,11 +111,9 @@ fn stage_rows(timed: &Runs, untimed: &Runs, cpu: Option<&Runs>, work: &[(String,
         .map(|(i, name)| {
             let t = secs(timed, i);
             let wk = work.iter().find(|(n, _)| n == name).map(|(_, w)| *w).unwrap_or_default();
-            let dev: Option<Vec<f64>> =
-                timed.iter().map(|(_, r)| r.device_times.as_ref().and_then(|d| d.iter().find(|(k, _)| k == name).map(|e| e.1))).collect();
             let ct = cpu.map(|c| secs(c, i));
             json!({
-                "stage": name, "seconds": t, "device_seconds": dev.map(|v| mean(v.into_iter())),
+                "stage": name, "seconds": t, "device_seconds": device_secs(timed, name),
                 "gflop": wk.flops / 1e9, "gb": wk.bytes / 1e9, "gflop_per_s": wk.flops / 1e9 / t, "gb_per_s": wk.bytes / 1e9 / t,
                 "cpu_seconds": ct, "cpu_over_device": ct.map(|c| c / t), "per_scene": stage_counts(untimed, name),
             })
@@ -132,15 +137,11 @@ fn compare_local_field(
         let work = stage_work(cfg, w, &of, &runs)?;
         let i = runs[0].1.timings.iter().position(|(k, _)| k == "refinement").unwrap_or(2);
         let wk = work.get(i).map(|x| x.1).unwrap_or_default();
-        let dev: Option<Vec<f64>> = runs
-            .iter()
-            .map(|(_, r)| r.device_times.as_ref().and_then(|d| d.iter().find(|(k, _)| k == "refinement").map(|e| e.1)))
-            .collect();
         let name = format!("{field:?}");
         rows.insert(
             name,
             json!({
-                "refinement_s": mean(runs.iter().map(|(_, r)| r.timings[i].1)), "refinement_device_s": dev.map(|v| mean(v.into_iter())),
+                "refinement_s": mean(runs.iter().map(|(_, r)| r.timings[i].1)), "refinement_device_s": device_secs(&runs, "refinement"),
                 "refinement_gflop": wk.flops / 1e9, "scene_s": mean(runs.iter().map(|(t, _)| *t)),
                 "refined_grasps": mean(runs.iter().map(|(_, r)| r.counts.refined_grasps as f64)),
                 "pairs": mean(runs.iter().map(|(_, r)| r.pairs.len() as f64)),
@@ -233,7 +234,7 @@ pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
         "device": engine.device(), "config": cfg.name,
         "settings": {"n_points": o.n_points, "n_candidates": o.n_candidates, "k_pairs": o.k_pairs, "mppi_samples": o.mppi_samples,
             "mppi_iters": o.mppi_iters, "refine": format!("{:?}", o.refine).to_lowercase(), "n_local": cfg.local.n_local,
-            "local_plane_res": cfg.local.plane_res, "crop_chunk": partialbigrasp::pipeline::engine_crop_chunk(&engine)},
+            "local_plane_res": cfg.local.plane_res, "crop_chunk": engine.crop_chunk()},
         "scenes": untimed.len(), "warmup": a.warmup,
         "latency_s": latency(&untimed),
         "timed_latency_s": latency(&timed),
