@@ -85,6 +85,9 @@ registry! {
     MppiUpdate => "mppi_update", [LAYOUT], ["main"], c::mppi_update::MppiUpdateParams::BINDINGS;
     FinalPairs => "final_pairs", [LAYOUT], ["main"], c::final_pairs::FinalPairsParams::BINDINGS;
     FramePoints => "frame_points", [], ["main"], c::frame_points::FramePointsParams::BINDINGS;
+    PairPhysics => "pair_physics", [], ["main"], c::pair_physics::PairPhysicsParams::BINDINGS;
+    GraspContacts => "grasp_contacts", [LAYOUT], ["main"], c::grasp_contacts::GraspContactsParams::BINDINGS;
+    OccupancyCom => "occupancy_com", [LAYOUT], ["main"], c::occupancy_com::OccupancyComParams::BINDINGS;
 }
 
 impl Shader {

@@ -6,6 +6,7 @@ const STAT_CANDIDATES: u32 = 1u;
 const STAT_TOP_PAIRS: u32 = 2u;
 const STAT_UNIQUE: u32 = 3u;
 const STAT_FINAL: u32 = 5u;
+const STAT_COM: u32 = 8u;
 // Pair output record: pose A at 0, pose B at 12 (R row-major, t), width +e,
 // graspability +e, score, cost before/after +2e, candidate +e, occupancy outer/inner +2e.
 const PAIR_POSE: u32 = 0u;

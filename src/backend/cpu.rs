@@ -168,6 +168,21 @@ impl Backend for CpuBackend {
             PipeOp::MppiUpdate { p, cost, xi, stats, mu, sigma } => {
                 c::mppi_update::forward(&p, &cost.borrow(), &xi.borrow(), &stats.borrow(), &mut mu.borrow_mut(), &mut sigma.borrow_mut())
             }
+            PipeOp::GraspContacts { p, cand, occ, stats, contacts } => {
+                c::grasp_contacts::forward(&p, &cand.borrow(), &occ.borrow(), &stats.borrow(), &mut contacts.borrow_mut())
+            }
+            PipeOp::OccupancyCom { p, logits, pts, cloud, scene, coms, stats } => c::occupancy_com::forward(
+                &p,
+                &logits.borrow(),
+                &pts.borrow(),
+                &cloud.borrow(),
+                &scene.borrow(),
+                &mut coms.borrow_mut(),
+                &mut stats.borrow_mut(),
+            ),
+            PipeOp::PairPhysics { p, pairs, contacts, coms, critic, score } => {
+                c::pair_physics::forward(&p, &pairs.borrow(), &contacts.borrow(), &coms.borrow(), &critic.borrow(), &mut score.borrow_mut())
+            }
             PipeOp::FramePoints { p, poses, crops, pts, out } => {
                 c::frame_points::forward(&p, &poses.borrow(), &crops.borrow(), &pts.borrow(), &mut out.borrow_mut())
             }

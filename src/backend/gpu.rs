@@ -179,6 +179,13 @@ impl Backend for GpuBackend {
             PipeOp::MppiCost { p, logits, xi, cost } => k::mppi_cost::record(s, &p, &[logits, xi, cost])?,
             PipeOp::MppiUpdate { p, cost, xi, stats, mu, sigma } => k::mppi_update::record(s, &p, &[cost, xi, stats, mu, sigma])?,
             PipeOp::FramePoints { p, poses, crops, pts, out } => k::frame_points::record(s, &p, &[poses, crops, pts, out])?,
+            PipeOp::GraspContacts { p, cand, occ, stats, contacts } => k::grasp_contacts::record(s, &p, &[cand, occ, stats, contacts])?,
+            PipeOp::OccupancyCom { p, logits, pts, cloud, scene, coms, stats } => {
+                k::occupancy_com::record(s, &p, &[logits, pts, cloud, scene, coms, stats])?
+            }
+            PipeOp::PairPhysics { p, pairs, contacts, coms, critic, score } => {
+                k::pair_physics::record(s, &p, &[pairs, contacts, coms, critic, score])?
+            }
             PipeOp::FinalPairs { p, slots, scores, poses, cand, uniq, evals, out, fscore } => {
                 k::final_pairs::record(s, &p, &[slots, scores, poses, cand, uniq, evals, out, fscore])?
             }

@@ -26,6 +26,7 @@ use crate::contract::{
     gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
     pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams,
 };
+use crate::contract::{grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::PairPhysicsParams};
 use crate::error::Result;
 use crate::gpu::Counts;
 
@@ -40,6 +41,12 @@ pub enum PipeOp<'a, T> {
     GatherRows { p: GatherRowsParams, src: &'a T, idx: &'a T, out: &'a T },
     /// `shaders/pair_score.wgsl`
     PairScore { p: PairScoreParams, logits: &'a T, pairs: &'a T, rec: &'a T, stats: &'a T, score: &'a T },
+    /// `shaders/grasp_contacts.wgsl`
+    GraspContacts { p: GraspContactsParams, cand: &'a T, occ: &'a T, stats: &'a T, contacts: &'a T },
+    /// `shaders/occupancy_com.wgsl`
+    OccupancyCom { p: OccupancyComParams, logits: &'a T, pts: &'a T, cloud: &'a T, scene: &'a T, coms: &'a T, stats: &'a T },
+    /// `shaders/pair_physics.wgsl`
+    PairPhysics { p: PairPhysicsParams, pairs: &'a T, contacts: &'a T, coms: &'a T, critic: &'a T, score: &'a T },
     /// `shaders/topk.wgsl`
     TopK { p: TopKParams, scores: &'a T, sel: &'a T, stats: &'a T, work: &'a T },
     /// `shaders/unique.wgsl`
@@ -151,6 +158,9 @@ impl<T> PipeOp<'_, T> {
             PipeOp::Fps { p, .. } => p.work(),
             PipeOp::GatherRows { p, .. } => p.work(),
             PipeOp::PairScore { p, .. } => p.work(),
+            PipeOp::GraspContacts { p, .. } => p.work(),
+            PipeOp::OccupancyCom { p, .. } => p.work(),
+            PipeOp::PairPhysics { p, .. } => p.work(),
             PipeOp::TopK { p, .. } => p.work(),
             PipeOp::Unique { p, .. } => p.work(),
             PipeOp::MppiSample { p, .. } => p.work(),

@@ -17,8 +17,12 @@ pub mod stats {
     pub const SPARE: usize = 4;
     /// Final pairs kept (topk over the validated scores).
     pub const FINAL: usize = 5;
+    /// The physics pair score's centre-of-mass estimate (occupancy_com), 4
+    /// slots from here: occupied grid points, fallback to the cloud's mean (0/1),
+    /// estimate x, y (world).
+    pub const COM: usize = 8;
     /// Length of the stats buffer.
-    pub const LEN: usize = 8;
+    pub const LEN: usize = 12;
 }
 
 /// The output record of one grasp pair (`[pair::LEN]` f32), written by
@@ -62,6 +66,7 @@ pub const WGSL_MIRROR: &[(&str, usize)] = &[
     ("STAT_TOP_PAIRS", stats::TOP_PAIRS),
     ("STAT_UNIQUE", stats::UNIQUE),
     ("STAT_FINAL", stats::FINAL),
+    ("STAT_COM", stats::COM),
     ("PAIR_POSE", pair::POSE),
     ("PAIR_WIDTH", pair::WIDTH),
     ("PAIR_GRASPABILITY", pair::GRASPABILITY),

@@ -119,6 +119,88 @@ pub enum LocalField {
     PerIteration,
 }
 
+/// How candidate pairs are ranked (SPEC §4 step 4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Pairing {
+    /// The dual-grasp critic (the paper).
+    #[default]
+    Critic,
+    /// The physics pair score ([`PhysicsConfig`]); the critic breaks ties.
+    Physics,
+    /// The critic's score times the physics score.
+    Both,
+}
+
+/// The physics pair score: DG16M's force test on predicted contacts under a
+/// few centres of mass estimated from the decoded global occupancy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhysicsConfig {
+    /// Object mass assumed by the force test (kg; DG16M: 6).
+    pub mass: f32,
+    /// Friction coefficient μ.
+    pub friction: f32,
+    /// Bound on each contact force (N).
+    pub max_force: f32,
+    /// Solver iterations.
+    pub iters: u32,
+    /// Pass threshold on the residual, relative to the weight.
+    pub tau: f32,
+    /// A failing centre still counts `exp(−excess / (soft·m·g))` (0 = hard pass/fail).
+    pub soft: f32,
+    /// Occupancy grid per axis over the scene cube for the centre of mass.
+    pub com_grid: usize,
+    /// Horizontal offset (m) of the four extra centres of mass (±x, ±y) around
+    /// the estimate (0 = the estimate only). Vertical offsets cannot change the
+    /// test: gravity's torque about a centre does not depend on its height.
+    pub com_offset: f32,
+    /// Weight of the estimate among the five centres (the rest share 1 − this).
+    pub com_weight: f32,
+    /// Occupancy samples along each grasp's closing line (contact search).
+    pub line_samples: usize,
+    /// Where the contacts come from: the occupancy along the closing line,
+    /// falling back to the predicted width (`field`), or the width only (`width`).
+    pub contacts: PhysicsContacts,
+    /// Occupied above this global-decoder logit (contacts and centre of mass).
+    pub occ_logit: f32,
+    /// A known centre of mass (world, m): used instead of the estimate (the
+    /// offsets still apply). The evaluator's `--oracle-com` sets the true one.
+    pub com: Option<[f32; 3]>,
+}
+
+/// Contacts of the physics pair score.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PhysicsContacts {
+    /// First occupied point from each finger along the closing line; the
+    /// predicted width where the line has none.
+    #[default]
+    Field,
+    /// The grasp centre ∓ half the predicted width along the baseline.
+    Width,
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        Self {
+            mass: 6.0,
+            friction: 0.4,
+            max_force: 60.0,
+            iters: 64,
+            tau: 1e-2,
+            soft: 0.0,
+            com_grid: 32,
+            com_offset: 0.03,
+            com_weight: 0.2,
+            line_samples: 24,
+            contacts: PhysicsContacts::Field,
+            occ_logit: 0.0,
+            com: None,
+        }
+    }
+}
+
 /// Which refinement runs (SPEC §4 ablations).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -143,8 +225,12 @@ pub struct InferenceConfig {
     pub n_candidates: usize,
     /// Minimum distance between the two grasp centres of a pair (m).
     pub min_pair_distance: f32,
-    /// Pairs kept after the critic.
+    /// Pairs kept after pairing.
     pub k_pairs: usize,
+    /// How candidate pairs are ranked.
+    pub pairing: Pairing,
+    /// The physics pair score (`pairing = physics | both`).
+    pub physics: PhysicsConfig,
     /// Pairs returned.
     pub n_pairs_out: usize,
     /// Refinement mode.
@@ -190,6 +276,8 @@ impl Default for InferenceConfig {
             n_candidates: 200,
             min_pair_distance: 0.1,
             k_pairs: 200,
+            pairing: Pairing::Critic,
+            physics: PhysicsConfig::default(),
             n_pairs_out: 100,
             refine: Refine::Local,
             local_field: LocalField::PerSample,

@@ -3,12 +3,13 @@
 //! the stats, in one readback.
 use super::pairs::TopPairs;
 use super::refine::Refined;
-use super::result::{Grasp, GraspPair, StageCounts};
+use super::result::{ComEstimate, Grasp, GraspPair, StageCounts};
 use crate::backend::{Backend, PipeOp};
 use crate::contract::layout::{pair, stats};
 use crate::contract::{concat::ConcatParams, final_pairs::FinalPairsParams, gather_rows::GatherRowsParams, topk::TopKParams};
 use crate::error::Result;
 use crate::model::config::InferenceConfig;
+use crate::model::config::Pairing;
 use crate::model::Net;
 
 /// What the host gets back at the end of a scene.
@@ -17,6 +18,8 @@ pub struct Output {
     pub pairs: Vec<GraspPair>,
     /// Per-stage counts.
     pub counts: StageCounts,
+    /// The physics pair score's centre-of-mass estimate, when it ran.
+    pub com: Option<ComEstimate>,
 }
 
 /// Run stage 4 and read the result back.
@@ -62,7 +65,12 @@ pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o:
         valid_pairs: fscore.iter().filter(|&&v| v >= 0.0).count(),
     };
     let got = s[stats::FINAL] as usize;
-    Ok(Output { pairs: fin.chunks(pair::LEN).take(got).map(parse_pair).collect(), counts })
+    let com = (o.pairing != Pairing::Critic && o.physics.com.is_none() && s.len() >= stats::LEN).then(|| ComEstimate {
+        xy: [s[stats::COM + 2], s[stats::COM + 3]],
+        occupied_points: s[stats::COM] as usize,
+        fallback: s[stats::COM + 1] != 0.0,
+    });
+    Ok(Output { pairs: fin.chunks(pair::LEN).take(got).map(parse_pair).collect(), counts, com })
 }
 
 /// Why fewer than `n_pairs_out` pairs came out, from the stage counts.

@@ -5,10 +5,15 @@ use super::encode::Encoded;
 use super::fixed::{pair_lists, Fixed};
 use crate::backend::{Backend, PipeOp};
 use crate::contract::layout::stats;
+use crate::contract::pose_points::{PosePointsParams, MODE_POSE};
 use crate::contract::{fps::FpsParams, gather_rows::GatherRowsParams, pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams};
+use crate::contract::{
+    grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::mode, pair_physics::PairPhysicsParams,
+};
 use crate::error::Result;
-use crate::model::config::InferenceConfig;
+use crate::model::config::{InferenceConfig, Pairing, PhysicsContacts};
 use crate::model::net::GRASP_RECORD;
+use crate::model::Family;
 use crate::model::Net;
 
 /// The top pairs on the device.
@@ -72,6 +77,10 @@ pub fn top_pairs<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o
     let score = b.alloc(np)?;
     let p = PairScoreParams { pairs: np as u32, depth: net.cfg.gripper.depth, min_dist: o.min_pair_distance, _pad: 0 };
     b.pipe(PipeOp::PairScore { p, logits: &logits, pairs: lists.unordered(), rec: &cand, stats: st, score: &score })?;
+    let score = match o.pairing {
+        Pairing::Critic => score,
+        Pairing::Physics | Pairing::Both => physics_scores(net, enc, &cand, &score, lists.unordered(), o, st)?,
+    };
     let sel = b.alloc(kp)?;
     let work = b.alloc(np)?;
     let p = TopKParams { n: np as u32, k: kp as u32, slot: stats::TOP_PAIRS as u32, _pad: 0 };
@@ -82,4 +91,80 @@ pub fn top_pairs<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o
     let base = b.alloc(k * GRASP_RECORD)?;
     b.pipe(PipeOp::GatherRows { p: rows, src: &cand, idx: &uniq, out: &base })?;
     Ok(TopPairs { cand, score, slots, uniq, base, kp })
+}
+
+/// The physics pair score of every candidate pair (`pairing = physics | both`):
+/// each candidate's finger contacts from the global occupancy along its closing
+/// line, the centres of mass from the occupancy decoded on a grid over the
+/// scene cube, and DG16M's force test on all pairs under those centres,
+/// combined with the critic's `critic [P]` scores by the pairing mode.
+fn physics_scores<B: Backend>(
+    net: &Net<B>,
+    enc: &Encoded<B>,
+    cand: &B::T,
+    critic: &B::T,
+    pairs: &B::T,
+    o: &InferenceConfig,
+    st: &B::T,
+) -> Result<B::T> {
+    let b = &net.backend;
+    let ph = &o.physics;
+    let (k, np) = (o.n_candidates, o.n_candidates * (o.n_candidates - 1) / 2);
+    let g = &net.cfg.gripper;
+    let gc = GraspContactsParams {
+        k: k as u32,
+        samples: ph.line_samples.max(2) as u32,
+        fallback: if ph.contacts == PhysicsContacts::Width { 2 } else { 1 },
+        depth: g.depth,
+        half: 0.5 * g.max_width,
+        thr: ph.occ_logit,
+        ..Default::default()
+    };
+    let s = gc.samples as usize;
+    let pp = PosePointsParams { m: k as u32, nq: s as u32, mode: MODE_POSE, stride: GRASP_RECORD as u32 };
+    let line = b.pose_points(&pp, cand, &b.upload(&gc.line())?, &enc.scene)?;
+    let occ = net.decode(Family::Global, &enc.planes, &line, 1, k * s)?;
+    let contacts = b.alloc(k * crate::contract::pair_physics::CONTACT_RECORD)?;
+    b.pipe(PipeOp::GraspContacts { p: gc, cand, occ: &occ, stats: st, contacts: &contacts })?;
+    let ncom = if ph.com_offset > 0.0 { 5 } else { 1 };
+    let coms = match ph.com {
+        Some(c) => b.upload(&known_coms(c, ncom, ph.com_offset, ph.com_weight))?,
+        None => {
+            let gq = ph.com_grid.max(1);
+            let grid = b.upload(&OccupancyComParams::grid(gq))?;
+            let q = gq * gq * gq;
+            let logits = net.decode(Family::Global, &enc.planes, &grid, 1, q)?;
+            let coms = b.alloc(4 * ncom)?;
+            let (offset, weight, thr) = (ph.com_offset, ph.com_weight, ph.occ_logit);
+            let p = OccupancyComParams { q: q as u32, n: enc.n as u32, ncom: ncom as u32, offset, weight, thr, ..Default::default() };
+            b.pipe(PipeOp::OccupancyCom { p, logits: &logits, pts: &grid, cloud: &enc.cloud, scene: &enc.scene, coms: &coms, stats: st })?;
+            coms
+        }
+    };
+    let p = PairPhysicsParams {
+        pairs: np as u32,
+        ncom: ncom as u32,
+        iters: ph.iters,
+        mode: if o.pairing == Pairing::Both { mode::BOTH } else { mode::PHYSICS },
+        mu: ph.friction,
+        fmax: ph.max_force,
+        weight: ph.mass * 9.81,
+        tau: ph.tau,
+        soft: ph.soft,
+        ..Default::default()
+    };
+    let score = b.alloc(np)?;
+    b.pipe(PipeOp::PairPhysics { p, pairs, contacts: &contacts, coms: &coms, critic, score: &score })?;
+    Ok(score)
+}
+
+/// The centres for a known centre of mass, laid out as `occupancy_com` writes them.
+fn known_coms(c: [f32; 3], ncom: usize, offset: f32, weight: f32) -> Vec<f32> {
+    let mut v = vec![c[0], c[1], c[2], if ncom > 1 { weight } else { 1.0 }];
+    for k in 1..ncom {
+        let mut e = [c[0], c[1], c[2], (1.0 - weight) / 4.0];
+        e[(k - 1) / 2] += if k % 2 == 1 { offset } else { -offset };
+        v.extend(e);
+    }
+    v
 }

@@ -22,10 +22,23 @@ pub struct Grasp {
     pub contact_index: usize,
 }
 
+/// The physics pair score's centre-of-mass estimate (`pairing = physics | both`).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct ComEstimate {
+    /// Horizontal position (world x, y; m): the mean of the occupied grid points
+    /// of the decoded global field (its height does not matter to the force test).
+    pub xy: [f32; 2],
+    /// Grid points the decoder called occupied.
+    pub occupied_points: usize,
+    /// Nothing was occupied: the cloud's mean was used instead.
+    pub fallback: bool,
+}
+
 /// A bimanual grasp pair.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct GraspPair {
-    /// Symmetric critic score in [0, 1].
+    /// Pair score: the critic's symmetric score in [0, 1] (`pairing = critic`), the
+    /// physics share plus 10⁻³ × the critic's (`physics`), or their product (`both`).
     pub score: f32,
     /// First grasp.
     pub a: Grasp,
@@ -75,4 +88,8 @@ pub struct GraspResult {
     pub mppi_samples: usize,
     /// Refinement mode that ran.
     pub refine: String,
+    /// Pairing mode that ran (`critic`, `physics`, `both`).
+    pub pairing: String,
+    /// The centre-of-mass estimate of the physics pair score, when it ran.
+    pub com: Option<ComEstimate>,
 }

@@ -85,5 +85,7 @@ pub fn run<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, pts: &[[f32; 3]], o: &Inf
         device: String::new(),
         input_points: 0,
         refine: format!("{:?}", o.refine).to_lowercase(),
+        pairing: format!("{:?}", o.pairing).to_lowercase(),
+        com: out.com,
     })
 }

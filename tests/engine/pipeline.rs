@@ -129,3 +129,40 @@ fn the_same_input_and_seed_give_identical_results_and_orthonormal_poses() {
     // refinement moved the grasps
     assert!(a.pairs.iter().any(|p| (p.a.cost_before - p.a.cost_after).abs() > 1e-6));
 }
+
+#[test]
+fn physics_pairing_agrees_between_gpu_and_cpu_and_reranks_the_critics_pairs() {
+    use partialbigrasp::model::config::{Pairing, PhysicsContacts};
+    crate::common::gpu();
+    let cfg = small();
+    let demo = demo_cloud();
+    let w = random_weights(&cfg, 5);
+    let (eg, ec) =
+        (Engine::from_parts(cfg.clone(), &w, DeviceChoice::Gpu).unwrap(), Engine::from_parts(cfg.clone(), &w, DeviceChoice::Cpu).unwrap());
+    let mut o = cfg.inference.clone();
+    o.refine = Refine::None;
+    let critic = ec.grasp(&demo, Some(&o)).unwrap();
+    assert_eq!(critic.pairing, "critic");
+    assert!(critic.com.is_none(), "the critic does not estimate a centre of mass");
+    for (pairing, contacts) in
+        [(Pairing::Physics, PhysicsContacts::Field), (Pairing::Both, PhysicsContacts::Width), (Pairing::Physics, PhysicsContacts::Width)]
+    {
+        o.pairing = pairing;
+        o.physics.contacts = contacts;
+        let what = format!("{pairing:?}/{contacts:?}");
+        let (g, c) = (eg.grasp(&demo, Some(&o)).unwrap(), ec.grasp(&demo, Some(&o)).unwrap());
+        assert_eq!(g.counts, c.counts, "{what}: stage counts");
+        let (cg, cc) = (g.com.clone().unwrap(), c.com.clone().unwrap());
+        assert_eq!((cg.occupied_points, cg.fallback), (cc.occupied_points, cc.fallback), "{what}: occupied grid points");
+        assert!((cg.xy[0] - cc.xy[0]).abs() < 1e-4 && (cg.xy[1] - cc.xy[1]).abs() < 1e-4, "{what}: centre {:?} vs {:?}", cg.xy, cc.xy);
+        // a pass/fail flip on a borderline centre moves a share by its weight (≥ 0.2):
+        // allow one such pair, none elsewhere
+        let far = g.pairs.iter().zip(&c.pairs).filter(|(a, b)| (a.score - b.score).abs() > 1e-3).count();
+        assert!(far <= 1, "{what}: {far} pairs differ in score between GPU and CPU");
+        if pairing == Pairing::Physics {
+            assert!(c.pairs.iter().any(|p| p.score > 0.01), "{what}: no pair holds under any centre, the solver is not exercised");
+        }
+        let key = |r: &GraspResult| r.pairs.iter().map(|p| (p.a.contact_index, p.b.contact_index)).collect::<Vec<_>>();
+        assert_ne!(key(&c), key(&critic), "{what}: the same pairs as the critic's");
+    }
+}

@@ -1,5 +1,7 @@
-//! The 11 pipeline kernels (fps, gather_rows, pair_score, topk, unique,
-//! mppi_sample, crop, crop_mask, mppi_cost, mppi_update, final_pairs), GPU vs CPU
+//! The pipeline kernels (fps, gather_rows, pair_score, topk, unique,
+//! mppi_sample, crop, crop_mask, mppi_cost, mppi_update, final_pairs,
+//! frame_points, and the physics pair score's grasp_contacts, occupancy_com,
+//! pair_physics), GPU vs CPU
 //! reference, each driven through [`Backend::pipe`] so one generic function runs
 //! both sides. Inputs are random but *valid* for the kernel (the layouts of
 //! `shaders/<k>.wgsl`), on odd shapes (never a multiple of the workgroup size);
@@ -14,6 +16,9 @@ use partialbigrasp::kernels::{
     crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, frame_points::FramePointsParams,
     gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
     pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams,
+};
+use partialbigrasp::kernels::{
+    grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::mode, pair_physics::PairPhysicsParams,
 };
 use partialbigrasp::model::rng::SplitMix64;
 
@@ -90,7 +95,7 @@ fn grasp_record(rng: &mut SplitMix64, t: [f32; 3], tail: [f32; 4]) -> Vec<f32> {
 /// Stats slots before a kernel runs: distinct sentinels, so a kernel that writes
 /// a slot it should not (or misses one it should) shows up.
 fn stats0() -> Vec<f32> {
-    (0..8).map(|i| 100.0 + i as f32).collect()
+    (0..partialbigrasp::contract::layout::stats::LEN).map(|i| 100.0 + i as f32).collect()
 }
 
 // ---------------------------------------------------------------- fps
@@ -774,5 +779,188 @@ fn frame_points_matches_cpu_and_maps_the_mean_pose_to_the_canonical_crop_frame()
         }
         // rotation products and a division on both sides: float tolerance
         close(&what, &frame_on(&g, p, &poses, &crops, &pts), &want);
+    }
+}
+
+// ---------------------------------------------------------------- physics pair score
+
+/// Candidate contact records (`pair_physics::CONTACT_RECORD` layout) squeezing a 0.4 m box
+/// centred at the origin across its x or y faces at random heights and offsets;
+/// every `invalid`-th one has `valid = 0`.
+fn box_contacts(rng: &mut SplitMix64, k: usize, invalid: usize) -> Vec<f32> {
+    (0..k)
+        .flat_map(|i| {
+            let ax = rng.below(2);
+            let (u, h) = (0.3 * (rng.next_f32() - 0.5), 0.3 * (rng.next_f32() - 0.5));
+            let (mut p0, mut p1, mut n0) = ([0.0f32; 3], [0.0f32; 3], [0.0f32; 3]);
+            p0[ax] = -0.2;
+            p1[ax] = 0.2;
+            p0[1 - ax] = u;
+            p1[1 - ax] = u;
+            p0[2] = h;
+            p1[2] = h;
+            n0[ax] = -1.0;
+            let n1 = n0.map(|v| -v);
+            let valid = if invalid > 0 && i % invalid == invalid - 1 { 0.0 } else { 1.0 };
+            p0.into_iter().chain(n0).chain(p1).chain(n1).chain([valid, 0.0, 0.0, 0.0]).collect::<Vec<f32>>()
+        })
+        .collect()
+}
+
+fn pair_physics_on<B: Side>(b: &B, p: PairPhysicsParams, pairs: &[f32], contacts: &[f32], coms: &[f32], critic: &[f32]) -> Vec<f32> {
+    let (pr, ct, cm, cr) = (up(b, pairs), up(b, contacts), up(b, coms), up(b, critic));
+    let score = b.out(p.pairs as usize);
+    b.pipe(PipeOp::PairPhysics { p, pairs: &pr, contacts: &ct, coms: &cm, critic: &cr, score: &score }).unwrap();
+    rd(b, &score)
+}
+
+#[test]
+fn pair_physics_matches_cpu() {
+    use partialbigrasp::cpu::pair_physics::solve;
+    let mut rng = SplitMix64::new(130);
+    let g = gpu_backend();
+    // (candidates, centres, mode, softness, iterations)
+    for &(k, ncom, mode, soft, iters) in
+        &[(23usize, 5u32, mode::PHYSICS, 0.0f32, 64u32), (19, 1, mode::BOTH, 0.05, 48), (7, 5, mode::BOTH, 0.0, 33)]
+    {
+        let pairs = pair_list(k);
+        let np = pairs.len() / 2;
+        let contacts = box_contacts(&mut rng, k, 6);
+        let w = 1.0 / ncom as f32;
+        let coms: Vec<f32> = (0..ncom).flat_map(|c| [0.04 * c as f32 - 0.05, 0.02, 0.1, w]).collect();
+        let critic: Vec<f32> = (0..np).map(|q| if q % 9 == 4 { -1.0 } else { 0.05 + 0.9 * rng.next_f32() }).collect();
+        let p =
+            PairPhysicsParams { pairs: np as u32, ncom, iters, mode, mu: 0.4, fmax: 60.0, weight: 58.86, tau: 1e-2, soft, _pad: [0; 3] };
+        let want = pair_physics_on(&CpuBackend, p, &pairs, &contacts, &coms, &critic);
+        let got = pair_physics_on(&g, p, &pairs, &contacts, &coms, &critic);
+        let what = format!("pair_physics k {k} ncom {ncom} mode {mode}");
+        // the share of each pair, undoing the mode's combination
+        let share = |s: f32, q: usize| if mode == mode::BOTH { s / critic[q] } else { s - 1e-3 * critic[q] };
+        let shares: Vec<f32> = (0..np).filter(|&q| critic[q] >= 0.0).map(|q| share(want[q], q)).collect();
+        assert!(shares.iter().any(|&s| s > 0.99), "{what}: no pair holds under every centre");
+        assert!(shares.iter().any(|&s| s < 0.01), "{what}: every pair holds somewhere");
+        assert!((0..np).all(|q| (critic[q] < 0.0) == (want[q] == -1.0)), "{what}: -1 exactly where the critic's is");
+        // a pass/fail flip between the two float paths is allowed only where the
+        // CPU residual is within 2 % of the threshold for some centre
+        let v = |r: &[f32], o: usize| [r[o], r[o + 1], r[o + 2]];
+        let mut flips = 0;
+        for q in 0..np {
+            if (got[q] - want[q]).abs() <= 1e-5 + 1e-4 * want[q].abs() {
+                continue;
+            }
+            let (i, j) = (pairs[2 * q] as usize * 16, pairs[2 * q + 1] as usize * 16);
+            let pts = [v(&contacts, i), v(&contacts, i + 6), v(&contacts, j), v(&contacts, j + 6)];
+            let nrm = [v(&contacts, i + 3), v(&contacts, i + 9), v(&contacts, j + 3), v(&contacts, j + 9)];
+            let near = (0..ncom as usize).any(|c| {
+                let r = solve(&pts, &nrm, v(&coms, 4 * c), &p).upper;
+                (r - p.tau * p.weight).abs() < 0.02 * p.tau * p.weight
+            });
+            assert!(near, "{what}: pair {q}: GPU {} vs CPU {}, not a borderline case", got[q], want[q]);
+            flips += 1;
+        }
+        assert!(flips * 100 <= np, "{what}: {flips} of {np} pairs flipped");
+    }
+}
+
+fn grasp_contacts_on<B: Side>(b: &B, p: GraspContactsParams, cand: &[f32], occ: &[f32], stats: &[f32]) -> Vec<f32> {
+    let (c, o, s) = (up(b, cand), up(b, occ), up(b, stats));
+    let out = b.out(16 * p.k as usize);
+    b.pipe(PipeOp::GraspContacts { p, cand: &c, occ: &o, stats: &s, contacts: &out }).unwrap();
+    rd(b, &out)
+}
+
+#[test]
+fn grasp_contacts_matches_cpu() {
+    let mut rng = SplitMix64::new(131);
+    let g = gpu_backend();
+    // (slots, candidates, samples, fallback, threshold)
+    for &(k, nc, s, fallback, thr) in &[(41usize, 37usize, 24usize, 1u32, 0.0f32), (13, 13, 7, 0, -0.5), (9, 5, 31, 2, 0.0)] {
+        let cand: Vec<f32> = (0..k)
+            .flat_map(|_| {
+                let t = [rng.next_f32(), rng.next_f32(), rng.next_f32()];
+                let o = 0.06 * (rng.next_f32() - 0.5);
+                grasp_record(&mut rng, t, [0.9, o, 1.0, 0.0])
+            })
+            .collect();
+        // per line: empty (all free), one occupied run, or occupied at an end
+        let occ: Vec<f32> = (0..k)
+            .flat_map(|i| {
+                let (a, len) = (rng.below(s), 1 + rng.below(s / 2));
+                let kind = i % 3;
+                (0..s)
+                    .map(|j| {
+                        let inside = match kind {
+                            0 => false,
+                            1 => j >= a && j < a + len,
+                            _ => j < len,
+                        };
+                        if inside {
+                            0.2 + 2.0 * rng.next_f32()
+                        } else {
+                            -0.6 - 2.0 * rng.next_f32()
+                        }
+                    })
+                    .collect::<Vec<f32>>()
+            })
+            .collect();
+        let mut stats = stats0();
+        stats[1] = nc as f32;
+        let p = GraspContactsParams { k: k as u32, samples: s as u32, fallback, _pad: 0, depth: 0.13, half: 0.0425, thr, _pad2: 0.0 };
+        let want = grasp_contacts_on(&CpuBackend, p, &cand, &occ, &stats);
+        let what = format!("grasp_contacts k {k} samples {s} fallback {fallback}");
+        let valid = want.chunks(16).filter(|c| c[12] == 1.0).count();
+        assert!(valid > 0, "{what}: no valid contacts");
+        if fallback == 0 {
+            assert!(valid < nc, "{what}: the empty lines did not come out invalid");
+        } else {
+            assert_eq!(valid, nc, "{what}: every candidate gets contacts with a fallback");
+        }
+        assert!(want.chunks(16).skip(nc).all(|c| c.iter().all(|&v| v == 0.0)), "{what}: slots past the candidates are zero");
+        close(&what, &grasp_contacts_on(&g, p, &cand, &occ, &stats), &want);
+    }
+}
+
+fn occupancy_com_on<B: Side>(
+    b: &B,
+    p: OccupancyComParams,
+    logits: &[f32],
+    pts: &[f32],
+    cloud: &[f32],
+    scene: &[f32],
+) -> (Vec<f32>, Vec<f32>) {
+    let (l, q, c, sc, st) = (up(b, logits), up(b, pts), up(b, cloud), up(b, scene), up(b, &stats0()));
+    let coms = b.out(4 * p.ncom as usize);
+    b.pipe(PipeOp::OccupancyCom { p, logits: &l, pts: &q, cloud: &c, scene: &sc, coms: &coms, stats: &st }).unwrap();
+    (rd(b, &coms), rd(b, &st))
+}
+
+#[test]
+fn occupancy_com_matches_cpu_and_falls_back_to_the_cloud_mean() {
+    use partialbigrasp::contract::layout::stats as slot;
+    let mut rng = SplitMix64::new(132);
+    let g = gpu_backend();
+    // (grid points, cloud points, centres, fraction occupied (0 = none: the fallback))
+    for &(q, n, ncom, occupied) in &[(13usize.pow(3), 777usize, 5u32, 0.1f32), (1001, 301, 1, 0.5), (343, 129, 5, 0.0)] {
+        let pts = rand_vec(&mut rng, 3 * q).iter().map(|v| 0.5 * v).collect::<Vec<f32>>();
+        let logits: Vec<f32> =
+            (0..q).map(|_| if rng.next_f32() < occupied { 0.1 + rng.next_f32() } else { -0.1 - rng.next_f32() }).collect();
+        let cloud = rand_vec(&mut rng, 3 * n);
+        let scene = [0.3, -0.2, 0.5, 1.6];
+        let p = OccupancyComParams { q: q as u32, n: n as u32, ncom, _pad: 0, offset: 0.03, weight: 0.2, thr: 0.0, _pad2: 0.0 };
+        let (want, wst) = occupancy_com_on(&CpuBackend, p, &logits, &pts, &cloud, &scene);
+        let (got, gst) = occupancy_com_on(&g, p, &logits, &pts, &cloud, &scene);
+        let what = format!("occupancy_com q {q} n {n} ncom {ncom}");
+        let cnt = logits.iter().filter(|&&v| v > 0.0).count();
+        assert_eq!(wst[slot::COM] as usize, cnt, "{what}: occupied count");
+        assert_eq!(wst[slot::COM + 1], (cnt == 0) as u32 as f32, "{what}: fallback flag");
+        if cnt == 0 {
+            let mean: Vec<f32> = (0..3).map(|a| (0..n).map(|i| cloud[3 * i + a]).sum::<f32>() / n as f32).collect();
+            assert_close(&format!("{what}: fallback is the cloud mean"), &want[..3], &mean, 1e-5, 1e-4);
+        }
+        let wsum: f32 = want.chunks(4).map(|c| c[3]).sum();
+        assert!((wsum - 1.0).abs() < 1e-6, "{what}: weights sum to {wsum}");
+        exact(&format!("{what} stats"), &gst[..slot::COM], &wst[..slot::COM]);
+        close(&format!("{what} stats"), &gst[slot::COM..], &wst[slot::COM..]);
+        close(&what, &got, &want);
     }
 }

@@ -212,6 +212,9 @@ fn params_structs_match_their_wgsl_mirror() {
     // WGSL numbers this struct's padding from 1, Rust from 0.
     check!(c, Shader::FinalPairs, final_pairs::FinalPairsParams { k, validate, max_outer, min_inner, max_width, grasps, _p1 = _p0, _p2 = _p1 });
     check!(c, Shader::FramePoints, frame_points::FramePointsParams { grasps, samples, nq, _pad });
+    check!(c, Shader::PairPhysics, pair_physics::PairPhysicsParams { pairs, ncom, iters, mode, mu, fmax, weight, tau, soft, _p0 = _pad[0], _p1 = _pad[1], _p2 = _pad[2] });
+    check!(c, Shader::GraspContacts, grasp_contacts::GraspContactsParams { k, samples, fallback, _p1 = _pad, depth, half, thr, _p3 = _pad2 });
+    check!(c, Shader::OccupancyCom, occupancy_com::OccupancyComParams { q, n, ncom, _p0 = _pad, offset, weight, thr, _p2 = _pad2 });
 
     // Every shader with a uniform Params struct has a check above.
     for s in Shader::ALL {

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use partialbigrasp::io::rgbd;
-use partialbigrasp::model::config::{InferenceConfig, LocalField, Refine};
+use partialbigrasp::model::config::{InferenceConfig, LocalField, Pairing, Refine};
 use partialbigrasp::{Config, DeviceChoice, Engine};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -18,6 +18,13 @@ pub enum Dev {
 pub enum LocalFieldArg {
     PerSample,
     PerIteration,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum PairingArg {
+    Critic,
+    Physics,
+    Both,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -43,6 +50,13 @@ pub struct Common {
     #[arg(long, value_enum)]
     pub local_field: Option<LocalFieldArg>,
     /// RNG seed (resampling, crops, MPPI).
+    /// How candidate pairs are ranked: the critic (the paper), the physics pair
+    /// score (DG16M's force test on predicted contacts), or their product.
+    #[arg(long, value_enum)]
+    pub pairing: Option<PairingArg>,
+    /// Object mass (kg) the physics pair score assumes (default 6, DG16M's).
+    #[arg(long)]
+    pub mass: Option<f32>,
     #[arg(long)]
     pub seed: Option<u64>,
     /// Pairs to return.
@@ -96,6 +110,16 @@ pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
             LocalFieldArg::PerSample => LocalField::PerSample,
             LocalFieldArg::PerIteration => LocalField::PerIteration,
         };
+    }
+    if let Some(p) = c.pairing {
+        o.pairing = match p {
+            PairingArg::Critic => Pairing::Critic,
+            PairingArg::Physics => Pairing::Physics,
+            PairingArg::Both => Pairing::Both,
+        };
+    }
+    if let Some(m) = c.mass {
+        o.physics.mass = m;
     }
     if let Some(s) = c.seed {
         o.seed = s;

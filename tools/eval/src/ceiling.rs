@@ -19,12 +19,20 @@ use serde::{Deserialize, Serialize};
 
 use crate::data::Object;
 
+fn critic() -> String {
+    "critic".into()
+}
+
 /// Pairs in the ranking the tables report (the paper's top 100).
 pub const TOP: usize = 100;
 
 /// One view's ceiling.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct CeilingView {
+    /// The ranking the `critic_*` fields measure: `critic`, or another pairing
+    /// mode (`physics`, `both`); older records without it are the critic's.
+    #[serde(default = "critic")]
+    pub ranking: String,
     /// Object id.
     pub object: String,
     /// Category.
@@ -101,6 +109,7 @@ pub fn ceiling_view(obj: &Object, view: usize, pairs: &[(f32, Mat4, Mat4)]) -> C
     let ranked: Vec<bool> = labels.iter().map(|l| l.1).collect();
     let outcomes: Vec<&GraspOutcome> = grasps.values().collect();
     CeilingView {
+        ranking: critic(),
         object: obj.id.clone(),
         category: obj.category.clone(),
         view,
@@ -128,8 +137,11 @@ pub fn table(views: &[CeilingView]) -> String {
         }
     }
     by_cat.sort_by(|a, b| a.0.cmp(&b.0));
-    let mut s = String::from(
-        "| subset | views | candidate grasps | close on the object % | collision-free % | close ∧ collision-free % | candidate pairs | FC pairs | FC ∧ collision-free pairs | views with an FC pair | best possible top-100 FC % | critic top-100 FC % | critic top-100 FC ∧ ¬PC % | critic per-view AP (views with FC) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    let mut names: Vec<&str> = views.iter().map(|v| v.ranking.as_str()).collect();
+    names.dedup();
+    let r = if names.is_empty() { "critic".to_string() } else { names.join(" + ") };
+    let mut s = format!(
+        "| subset | views | candidate grasps | close on the object % | collision-free % | close ∧ collision-free % | candidate pairs | FC pairs | FC ∧ collision-free pairs | views with an FC pair | best possible top-100 FC % | {r} top-100 FC % | {r} top-100 FC ∧ ¬PC % | {r} per-view AP (views with FC) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut row = |name: &str, vs: &[&CeilingView]| {
         let sum = |f: fn(&CeilingView) -> usize| vs.iter().map(|v| f(v)).sum::<usize>();

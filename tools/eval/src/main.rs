@@ -113,6 +113,10 @@ enum Cmd {
         /// (e.g. `mppi_samples=6`); recorded in the row's note by whoever reports it.
         #[arg(long = "set")]
         set: Vec<String>,
+        /// Diagnostic: give the physics pair score the object's true centre of
+        /// mass instead of its estimate (an upper bound for the estimate, not a result).
+        #[arg(long)]
+        oracle_com: bool,
         /// Output JSONL.
         #[arg(long)]
         out: PathBuf,
@@ -138,6 +142,13 @@ enum Cmd {
         /// Other JSONL files to include in the printed table (parallel slices).
         #[arg(long, num_args = 0..)]
         with: Vec<PathBuf>,
+        /// Inference overrides as for `run` (e.g. `pairing=physics`): the
+        /// ranking whose precision@100 and AP are reported.
+        #[arg(long = "set")]
+        set: Vec<String>,
+        /// Diagnostic: the physics pair score gets the true centre of mass.
+        #[arg(long)]
+        oracle_com: bool,
     },
     /// Aggregate JSONL runs into tables (markdown + JSON).
     Table {
@@ -230,6 +241,7 @@ fn eval_view(
     let t0 = Instant::now();
     let mut occ = Vec::new();
     let mut cost = Vec::new();
+    let mut com_error_m = None;
     let (pairs, timings, reason, dev): (Vec<(f32, Mat4, Mat4)>, _, _, String) = match engine {
         Some(e) => {
             let r = e.grasp(cloud, opts)?;
@@ -240,6 +252,7 @@ fn eval_view(
                 .map(|p| [p.a.max_outer_occupancy, p.a.max_inner_occupancy, p.b.max_outer_occupancy, p.b.max_inner_occupancy])
                 .collect();
             cost = r.pairs.iter().map(|p| [p.a.cost_before, p.a.cost_after, p.b.cost_before, p.b.cost_after]).collect();
+            com_error_m = r.com.as_ref().map(|c| ((c.xy[0] - obj.com.x) as f64).hypot((c.xy[1] - obj.com.y) as f64));
             (p, r.timings.clone(), r.reason.clone(), r.device.clone())
         }
         None if labels.is_some() => {
@@ -275,6 +288,7 @@ fn eval_view(
         n_enclosed,
         n_positive,
         score_s: t1.elapsed().as_secs_f64(),
+        com_error_m,
     })
 }
 
@@ -332,17 +346,22 @@ fn apply_overrides(o: InferenceConfig, set: &[String]) -> Result<InferenceConfig
     let mut v = serde_json::to_value(&o)?;
     for kv in set {
         let Some((k, val)) = kv.split_once('=') else { bail!("--set {kv:?}: expected key=value") };
-        if v.get(k).is_none() {
-            bail!("--set {k}: no such inference setting");
+        // dotted keys reach nested settings (physics.iters=64)
+        let mut slot = &mut v;
+        for part in k.split('.') {
+            match slot.get_mut(part) {
+                Some(s) => slot = s,
+                None => bail!("--set {k}: no such inference setting"),
+            }
         }
-        v[k] = serde_json::from_str(val).unwrap_or(serde_json::Value::String(val.to_string()));
+        *slot = serde_json::from_str(val).unwrap_or(serde_json::Value::String(val.to_string()));
     }
     serde_json::from_value(v).context("--set values")
 }
 
 fn main() -> Result<()> {
     match Cli::parse().cmd {
-        Cmd::Run { data, split, m: MethodArgs { method, model, refine, name, gs_pairs, device }, sel, set, out } => {
+        Cmd::Run { data, split, m: MethodArgs { method, model, refine, name, gs_pairs, device }, sel, set, oracle_com, out } => {
             let ds = Dataset::open(&data)?;
             let (ids, nv) = sel.apply(&ds, &split)?;
             let (engine, opts) = load_engine(method, &model, device, refine)?;
@@ -366,10 +385,15 @@ fn main() -> Result<()> {
                         Method::Labels => Some(partialbigrasp_eval::data::label_pairs(&ds.root.join("objects").join(id), v, 100)?),
                         _ => None,
                     };
+                    let oracle = opts.as_ref().filter(|_| oracle_com).map(|o| {
+                        let mut o = o.clone();
+                        o.physics.com = Some(obj.com.to_array());
+                        o
+                    });
                     let rec = eval_view(
                         engine.as_ref(),
                         labels.as_deref(),
-                        opts.as_ref(),
+                        oracle.as_ref().or(opts.as_ref()),
                         &obj,
                         &sim,
                         &ds.force,
@@ -426,8 +450,8 @@ fn main() -> Result<()> {
             }
             Ok(())
         }
-        Cmd::Ceiling { data, split, model, device, sel, out, with } => {
-            ceiling(&data, &split, &model, device, sel, &out)?;
+        Cmd::Ceiling { data, split, model, device, sel, out, with, set, oracle_com } => {
+            ceiling(&data, &split, &model, device, sel, &out, &set, oracle_com)?;
             let mut views = Vec::new();
             for f in std::iter::once(&out).chain(&with) {
                 let text = std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?;
@@ -507,11 +531,14 @@ fn ceiling(
     device: DeviceArg,
     sel: Selection,
     out: &std::path::Path,
+    set: &[String],
+    oracle_com: bool,
 ) -> Result<()> {
     let ds = Dataset::open(data)?;
     let (ids, nv) = sel.apply(&ds, split)?;
     let (engine, opts) = load_engine(Method::Model, model, device, RefineArg::None)?;
-    let (Some(engine), Some(mut o)) = (engine, opts) else { bail!("the ceiling needs a model") };
+    let (Some(engine), Some(o)) = (engine, opts) else { bail!("the ceiling needs a model") };
+    let mut o = apply_overrides(o, set)?;
     let all = o.n_candidates * (o.n_candidates - 1) / 2;
     o.k_pairs = all;
     o.n_pairs_out = all;
@@ -531,10 +558,14 @@ fn ceiling(
                 continue;
             }
             let view = View::load(&ds.root.join("objects").join(id), v)?;
+            if oracle_com {
+                o.physics.com = Some(obj.com.to_array());
+            }
             let r = engine.grasp(&view.cloud, Some(&o))?;
             let pairs: Vec<(f32, Mat4, Mat4)> =
                 r.pairs.iter().map(|p| (p.score, from_row_major(p.a.pose), from_row_major(p.b.pose))).collect();
-            let c = ceiling::ceiling_view(&obj, v, &pairs);
+            let mut c = ceiling::ceiling_view(&obj, v, &pairs);
+            c.ranking = format!("{:?}{}", o.pairing, if oracle_com { " (true centre of mass)" } else { "" }).to_lowercase();
             eprintln!(
                 "{id} ({}) view {v}: {} grasps, {} close, {} pairs, {} FC, critic p@100 {:.2}, best {:.2} (elapsed {:.0} s)",
                 c.category,

@@ -73,6 +73,10 @@ pub struct ViewRecord {
     pub n_positive: usize,
     /// Scoring wall time (s).
     pub score_s: f64,
+    /// Horizontal distance (m) from the physics pair score's centre-of-mass
+    /// estimate to the true centre of mass (when the physics score ran on an estimate).
+    #[serde(default)]
+    pub com_error_m: Option<f64>,
 }
 
 impl ViewRecord {

@@ -33,6 +33,7 @@ fn view(object: &str, pairs: Vec<PairRecord>) -> ViewRecord {
         n_enclosed: 0,
         n_positive: 0,
         score_s: 0.0,
+        com_error_m: None,
     }
 }
 

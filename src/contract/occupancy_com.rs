@@ -1,0 +1,62 @@
+//! Centre-of-mass estimate from the decoded global occupancy on a grid, and
+//! the centres the physics pair score tests (`shaders/occupancy_com.wgsl`).
+//!
+//! The contract of `shaders/occupancy_com.wgsl`, shared by its launch ([`crate::kernels::occupancy_com`])
+//! and its CPU twin ([`crate::cpu::occupancy_com`]).
+use super::{f, Bindings, Contract, Work};
+use crate::shaders::Shader;
+
+/// Threads of the one workgroup.
+pub const WG: u32 = 256;
+
+/// `logits [Q]` occupancy at `pts [Q][3]` (global normalized), `cloud [N][3]`
+/// (world, the fallback when nothing is occupied), `scene [4]` → `coms [C][4]`
+/// (x, y, z, weight; C = 5 with an offset, else 1) and the stats slots from
+/// [`super::layout::stats::COM`]: occupied points, fallback (0/1), estimate x, y.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct OccupancyComParams {
+    /// Grid points.
+    pub q: u32,
+    /// Cloud points.
+    pub n: u32,
+    /// Centres written (1 or 5).
+    pub ncom: u32,
+    /// Padding.
+    pub _pad: u32,
+    /// Horizontal offset of the extra centres (m).
+    pub offset: f32,
+    /// Weight of the estimate (the others share the rest).
+    pub weight: f32,
+    /// Occupied above this logit.
+    pub thr: f32,
+    /// Padding.
+    pub _pad2: f32,
+}
+
+impl OccupancyComParams {
+    /// Normalized grid points: `g³` cell centres of the cube [−½, ½]³, x fastest.
+    pub fn grid(g: usize) -> Vec<f32> {
+        let c = |i: usize| (i as f32 + 0.5) / g as f32 - 0.5;
+        let mut v = Vec::with_capacity(3 * g * g * g);
+        for z in 0..g {
+            for y in 0..g {
+                for x in 0..g {
+                    v.extend([c(x), c(y), c(z)]);
+                }
+            }
+        }
+        v
+    }
+}
+
+impl Contract for OccupancyComParams {
+    const SHADER: Shader = Shader::OccupancyCom;
+    const BINDINGS: Bindings = Bindings { read: &["logits", "pts", "cloud", "scene"], write: &["coms", "stats"] };
+    fn groups(&self) -> [u32; 3] {
+        [1, 1, 1]
+    }
+    fn work(&self) -> Work {
+        Work::new(5.0 * f(self.q) + 4.0 * f(self.n), 4.0 * f(self.q) + 3.0 * f(self.n) + 4.0 * f(self.ncom) + 8.0)
+    }
+}

@@ -1,0 +1,61 @@
+//! CPU reference of `shaders/occupancy_com.wgsl`.
+use crate::contract::layout::stats as slot;
+pub use crate::contract::occupancy_com::{OccupancyComParams, WG};
+
+/// The mean of the occupied grid points (logit > `thr`) in world coordinates, or
+/// the cloud's mean when none is occupied; then the centres: the estimate
+/// (weight `weight`) and, with `ncom = 5`, the estimate ± `offset` along x and
+/// y (weight `(1 − weight)/4` each). `stats[COM..COM + 4]` = (occupied, fallback, x, y).
+/// Sums run in the shader's order (per-thread strided partial sums, then a
+/// tree), so the two agree to rounding.
+pub fn forward(p: &OccupancyComParams, logits: &[f32], pts: &[f32], cloud: &[f32], scene: &[f32], coms: &mut [f32], stats: &mut [f32]) {
+    let wg = WG as usize;
+    let mut part = vec![[0.0f32; 4]; wg];
+    let mut cpart = vec![[0.0f32; 3]; wg];
+    for (t, (acc, cacc)) in part.iter_mut().zip(cpart.iter_mut()).enumerate() {
+        let mut i = t;
+        while i < p.q as usize {
+            if logits[i] > p.thr {
+                for a in 0..3 {
+                    acc[a] += pts[3 * i + a];
+                }
+                acc[3] += 1.0;
+            }
+            i += wg;
+        }
+        let mut i = t;
+        while i < p.n as usize {
+            for a in 0..3 {
+                cacc[a] += cloud[3 * i + a];
+            }
+            i += wg;
+        }
+    }
+    let mut w = wg / 2;
+    while w > 0 {
+        for t in 0..w {
+            for a in 0..4 {
+                part[t][a] += part[t + w][a];
+            }
+            for a in 0..3 {
+                cpart[t][a] += cpart[t + w][a];
+            }
+        }
+        w /= 2;
+    }
+    let (sum, cnt) = ([part[0][0], part[0][1], part[0][2]], part[0][3]);
+    let est: [f32; 3] = if cnt > 0.0 {
+        std::array::from_fn(|a| scene[a] + scene[3] * sum[a] / cnt)
+    } else {
+        std::array::from_fn(|a| cpart[0][a] / (p.n.max(1) as f32))
+    };
+    coms[..4].copy_from_slice(&[est[0], est[1], est[2], if p.ncom > 1 { p.weight } else { 1.0 }]);
+    let rest = (1.0 - p.weight) / 4.0;
+    for k in 1..p.ncom.min(5) as usize {
+        let (ax, sg) = ((k - 1) / 2, if k % 2 == 1 { 1.0 } else { -1.0 });
+        let mut c = [est[0], est[1], est[2], rest];
+        c[ax] += sg * p.offset;
+        coms[4 * k..4 * k + 4].copy_from_slice(&c);
+    }
+    stats[slot::COM..slot::COM + 4].copy_from_slice(&[cnt, (cnt == 0.0) as u32 as f32, est[0], est[1]]);
+}
