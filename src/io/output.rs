@@ -20,6 +20,8 @@ pub fn to_json(r: &GraspResult, input: &str) -> serde_json::Value {
         "units": "metres",
         "device": r.device,
         "refine": r.refine,
+        "pairing": r.pairing,
+        "com": r.com,
         "input_points": r.input_points,
         "counts": r.counts,
         "mppi_samples": r.mppi_samples,

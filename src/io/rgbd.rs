@@ -171,20 +171,70 @@ pub fn cloud_from_rgbd(depth: &Path, mask: Option<&Path>, camera: &Path) -> Resu
         }
         None => None,
     };
+    let depth_units: Vec<f32> = d.iter().map(|&x| x as f32).collect();
+    let mask: Option<Vec<bool>> = m.map(|m| m.iter().map(|&x| x != 0).collect());
+    cloud_from_depth(&depth_units, mask.as_deref(), w as usize, h as usize, &cam).map_err(|r| IoError::format(depth, r))
+}
+
+impl Camera {
+    /// A camera from its parts (pixels, metres per depth unit, camera → world),
+    /// checked as a camera JSON is.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        fx: f32,
+        fy: f32,
+        cx: f32,
+        cy: f32,
+        depth_scale: f32,
+        cam_to_world: Mat4,
+        width: Option<u32>,
+        height: Option<u32>,
+    ) -> Result<Self, String> {
+        if !(fx > 0.0 && fy > 0.0 && fx.is_finite() && fy.is_finite()) || !cx.is_finite() || !cy.is_finite() {
+            return Err(format!("invalid intrinsics fx {fx}, fy {fy}, cx {cx}, cy {cy}"));
+        }
+        if !(depth_scale > 0.0 && depth_scale.is_finite()) {
+            return Err(format!("depth scale {depth_scale} must be > 0 (metres per depth unit)"));
+        }
+        if !cam_to_world.is_finite() || (cam_to_world.row(3) - Vec4::W).length() > 1e-5 {
+            return Err("cam_to_world is not a rigid transform (last row must be 0 0 0 1)".into());
+        }
+        Ok(Self { width, height, fx, fy, cx, cy, depth_scale, cam_to_world })
+    }
+}
+
+/// World-frame cloud of the masked pixels with a valid depth, from images in
+/// memory: `depth` row-major `h × w` in depth units (× `depth_scale` → metres;
+/// 0 or not finite = no reading), `mask` `h × w` (false = not the object).
+/// Sizes must agree with each other and with the camera's, when it gives one.
+pub fn cloud_from_depth(depth: &[f32], mask: Option<&[bool]>, w: usize, h: usize, cam: &Camera) -> Result<Vec<[f32; 3]>, String> {
+    if depth.len() != w * h || w == 0 || h == 0 {
+        return Err(format!("depth has {} values, not {w}×{h}", depth.len()));
+    }
+    if let (Some(cw), Some(ch)) = (cam.width, cam.height) {
+        if (cw as usize, ch as usize) != (w, h) {
+            return Err(format!("camera is {cw}×{ch} but the depth image is {w}×{h}: intrinsics do not match"));
+        }
+    }
+    if let Some(m) = mask {
+        if m.len() != w * h {
+            return Err(format!("mask has {} values but the depth image is {w}×{h}", m.len()));
+        }
+    }
     let mut out = Vec::new();
-    for v in 0..h as usize {
-        for u in 0..w as usize {
-            let i = v * w as usize + u;
-            if d[i] == 0 || m.as_ref().is_some_and(|m| m[i] == 0) {
+    for v in 0..h {
+        for u in 0..w {
+            let i = v * w + u;
+            if !(depth[i] > 0.0 && depth[i].is_finite()) || mask.is_some_and(|m| !m[i]) {
                 continue;
             }
-            let z = d[i] as f32 * cam.depth_scale;
+            let z = depth[i] * cam.depth_scale;
             let pc = Vec3::new((u as f32 + 0.5 - cam.cx) / cam.fx * z, (v as f32 + 0.5 - cam.cy) / cam.fy * z, z);
             out.push(cam.cam_to_world.transform_point3(pc).to_array());
         }
     }
     if out.is_empty() {
-        return Err(IoError::format(depth, "no pixel has both a non-zero depth and a non-zero mask"));
+        return Err("no pixel has both a non-zero depth and a non-zero mask".into());
     }
     Ok(out)
 }

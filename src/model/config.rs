@@ -179,6 +179,10 @@ pub enum PhysicsContacts {
     Field,
     /// The grasp centre ∓ half the predicted width along the baseline.
     Width,
+    /// As `field`, but a grasp whose closing line has no occupied sample gets
+    /// no contacts: it closes on nothing, and every pair with it scores 0.
+    #[serde(rename = "field_only")]
+    FieldOnly,
 }
 
 impl Default for PhysicsConfig {

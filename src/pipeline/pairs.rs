@@ -114,7 +114,11 @@ fn physics_scores<B: Backend>(
     let gc = GraspContactsParams {
         k: k as u32,
         samples: ph.line_samples.max(2) as u32,
-        fallback: if ph.contacts == PhysicsContacts::Width { 2 } else { 1 },
+        fallback: match ph.contacts {
+            PhysicsContacts::FieldOnly => 0,
+            PhysicsContacts::Field => 1,
+            PhysicsContacts::Width => 2,
+        },
         depth: g.depth,
         half: 0.5 * g.max_width,
         thr: ph.occ_logit,

@@ -49,7 +49,6 @@ pub struct Common {
     /// crop per grasp per iteration at the current mean (per-iteration, ~samples× fewer encodes).
     #[arg(long, value_enum)]
     pub local_field: Option<LocalFieldArg>,
-    /// RNG seed (resampling, crops, MPPI).
     /// How candidate pairs are ranked: the critic (the paper), the physics pair
     /// score (DG16M's force test on predicted contacts), or their product.
     #[arg(long, value_enum)]
@@ -57,6 +56,7 @@ pub struct Common {
     /// Object mass (kg) the physics pair score assumes (default 6, DG16M's).
     #[arg(long)]
     pub mass: Option<f32>,
+    /// RNG seed (resampling, crops, MPPI).
     #[arg(long)]
     pub seed: Option<u64>,
     /// Pairs to return.

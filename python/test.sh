@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The Python package's tests: a fresh virtual environment under target/, the
+# package installed as the README says (`pip install ./python`), then pytest.
+# Needs python3 (with venv) and the CLI built (`cargo build --release`), which
+# the tests compare against. Part of the README's test command.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+VENV="${PBG_VENV:-target/pyenv}"
+PY="${PYTHON:-python3}"
+if [ ! -x "$VENV/bin/python" ]; then
+    "$PY" -m venv "$VENV"
+fi
+"$VENV/bin/python" -m pip install -q --upgrade pip
+"$VENV/bin/python" -m pip install -q numpy pytest
+"$VENV/bin/python" -m pip install -q ./python
+[ -x target/release/partialbigrasp ] || cargo build --release --bin partialbigrasp
+# run from outside the source tree, so `import partialbigrasp` is the installed package
+cd python/tests && "../../$VENV/bin/python" -m pytest -q "$@" .

@@ -1,0 +1,222 @@
+"""The Python package against the CLI and the engine's own checks.
+
+Run by `bash python/test.sh` (part of the README's test command). The CLI
+binary is `target/release/partialbigrasp` (built by `cargo build --release`),
+or the path in $PARTIALBIGRASP_CLI.
+"""
+import json
+import os
+import pathlib
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import partialbigrasp as pbg
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+CLI = pathlib.Path(os.environ.get("PARTIALBIGRASP_CLI", ROOT / "target" / "release" / "partialbigrasp"))
+FAST = dict(refine="none")
+
+
+@pytest.fixture(scope="module")
+def engine():
+    return pbg.Engine(weights=str(ROOT / "weights" / "default"))
+
+
+def box_cloud(seed, n=1500):
+    """Visible faces (top, front, side) of a 0.5 × 0.3 × 0.4 m box, with noise."""
+    rng = np.random.default_rng(seed)
+    u, v = rng.random(n), rng.random(n)
+    face = np.arange(n) % 3
+    pts = np.where(
+        (face == 0)[:, None], np.stack([(u - 0.5) * 0.5, (v - 0.5) * 0.3, np.full(n, 0.4)], 1),
+        np.where((face == 1)[:, None], np.stack([(u - 0.5) * 0.5, np.full(n, -0.15), v * 0.4], 1),
+                 np.stack([np.full(n, 0.25), (u - 0.5) * 0.3, v * 0.4], 1)))
+    return (pts + rng.normal(0, 0.002, pts.shape)).astype(np.float32)
+
+
+def cli(tmp_path, *args):
+    out = tmp_path / "cli.json"
+    subprocess.run([str(CLI), "grasp", *args, "--out", str(out)], check=True, capture_output=True)
+    return json.loads(out.read_text())
+
+
+def same_pairs(a, b):
+    """Two grasps JSON documents hold the same pairs, value for value."""
+    assert len(a["pairs"]) == len(b["pairs"]) > 0
+    assert a["pairs"] == b["pairs"]
+    assert a["counts"] == b["counts"]
+
+
+def test_demo_pairs_equal_the_cli(engine, tmp_path):
+    py = json.loads(engine.grasp(pbg.demo_cloud(), **FAST).to_json())
+    same_pairs(py, cli(tmp_path, "--demo", "--refine", "none"))
+
+
+def test_demo_with_local_refinement_equals_the_cli(engine, tmp_path):
+    py = json.loads(engine.grasp(pbg.demo_cloud(), refine="local", n_pairs=10).to_json())
+    c = cli(tmp_path, "--demo", "--refine", "local", "--n-pairs", "10")
+    same_pairs(py, c)
+    assert py["mppi_samples"] == c["mppi_samples"] > 0
+
+
+def test_random_cloud_same_seed_equals_the_cli_and_another_seed_differs(engine, tmp_path):
+    pts = box_cloud(3)
+    np.save(tmp_path / "box.npy", pts)
+    c = cli(tmp_path, "--cloud", str(tmp_path / "box.npy"), "--refine", "none", "--seed", "7", "--no-validation")
+    same_pairs(json.loads(engine.grasp(pts, seed=7, validation=False, **FAST).to_json()), c)
+    other = json.loads(engine.grasp(pts, seed=8, validation=False, **FAST).to_json())
+    assert other["pairs"] != c["pairs"]
+
+
+def test_fortran_order_and_float64_give_the_same_pairs(engine):
+    pts = box_cloud(4)
+    want = engine.grasp(pts, validation=False, **FAST)
+    assert len(want) > 0
+    for x in (np.asfortranarray(pts), pts.astype(np.float64), np.asfortranarray(pts.astype(np.float64))):
+        assert not x.flags.c_contiguous or x.dtype == np.float64
+        got = engine.grasp(x, validation=False, **FAST)
+        same_pairs(json.loads(got.to_json()), json.loads(want.to_json()))
+        np.testing.assert_array_equal(got.poses, want.poses)
+    # a strided view (every other row) is read correctly too
+    view = np.concatenate([pts, pts])[::2]
+    np.testing.assert_array_equal(engine.grasp(view, validation=False, **FAST).poses, engine.grasp(np.ascontiguousarray(view), validation=False, **FAST).poses)
+
+
+def test_result_arrays_and_json_round_trip(engine):
+    r = engine.grasp(pbg.demo_cloud(), **FAST)
+    m = len(r)
+    assert m > 0
+    assert r.poses.shape == (m, 2, 4, 4) and r.poses.dtype == np.float32
+    assert r.widths.shape == r.graspability.shape == r.cost_before.shape == r.cost_after.shape == (m, 2)
+    assert r.scores.shape == (m,)
+    assert np.all(np.diff(r.scores) <= 0), "best first"
+    rot = r.poses[:, :, :3, :3]
+    np.testing.assert_allclose(rot @ np.swapaxes(rot, -1, -2), np.broadcast_to(np.eye(3), rot.shape), atol=1e-4)
+    np.testing.assert_array_equal(r.poses[:, :, 3], np.broadcast_to([0, 0, 0, 1], (m, 2, 4)))
+    doc = json.loads(r.to_json())
+    assert doc["schema"] == "partialbigrasp.grasps/1"
+    assert doc["counts"] == r.counts and doc["reason"] == r.reason
+    np.testing.assert_array_equal(np.array([[p["a"]["pose"], p["b"]["pose"]] for p in doc["pairs"]], np.float32), r.poses)
+    np.testing.assert_array_equal(np.array([[p["a"]["width"], p["b"]["width"]] for p in doc["pairs"]], np.float32), r.widths)
+    np.testing.assert_array_equal(np.array([p["score"] for p in doc["pairs"]], np.float32), r.scores)
+    corners = r.gripper_corners()
+    assert corners.shape[:2] == (m, 2) and corners.shape[3:] == (8, 3)
+    assert set(r.timings) and all(t >= 0 for t in r.timings.values())
+
+
+def test_fewer_pairs_come_with_a_reason(engine):
+    r = engine.grasp(pbg.demo_cloud(), refine="none", max_outer=0.0)
+    assert len(r) == 0 and r.reason and "validation" in r.reason
+
+
+@pytest.mark.parametrize(
+    "points, exc, match",
+    [
+        (np.zeros((0, 3), np.float32), ValueError, "empty"),
+        (np.zeros((10, 3), np.float32), ValueError, "at least"),
+        (np.full((100, 3), np.nan, np.float32), ValueError, "not finite"),
+        (np.full((100, 3), np.inf, np.float64), ValueError, "not finite"),
+        (np.full((100, 3), 1e3, np.float32), ValueError, "metres"),
+        (np.zeros((100, 4), np.float32), ValueError, r"shape \(N, 3\)"),
+        (np.zeros((300,), np.float32), ValueError, r"shape \(N, 3\)"),
+        (np.zeros((100, 3, 1), np.float32), ValueError, r"shape \(N, 3\)"),
+        (np.zeros((100, 3), np.int64), ValueError, "float32 or float64"),
+        (np.zeros((100, 3), np.float16), ValueError, "float32 or float64"),
+        ([[0.0, 0.0, 0.0]] * 100, TypeError, "numpy array"),
+        ("cloud.ply", TypeError, "numpy array"),
+    ],
+)
+def test_bad_clouds_raise_with_the_engines_message(engine, points, exc, match):
+    with pytest.raises(exc, match=match):
+        engine.grasp(points)
+
+
+def test_bad_options_raise(engine):
+    pts = box_cloud(5)
+    for kw, match in [(dict(refine="fast"), "refine"), (dict(pairing="random"), "pairing"), (dict(n_pairs=0), "n_pairs"),
+                      (dict(mass=-1.0), "mass"), (dict(local_field="x"), "local_field"), (dict(max_outer=float("nan")), "NaN")]:
+        with pytest.raises(ValueError, match=match):
+            engine.grasp(pts, **kw)
+    with pytest.raises(ValueError, match="device"):
+        pbg.Engine(device="tpu")
+
+
+def test_bad_weights_name_the_problem(tmp_path):
+    with pytest.raises(pbg.EngineError, match="config.json"):
+        pbg.Engine(weights=str(tmp_path))
+    src = ROOT / "weights" / "default"
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "config.json").write_text((src / "config.json").read_text())
+    (bad / "model.safetensors").write_bytes((src / "model.safetensors").read_bytes()[:1000])
+    with pytest.raises(pbg.EngineError):
+        pbg.Engine(weights=str(bad))
+    cfg = json.loads((src / "config.json").read_text())
+    cfg["critic"]["f_lat"] = 9  # every critic tensor now has the wrong shape
+    (bad / "config.json").write_text(json.dumps(cfg))
+    (bad / "model.safetensors").write_bytes((src / "model.safetensors").read_bytes())
+    with pytest.raises(pbg.EngineError, match="critic"):
+        pbg.Engine(weights=str(bad))
+
+
+def test_grasp_rgbd_matches_the_cli_on_the_demo_images(engine, tmp_path):
+    cam = json.loads((ROOT / "weights" / "demo" / "camera.json").read_text())
+    depth, mask = pbg.read_image16(str(ROOT / "weights/demo/depth.png")), pbg.read_image16(str(ROOT / "weights/demo/mask.png"))
+    assert depth.dtype == np.uint16 and depth.shape == mask.shape and depth.ndim == 2
+    K = np.array(cam["K"], np.float64).reshape(3, 3) if "K" in cam else np.array(
+        [[cam["fx"], 0, cam["cx"]], [0, cam["fy"], cam["cy"]], [0, 0, 1]])
+    T = np.array(cam["cam_to_world"], np.float64).reshape(4, 4)
+    scale = cam.get("depth_unit_m", cam.get("depth_scale", 0.001))
+    r = engine.grasp_rgbd(depth, mask, K, T, scale, refine="none")
+    c = cli(tmp_path, "--depth", str(ROOT / "weights/demo/depth.png"), "--mask", str(ROOT / "weights/demo/mask.png"),
+            "--camera", str(ROOT / "weights/demo/camera.json"), "--refine", "none")
+    same_pairs(json.loads(r.to_json()), c)
+    # the bad-image classes of the RGB-D reader
+    with pytest.raises(ValueError, match="mask is"):
+        engine.grasp_rgbd(depth, mask[:-1], K, T, scale)
+    with pytest.raises(ValueError, match="no pixel"):
+        engine.grasp_rgbd(depth, np.zeros_like(mask), K, T, scale)
+    with pytest.raises(ValueError, match="intrinsics"):
+        engine.grasp_rgbd(depth, mask, np.zeros((3, 3)), T, scale)
+    with pytest.raises(ValueError, match="3×3"):
+        engine.grasp_rgbd(depth, mask, np.eye(4), T, scale)
+    with pytest.raises(ValueError, match="rigid"):
+        engine.grasp_rgbd(depth, mask, K, np.ones((4, 4)), scale)
+    with pytest.raises(ValueError, match="depth scale"):
+        engine.grasp_rgbd(depth, mask, K, T, 0.0)
+    with pytest.raises(ValueError, match="2-D"):
+        engine.grasp_rgbd(depth[None], mask, K, T, scale)
+
+
+def test_the_gil_is_released_while_the_engine_runs(engine):
+    pts = pbg.demo_cloud()
+    done, result = threading.Event(), {}
+
+    def work():
+        result["r"] = engine.grasp(pts, refine="local", n_pairs=5)
+        done.set()
+
+    t = threading.Thread(target=work)
+    t0 = time.perf_counter()
+    t.start()
+    spins = 0
+    while not done.is_set():
+        spins += 1  # pure Python: runs only while the engine thread does not hold the GIL
+    t.join()
+    elapsed = time.perf_counter() - t0
+    assert len(result["r"]) > 0
+    assert elapsed > 0.5, "the call was too short to tell"
+    assert spins > 100_000, f"the main thread ran {spins} iterations in {elapsed:.1f} s: the GIL was held"
+
+
+def test_read_cloud_reads_what_the_cli_reads(tmp_path):
+    pts = box_cloud(6)
+    np.save(tmp_path / "c.npy", pts)
+    np.testing.assert_array_equal(pbg.read_cloud(str(tmp_path / "c.npy")), pts)
+    (tmp_path / "bad.npy").write_bytes(b"\x93NUMPY garbage")
+    with pytest.raises(ValueError):
+        pbg.read_cloud(str(tmp_path / "bad.npy"))
