@@ -220,3 +220,18 @@ def test_read_cloud_reads_what_the_cli_reads(tmp_path):
     (tmp_path / "bad.npy").write_bytes(b"\x93NUMPY garbage")
     with pytest.raises(ValueError):
         pbg.read_cloud(str(tmp_path / "bad.npy"))
+
+
+def test_the_example_writes_the_gripper_meshes(tmp_path):
+    import sys
+
+    np.save(tmp_path / "box.npy", box_cloud(9))
+    out = tmp_path / "g.obj"
+    ex = ROOT / "python" / "examples" / "grasp_file.py"
+    subprocess.run([sys.executable, str(ex), str(tmp_path / "box.npy"), "--refine", "none", "--out", str(out)], check=True, capture_output=True)
+    lines = out.read_text().splitlines()
+    verts = [l for l in lines if l.startswith("v ")]
+    faces = [l for l in lines if l.startswith("f ")]
+    groups = [l for l in lines if l.startswith("g ")]
+    assert len(groups) > 0 and len(faces) == 12 * (len(verts) - 1500) // 8
+    assert max(int(i) for f in faces for i in f.split()[1:]) == len(verts)

@@ -145,9 +145,13 @@ pub struct PhysicsConfig {
     pub max_force: f32,
     /// Solver iterations.
     pub iters: u32,
-    /// Pass threshold on the residual, relative to the weight.
+    /// Pass threshold on the residual, relative to the weight (1e-2 matches
+    /// Clarabel's labels at 99 %; 0 with `soft` > 0 ranks by the residual itself).
     pub tau: f32,
-    /// A failing centre still counts `exp(−excess / (soft·m·g))` (0 = hard pass/fail).
+    /// A centre counts `exp(−excess / (soft·m·g))` where the residual exceeds
+    /// `tau·m·g` (0 = hard pass/fail). The default (τ 0, soft 0.02) scores every
+    /// centre by `exp(−‖r‖ / (0.02 m g))`: chosen on val, it ranks better than the
+    /// hard share (top-100 FC 15.2 % against 13.7 %).
     pub soft: f32,
     /// Occupancy grid per axis over the scene cube for the centre of mass.
     pub com_grid: usize,
@@ -164,6 +168,12 @@ pub struct PhysicsConfig {
     pub contacts: PhysicsContacts,
     /// Occupied above this global-decoder logit (contacts and centre of mass).
     pub occ_logit: f32,
+    /// Top pairs kept when this score ranks them (`pairing = physics | both`),
+    /// in place of `k_pairs`: its best pairs share few grasps, and when those fail
+    /// the occupancy validation a view returns nothing, so it keeps more (val:
+    /// scene success 4.6 % with 200, 7.0 % with 1000). More unique grasps are
+    /// then refined (at most `n_candidates`).
+    pub k_pairs: usize,
     /// A known centre of mass (world, m): used instead of the estimate (the
     /// offsets still apply). The evaluator's `--oracle-com` sets the true one.
     pub com: Option<[f32; 3]>,
@@ -192,14 +202,15 @@ impl Default for PhysicsConfig {
             friction: 0.4,
             max_force: 60.0,
             iters: 64,
-            tau: 1e-2,
-            soft: 0.0,
+            tau: 0.0,
+            soft: 0.02,
             com_grid: 32,
             com_offset: 0.03,
             com_weight: 0.2,
             line_samples: 24,
-            contacts: PhysicsContacts::Field,
+            contacts: PhysicsContacts::FieldOnly,
             occ_logit: 0.0,
+            k_pairs: 1000,
             com: None,
         }
     }

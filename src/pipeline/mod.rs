@@ -196,6 +196,27 @@ fn validate_opts(o: &InferenceConfig) -> Result<()> {
     if !(o.lambda > 0.0) {
         return bad(format!("lambda = {} must be > 0", o.lambda));
     }
+    let ph = &o.physics;
+    if ph.k_pairs == 0 || ph.line_samples < 2 || ph.com_grid == 0 || ph.com_grid > 128 {
+        return bad(format!(
+            "physics: k_pairs = {} must be ≥ 1, line_samples = {} ≥ 2, com_grid = {} in 1..=128",
+            ph.k_pairs, ph.line_samples, ph.com_grid
+        ));
+    }
+    for (name, v) in [("mass", ph.mass), ("max_force", ph.max_force)] {
+        if !(v > 0.0 && v.is_finite()) {
+            return bad(format!("physics.{name} = {v} must be a positive number"));
+        }
+    }
+    if !(ph.friction >= 0.0 && ph.friction.is_finite()) || !(ph.tau >= 0.0) || !(ph.soft >= 0.0) || !(0.0..=1.0).contains(&ph.com_weight) {
+        return bad(format!(
+            "physics: friction = {}, tau = {}, soft = {} must be ≥ 0 and com_weight = {} in [0, 1]",
+            ph.friction, ph.tau, ph.soft, ph.com_weight
+        ));
+    }
+    if ph.com.is_some_and(|c| c.iter().any(|v| !v.is_finite())) || !ph.com_offset.is_finite() || !ph.occ_logit.is_finite() {
+        return bad("physics: com, com_offset and occ_logit must be finite".into());
+    }
     Ok(())
 }
 

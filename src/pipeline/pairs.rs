@@ -64,7 +64,11 @@ pub fn top_pairs<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o
         Lists::Own(b.upload(&u)?, b.upload(&v)?)
     };
     let np = k * (k - 1) / 2;
-    let kp = o.k_pairs.min(np);
+    let kp = match o.pairing {
+        Pairing::Critic => o.k_pairs,
+        Pairing::Physics | Pairing::Both => o.physics.k_pairs,
+    }
+    .min(np);
     let cand_idx = b.alloc(k)?;
     let dist = b.alloc(enc.n)?;
     let p = FpsParams { n: enc.n as u32, k: k as u32, thr: o.grasp_threshold, _pad: 0 };

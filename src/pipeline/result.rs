@@ -37,8 +37,10 @@ pub struct ComEstimate {
 /// A bimanual grasp pair.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct GraspPair {
-    /// Pair score: the critic's symmetric score in [0, 1] (`pairing = critic`), the
-    /// physics share plus 10⁻³ × the critic's (`physics`), or their product (`both`).
+    /// Pair score: the critic's symmetric score in [0, 1] (`pairing = critic`); the
+    /// physics score (over the tested centres of mass, weighted: 1 where DG16M's
+    /// force test holds, `exp(−excess residual / (soft·m·g))` where it fails) plus
+    /// 10⁻³ × the critic's (`physics`); or the two multiplied (`both`).
     pub score: f32,
     /// First grasp.
     pub a: Grasp,
@@ -53,7 +55,7 @@ pub struct StageCounts {
     pub graspable_contacts: usize,
     /// Candidates after farthest-point sampling.
     pub candidates: usize,
-    /// Pairs kept after the critic (top k_pairs of those far enough apart).
+    /// Pairs kept after pairing (the top `k_pairs`, or `physics.k_pairs`, of those far enough apart).
     pub top_pairs: usize,
     /// Unique grasps refined.
     pub refined_grasps: usize,

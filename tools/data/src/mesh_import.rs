@@ -175,7 +175,12 @@ fn unit_scale(unit: &str, extent: f64) -> Result<f64> {
         "auto" if extent > 20.0 => 0.001,
         "auto" if extent > 3.0 => 0.01,
         "auto" => 1.0,
-        other => bail!("unknown mesh unit {other:?}; use m, cm, mm or auto"),
+        // scale models (e.g. FurnitureBench's furniture): the largest extent becomes this many metres
+        other if other.starts_with("size=") => match other[5..].parse::<f64>() {
+            Ok(m) if m > 0.0 && extent > 0.0 => m / extent,
+            _ => bail!("mesh unit {other:?}: size= needs a positive number of metres"),
+        },
+        other => bail!("unknown mesh unit {other:?}; use m, cm, mm, auto or size=<metres>"),
     })
 }
 

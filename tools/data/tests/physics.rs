@@ -38,6 +38,11 @@ fn cases() -> Vec<Case> {
     out
 }
 
+/// The pass threshold on the residual (relative to the weight) whose decision is
+/// compared with Clarabel's. The shipped ranking (`PhysicsConfig`) may use a
+/// soft score instead; the solver and its iterations are the same.
+const PASS_TAU: f32 = 1e-2;
+
 fn params(iters: u32, tau: f32) -> PairPhysicsParams {
     PairPhysicsParams { iters, mu: 0.4, fmax: 60.0, weight: 6.0 * 9.81, tau, ..Default::default() }
 }
@@ -71,8 +76,8 @@ fn physics_score_agrees_with_clarabel_on_both_classes() {
             }
         }
     }
-    let (a, b, p, n) = agreement(&cases, &params(d.iters, d.tau));
-    println!("defaults (iters {}, tau {}): positives {a:.4} of {p}, negatives {b:.4} of {n}", d.iters, d.tau);
+    let (a, b, p, n) = agreement(&cases, &params(d.iters, PASS_TAU));
+    println!("iters {} (the default), tau {PASS_TAU}: positives {a:.4} of {p}, negatives {b:.4} of {n}", d.iters);
     assert!(p >= 200 && n >= 2000, "too few cases: {p} positive, {n} negative");
     assert!(a >= 0.97 && b >= 0.97, "agreement {a:.4} on positives, {b:.4} on negatives");
 }
@@ -81,7 +86,7 @@ fn physics_score_agrees_with_clarabel_on_both_classes() {
 fn the_dual_bound_never_exceeds_the_primal_residual() {
     let cases = cases();
     let d = PhysicsConfig::default();
-    let prm = params(d.iters, d.tau);
+    let prm = params(d.iters, PASS_TAU);
     let mut certified = 0;
     for c in cases.iter().take(3000) {
         let s = solve(&c.p, &c.n, c.com, &prm);

@@ -176,7 +176,7 @@ enum Cmd {
         /// Mesh files.
         #[arg(long, num_args = 1.., required = true)]
         meshes: Vec<PathBuf>,
-        /// Unit: m | cm | mm | auto (append :yup for y-up files).
+        /// Unit: m | cm | mm | auto | size=<metres> (scale the largest extent to it); append :yup for y-up files.
         #[arg(long, default_value = "auto")]
         mesh_unit: String,
         /// Views rendered per mesh.
@@ -541,6 +541,7 @@ fn ceiling(
     let mut o = apply_overrides(o, set)?;
     let all = o.n_candidates * (o.n_candidates - 1) / 2;
     o.k_pairs = all;
+    o.physics.k_pairs = all;
     o.n_pairs_out = all;
     o.max_outer_occ = f32::INFINITY;
     o.min_inner_occ = f32::NEG_INFINITY;
