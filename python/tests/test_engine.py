@@ -54,11 +54,15 @@ def same_pairs(a, b):
 def test_demo_pairs_equal_the_cli(engine, tmp_path):
     py = json.loads(engine.grasp(pbg.demo_cloud(), **FAST).to_json())
     same_pairs(py, cli(tmp_path, "--demo", "--refine", "none"))
+    assert py["pairing"] == "physics" and py["com"] is not None, "the shipped config ranks pairs by physics"
+    crit = json.loads(engine.grasp(pbg.demo_cloud(), pairing="critic", **FAST).to_json())
+    same_pairs(crit, cli(tmp_path, "--demo", "--refine", "none", "--pairing", "critic"))
+    assert crit["pairs"] != py["pairs"]
 
 
 def test_demo_with_local_refinement_equals_the_cli(engine, tmp_path):
-    py = json.loads(engine.grasp(pbg.demo_cloud(), refine="local", n_pairs=10).to_json())
-    c = cli(tmp_path, "--demo", "--refine", "local", "--n-pairs", "10")
+    py = json.loads(engine.grasp(pbg.demo_cloud(), refine="local", n_pairs=10, pairing="critic").to_json())
+    c = cli(tmp_path, "--demo", "--refine", "local", "--n-pairs", "10", "--pairing", "critic")
     same_pairs(py, c)
     assert py["mppi_samples"] == c["mppi_samples"] > 0
 
@@ -197,7 +201,7 @@ def test_the_gil_is_released_while_the_engine_runs(engine):
     done, result = threading.Event(), {}
 
     def work():
-        result["r"] = engine.grasp(pts, refine="local", n_pairs=5)
+        result["r"] = engine.grasp(pts, refine="local", n_pairs=5, pairing="critic")
         done.set()
 
     t = threading.Thread(target=work)

@@ -186,6 +186,9 @@ enum Cmd {
         seed: u64,
         #[command(flatten)]
         m: MethodArgs,
+        /// Inference overrides as for `run` (e.g. `pairing=physics`).
+        #[arg(long = "set")]
+        set: Vec<String>,
         #[arg(long)]
         out: PathBuf,
     },
@@ -410,12 +413,13 @@ fn main() -> Result<()> {
             }
             Ok(())
         }
-        Cmd::Meshes { meshes, mesh_unit, views, seed, m: MethodArgs { method, model, refine, name, gs_pairs, device }, out } => {
+        Cmd::Meshes { meshes, mesh_unit, views, seed, m: MethodArgs { method, model, refine, name, gs_pairs, device }, set, out } => {
             use partialbigrasp_data::{grasps, mesh_import, rng::Rng, solid::Solid, views as gen_views};
             if matches!(method, Method::Labels) {
                 bail!("--method labels needs a dataset (use `run`)");
             }
             let (engine, opts) = load_engine(method, &model, device, refine)?;
+            let opts = opts.map(|o| apply_overrides(o, &set)).transpose()?;
             let sim_cfg = SimConfig::default();
             let force = ForceConfig::default();
             let done = done_keys(&out)?;
