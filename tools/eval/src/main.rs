@@ -572,7 +572,7 @@ fn ceiling(
             let mut c = ceiling::ceiling_view(&obj, v, &pairs);
             c.ranking = format!("{:?}{}", o.pairing, if oracle_com { " (true centre of mass)" } else { "" }).to_lowercase();
             eprintln!(
-                "{id} ({}) view {v}: {} grasps, {} close, {} pairs, {} FC, critic p@100 {:.2}, best {:.2} (elapsed {:.0} s)",
+                "{id} ({}) view {v}: {} grasps, {} close, {} pairs, {} FC, ranking p@100 {:.2}, best {:.2} (elapsed {:.0} s)",
                 c.category,
                 c.grasps,
                 c.closed,
