@@ -5,6 +5,7 @@
 # target-eval/runs/, not committed: ~3 MB per row),
 # then writes docs/eval/tables.{md,json} and the pictures. Environment knobs:
 #   DATA  dataset root                       (/work/data/partialbigrasp-v1)
+#   PAIRING  critic | physics | both: override the models' pairing (default: each config.json's)
 #   VPO   views per object for model rows     (1; 4 = every view)
 #   BVPO  views per object for the baseline   (4)
 #   GS    pairs simulated per view for GS%    (25, the 25 best-ranked)
@@ -30,7 +31,7 @@ NOTES=()
 PAPER=(--set max_outer_occ=0.2 --set min_inner_occ=0.7)
 model_row() { # name dir refine file [--set k=v ...]
   if [ -f "$2/model.safetensors" ]; then
-    "$BIN" run --data "$DATA" --model "$2" --refine "$3" --name "$1" --views-per-object "$VPO" --gs-pairs "$GS" --device "$DEVICE" --out "$R/$4.jsonl" "${@:5}"
+    "$BIN" run --data "$DATA" --model "$2" --refine "$3" --name "$1" --views-per-object "$VPO" --gs-pairs "$GS" --device "$DEVICE" --out "$R/$4.jsonl" ${PAIRING:+--set pairing=$PAIRING} "${@:5}"
   else
     echo "skipping $1: $2/model.safetensors does not exist" >&2
     NOTES+=(--note "$1=not available (weights not trained: $2 missing)")
