@@ -111,6 +111,12 @@ fn matrix_of(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f32>>
     Ok(v)
 }
 
+/// A setting's value by its `config.json` name (the enums' serde names).
+fn choice<T: serde::de::DeserializeOwned>(what: &str, v: &str, allowed: &str) -> PyResult<T> {
+    serde_json::from_value(serde_json::Value::String(v.to_string()))
+        .map_err(|_| PyValueError::new_err(format!("{what} must be {allowed}, got {v:?}")))
+}
+
 /// One call's settings: the model's `config.json` defaults, overridden by the keywords.
 #[allow(clippy::too_many_arguments)]
 fn options(
@@ -127,27 +133,13 @@ fn options(
 ) -> PyResult<InferenceConfig> {
     let mut o = base.clone();
     if let Some(r) = refine {
-        o.refine = match r {
-            "local" => Refine::Local,
-            "global" => Refine::Global,
-            "none" => Refine::None,
-            r => return Err(PyValueError::new_err(format!("refine must be 'local', 'global' or 'none', got {r:?}"))),
-        };
+        o.refine = choice::<Refine>("refine", r, "'local', 'global' or 'none'")?;
     }
     if let Some(p) = pairing {
-        o.pairing = match p {
-            "critic" => Pairing::Critic,
-            "physics" => Pairing::Physics,
-            "both" => Pairing::Both,
-            p => return Err(PyValueError::new_err(format!("pairing must be 'critic', 'physics' or 'both', got {p:?}"))),
-        };
+        o.pairing = choice::<Pairing>("pairing", p, "'critic', 'physics' or 'both'")?;
     }
     if let Some(f) = local_field {
-        o.local_field = match f {
-            "per_sample" => LocalField::PerSample,
-            "per_iteration" => LocalField::PerIteration,
-            f => return Err(PyValueError::new_err(format!("local_field must be 'per_sample' or 'per_iteration', got {f:?}"))),
-        };
+        o.local_field = choice::<LocalField>("local_field", f, "'per_sample' or 'per_iteration'")?;
     }
     if let Some(s) = seed {
         o.seed = s;

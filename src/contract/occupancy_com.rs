@@ -50,6 +50,20 @@ impl OccupancyComParams {
     }
 }
 
+/// The centres the physics pair score tests around a centre-of-mass estimate
+/// `est`, as `coms [ncom][4]` (x, y, z, weight): the estimate (weight `weight`,
+/// 1 when alone) and, with `ncom = 5`, the estimate +x, −x, +y, −y by `offset`
+/// (weight `(1 − weight)/4` each). `shaders/occupancy_com.wgsl` writes the same.
+pub fn centres(est: [f32; 3], ncom: usize, offset: f32, weight: f32) -> Vec<f32> {
+    let mut v = vec![est[0], est[1], est[2], if ncom > 1 { weight } else { 1.0 }];
+    for k in 1..ncom.min(5) {
+        let mut c = [est[0], est[1], est[2], (1.0 - weight) / 4.0];
+        c[(k - 1) / 2] += if k % 2 == 1 { offset } else { -offset };
+        v.extend(c);
+    }
+    v
+}
+
 impl Contract for OccupancyComParams {
     const SHADER: Shader = Shader::OccupancyCom;
     const BINDINGS: Bindings = Bindings { read: &["logits", "pts", "cloud", "scene"], write: &["coms", "stats"] };

@@ -1,11 +1,9 @@
 //! CPU reference of `shaders/occupancy_com.wgsl`.
 use crate::contract::layout::stats as slot;
-pub use crate::contract::occupancy_com::{OccupancyComParams, WG};
+pub use crate::contract::occupancy_com::{centres, OccupancyComParams, WG};
 
 /// The mean of the occupied grid points (logit > `thr`) in world coordinates, or
-/// the cloud's mean when none is occupied; then the centres: the estimate
-/// (weight `weight`) and, with `ncom = 5`, the estimate ± `offset` along x and
-/// y (weight `(1 − weight)/4` each). `stats[COM..COM + 4]` = (occupied, fallback, x, y).
+/// the cloud's mean when none is occupied; then the centres around it ([`centres`]). `stats[COM..COM + 4]` = (occupied, fallback, x, y).
 /// Sums run in the shader's order (per-thread strided partial sums, then a
 /// tree), so the two agree to rounding.
 pub fn forward(p: &OccupancyComParams, logits: &[f32], pts: &[f32], cloud: &[f32], scene: &[f32], coms: &mut [f32], stats: &mut [f32]) {
@@ -49,13 +47,7 @@ pub fn forward(p: &OccupancyComParams, logits: &[f32], pts: &[f32], cloud: &[f32
     } else {
         std::array::from_fn(|a| cpart[0][a] / (p.n.max(1) as f32))
     };
-    coms[..4].copy_from_slice(&[est[0], est[1], est[2], if p.ncom > 1 { p.weight } else { 1.0 }]);
-    let rest = (1.0 - p.weight) / 4.0;
-    for k in 1..p.ncom.min(5) as usize {
-        let (ax, sg) = ((k - 1) / 2, if k % 2 == 1 { 1.0 } else { -1.0 });
-        let mut c = [est[0], est[1], est[2], rest];
-        c[ax] += sg * p.offset;
-        coms[4 * k..4 * k + 4].copy_from_slice(&c);
-    }
+    let c = centres(est, p.ncom as usize, p.offset, p.weight);
+    coms[..c.len()].copy_from_slice(&c);
     stats[slot::COM..slot::COM + 4].copy_from_slice(&[cnt, (cnt == 0.0) as u32 as f32, est[0], est[1]]);
 }

@@ -76,13 +76,7 @@ pub fn parse_camera(text: &str) -> Result<Camera, String> {
     } else {
         return Err("camera JSON has no intrinsics (fx/fy/cx/cy, intrinsic_matrix or K)".into());
     };
-    if !(fx > 0.0 && fy > 0.0) || !cx.is_finite() || !cy.is_finite() {
-        return Err(format!("invalid intrinsics fx {fx}, fy {fy}, cx {cx}, cy {cy}"));
-    }
     let depth_scale = g("depth_unit_m").or(g("depth_scale")).unwrap_or(0.001);
-    if !(depth_scale > 0.0) {
-        return Err(format!("depth scale {depth_scale} must be > 0 (metres per depth unit)"));
-    }
     let m4 = |k: &str| -> Option<Result<Mat4, String>> {
         let m = flat(v.get(k)?)?;
         Some(if m.len() == 16 {
@@ -100,16 +94,7 @@ pub fn parse_camera(text: &str) -> Result<Camera, String> {
             "camera JSON needs cam_to_world (4×4 row-major): the pipeline needs points in a gravity-aligned (+z up) world frame".into()
         );
     };
-    if !cam_to_world.is_finite() || (cam_to_world.row(3) - Vec4::W).length() > 1e-5 {
-        return Err("cam_to_world is not a rigid transform (last row must be 0 0 0 1)".into());
-    }
-    let (width, height) = (dims("width"), dims("height"));
-    for (k, d) in [("width", width), ("height", height)] {
-        if d.is_some_and(|d| d == 0 || d > MAX_SIDE) {
-            return Err(format!("camera {k} {} must be in 1..={MAX_SIDE} pixels", d.unwrap_or(0)));
-        }
-    }
-    Ok(Camera { width, height, fx, fy, cx, cy, depth_scale, cam_to_world })
+    Camera::new(fx, fy, cx, cy, depth_scale, cam_to_world, dims("width"), dims("height"))
 }
 
 /// Largest image side accepted (pixels) when the camera JSON gives the size.
@@ -177,8 +162,9 @@ pub fn cloud_from_rgbd(depth: &Path, mask: Option<&Path>, camera: &Path) -> Resu
 }
 
 impl Camera {
-    /// A camera from its parts (pixels, metres per depth unit, camera → world),
-    /// checked as a camera JSON is.
+    /// A camera from its parts (pixels, metres per depth unit, camera → world,
+    /// image size if known), checked: the one place a camera JSON's and an
+    /// in-memory camera's values are validated.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         fx: f32,
@@ -198,6 +184,11 @@ impl Camera {
         }
         if !cam_to_world.is_finite() || (cam_to_world.row(3) - Vec4::W).length() > 1e-5 {
             return Err("cam_to_world is not a rigid transform (last row must be 0 0 0 1)".into());
+        }
+        for (k, d) in [("width", width), ("height", height)] {
+            if d.is_some_and(|d| d == 0 || d > MAX_SIDE) {
+                return Err(format!("camera {k} {} must be in 1..={MAX_SIDE} pixels", d.unwrap_or(0)));
+            }
         }
         Ok(Self { width, height, fx, fy, cx, cy, depth_scale, cam_to_world })
     }

@@ -1,7 +1,9 @@
 //! Per-engine constants of the pipeline, uploaded once: the pair lists of the
 //! critic, the gripper's query points, and the refinement's crop chunk.
 use crate::backend::{Backend, CountBackend};
+use crate::contract::occupancy_com::OccupancyComParams;
 use crate::error::Result;
+use crate::model::config::Pairing;
 use crate::model::{Family, Net, Weights};
 
 /// Crops per local-encoder batch at most, whatever the adapter allows (bounds
@@ -26,6 +28,10 @@ pub struct Fixed<B: Backend> {
     pub n_inner: usize,
     /// Crops per local-encoder batch: as many as the backend's largest tensor allows.
     pub crop_chunk: usize,
+    /// `(g, [g³][3])` the physics score's centre-of-mass grid for the config's
+    /// `physics.com_grid`, when the config ranks pairs by physics (a call with
+    /// another size or pairing uploads its own).
+    pub com_grid: Option<(usize, B::T)>,
     /// Wait for the device at every stage boundary (per-stage wall times).
     pub timing: bool,
 }
@@ -86,6 +92,14 @@ impl<B: Backend> Fixed<B> {
                 tile.extend([q[0] / cfg.local.crop_size, (q[1] - cfg.local.d_crop) / cfg.local.crop_size, q[2] / cfg.local.crop_size]);
             }
         }
+        let ph = &cfg.inference;
+        let com_grid = match ph.pairing {
+            Pairing::Critic => None,
+            Pairing::Physics | Pairing::Both => {
+                let g = ph.physics.com_grid.max(1);
+                Some((g, b.upload(&OccupancyComParams::grid(g))?))
+            }
+        };
         Ok(Self {
             k,
             pairs_u: b.upload(&u)?,
@@ -95,6 +109,7 @@ impl<B: Backend> Fixed<B> {
             n_outer: outer.len() / 3,
             n_inner: inner.len() / 3,
             crop_chunk,
+            com_grid,
             timing,
         })
     }

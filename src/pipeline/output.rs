@@ -65,7 +65,7 @@ pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o:
         valid_pairs: fscore.iter().filter(|&&v| v >= 0.0).count(),
     };
     let got = s[stats::FINAL] as usize;
-    let com = (o.pairing != Pairing::Critic && o.physics.com.is_none() && s.len() >= stats::LEN).then(|| ComEstimate {
+    let com = (o.pairing != Pairing::Critic && o.physics.com.is_none()).then(|| ComEstimate {
         xy: [s[stats::COM + 2], s[stats::COM + 3]],
         occupied_points: s[stats::COM] as usize,
         fallback: s[stats::COM + 1] != 0.0,

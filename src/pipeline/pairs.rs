@@ -5,6 +5,7 @@ use super::encode::Encoded;
 use super::fixed::{pair_lists, Fixed};
 use crate::backend::{Backend, PipeOp};
 use crate::contract::layout::stats;
+use crate::contract::occupancy_com::centres;
 use crate::contract::pose_points::{PosePointsParams, MODE_POSE};
 use crate::contract::{fps::FpsParams, gather_rows::GatherRowsParams, pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams};
 use crate::contract::{
@@ -83,7 +84,7 @@ pub fn top_pairs<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o
     b.pipe(PipeOp::PairScore { p, logits: &logits, pairs: lists.unordered(), rec: &cand, stats: st, score: &score })?;
     let score = match o.pairing {
         Pairing::Critic => score,
-        Pairing::Physics | Pairing::Both => physics_scores(net, enc, &cand, &score, lists.unordered(), o, st)?,
+        Pairing::Physics | Pairing::Both => physics_scores(net, fixed, enc, &cand, &score, lists.unordered(), o, st)?,
     };
     let sel = b.alloc(kp)?;
     let work = b.alloc(np)?;
@@ -102,8 +103,10 @@ pub fn top_pairs<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o
 /// line, the centres of mass from the occupancy decoded on a grid over the
 /// scene cube, and DG16M's force test on all pairs under those centres,
 /// combined with the critic's `critic [P]` scores by the pairing mode.
+#[allow(clippy::too_many_arguments)]
 fn physics_scores<B: Backend>(
     net: &Net<B>,
+    fixed: &Fixed<B>,
     enc: &Encoded<B>,
     cand: &B::T,
     critic: &B::T,
@@ -136,16 +139,23 @@ fn physics_scores<B: Backend>(
     b.pipe(PipeOp::GraspContacts { p: gc, cand, occ: &occ, stats: st, contacts: &contacts })?;
     let ncom = if ph.com_offset > 0.0 { 5 } else { 1 };
     let coms = match ph.com {
-        Some(c) => b.upload(&known_coms(c, ncom, ph.com_offset, ph.com_weight))?,
+        Some(c) => b.upload(&centres(c, ncom, ph.com_offset, ph.com_weight))?,
         None => {
             let gq = ph.com_grid.max(1);
-            let grid = b.upload(&OccupancyComParams::grid(gq))?;
+            let own;
+            let grid = match &fixed.com_grid {
+                Some((g, t)) if *g == gq => t,
+                _ => {
+                    own = b.upload(&OccupancyComParams::grid(gq))?;
+                    &own
+                }
+            };
             let q = gq * gq * gq;
-            let logits = net.decode(Family::Global, &enc.planes, &grid, 1, q)?;
+            let logits = net.decode(Family::Global, &enc.planes, grid, 1, q)?;
             let coms = b.alloc(4 * ncom)?;
             let (offset, weight, thr) = (ph.com_offset, ph.com_weight, ph.occ_logit);
             let p = OccupancyComParams { q: q as u32, n: enc.n as u32, ncom: ncom as u32, offset, weight, thr, ..Default::default() };
-            b.pipe(PipeOp::OccupancyCom { p, logits: &logits, pts: &grid, cloud: &enc.cloud, scene: &enc.scene, coms: &coms, stats: st })?;
+            b.pipe(PipeOp::OccupancyCom { p, logits: &logits, pts: grid, cloud: &enc.cloud, scene: &enc.scene, coms: &coms, stats: st })?;
             coms
         }
     };
@@ -164,15 +174,4 @@ fn physics_scores<B: Backend>(
     let score = b.alloc(np)?;
     b.pipe(PipeOp::PairPhysics { p, pairs, contacts: &contacts, coms: &coms, critic, score: &score })?;
     Ok(score)
-}
-
-/// The centres for a known centre of mass, laid out as `occupancy_com` writes them.
-fn known_coms(c: [f32; 3], ncom: usize, offset: f32, weight: f32) -> Vec<f32> {
-    let mut v = vec![c[0], c[1], c[2], if ncom > 1 { weight } else { 1.0 }];
-    for k in 1..ncom {
-        let mut e = [c[0], c[1], c[2], (1.0 - weight) / 4.0];
-        e[(k - 1) / 2] += if k % 2 == 1 { offset } else { -offset };
-        v.extend(e);
-    }
-    v
 }
