@@ -173,12 +173,10 @@ fn load_model() -> (Config, Weights, String) {
             eprintln!("BENCH_CONFIG: {}: {e}", path.display());
             std::process::exit(1);
         })
-    } else if spec == "paper" {
-        Config::paper()
-    } else if spec == "small" {
-        Config::small()
+    } else if let Some(c) = Config::named(&spec) {
+        c
     } else {
-        eprintln!("BENCH_CONFIG='{spec}': no such file (or use 'paper' / 'small')");
+        eprintln!("BENCH_CONFIG='{spec}': no such file (or use 'small' / 'sharp' / 'paper')");
         std::process::exit(1);
     };
     if let Err(e) = cfg.validate() {

@@ -360,6 +360,23 @@ impl Config {
         }
     }
 
+    /// `small` with sharper fields (issue 11): 64² global planes (2.5 cm
+    /// cells for the 1.6 m scene) and 16² local planes (1.5 cm cells for the
+    /// 0.24 m crop), the rest unchanged.
+    pub fn sharp() -> Self {
+        Self { name: "sharp".into(), plane_res: 64, local: LocalConfig { plane_res: 16, ..LocalConfig::default() }, ..Self::small() }
+    }
+
+    /// A named config: `small`, `sharp` or `paper`.
+    pub fn named(name: &str) -> Option<Self> {
+        match name {
+            "small" => Some(Self::small()),
+            "sharp" => Some(Self::sharp()),
+            "paper" => Some(Self::paper()),
+            _ => None,
+        }
+    }
+
     /// The paper's scale, for a machine with a GPU.
     pub fn paper() -> Self {
         Self {

@@ -11,7 +11,7 @@ fn bytes_without(cfg: &Config, drop: &str) -> Vec<u8> {
 
 #[test]
 fn random_weights_round_trip_and_cover_every_expected_tensor() {
-    for cfg in [Config::small(), Config::paper()] {
+    for cfg in [Config::small(), Config::sharp(), Config::paper()] {
         cfg.validate().unwrap();
         let w = random_weights(&cfg, 7);
         assert_eq!(w.tensors.len(), expected_tensors(&cfg).len());

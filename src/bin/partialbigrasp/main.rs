@@ -29,7 +29,7 @@ enum Cmd {
     Bench(bench::BenchArgs),
     /// Write a random-but-valid model directory (config.json + model.safetensors).
     RandomWeights {
-        /// `small`, `paper`, or a config.json path.
+        /// `small`, `sharp`, `paper`, or a config.json path.
         #[arg(long, default_value = "small")]
         config: String,
         /// Seed.
@@ -56,11 +56,10 @@ fn main() {
 }
 
 fn random(config: &str, seed: u64, out: &Path) -> anyhow::Result<()> {
-    let cfg = match config {
-        "small" => Config::small(),
-        "paper" => Config::paper(),
-        p => serde_json::from_str(&std::fs::read_to_string(p).with_context(|| format!("reading {p}"))?)
-            .with_context(|| format!("parsing {p}"))?,
+    let cfg = match Config::named(config) {
+        Some(c) => c,
+        None => serde_json::from_str(&std::fs::read_to_string(config).with_context(|| format!("reading {config}"))?)
+            .with_context(|| format!("parsing {config}"))?,
     };
     cfg.validate().map_err(anyhow::Error::msg)?;
     write_model_dir(out, &cfg, &random_weights(&cfg, seed))?;

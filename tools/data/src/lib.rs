@@ -6,7 +6,8 @@
 //! antipodal grasps and candidate pairs; [`force`] labels pairs with DG16M's
 //! SOCP force test (and a wrench-hull second opinion); [`views`] renders
 //! depth views; [`labels`] computes the per-view labels; [`dataset`] writes
-//! the files; [`show`] draws a view with its labels.
+//! the files; [`plan`] says which objects a dataset (or one shard of it)
+//! holds; [`show`] draws a view with its labels.
 
 pub mod dataset;
 pub mod force;
@@ -15,6 +16,7 @@ pub mod io;
 pub mod labels;
 pub mod mesh_import;
 pub mod objects;
+pub mod plan;
 pub mod primitive;
 pub mod rng;
 pub mod show;

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use partialbigrasp_data::dataset::{generate_object, GenConfig, ObjectSummary, Source};
 use partialbigrasp_data::objects::{build, CATEGORIES};
+use partialbigrasp_data::plan::{Block, Plan, Shard};
 use partialbigrasp_data::rng::Rng;
 use rayon::prelude::*;
 use serde_json::json;
@@ -26,15 +27,19 @@ enum Cmd {
         /// Output directory (created).
         #[arg(long)]
         out: PathBuf,
-        /// Number of objects (categories cycle).
-        #[arg(long, default_value_t = 200)]
-        objects: usize,
-        /// Views per object.
-        #[arg(long, default_value_t = 4)]
-        views: usize,
-        /// Seed: the same seed and config give the same dataset.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
+        /// A named recipe that fixes objects, categories, views and seed:
+        /// `v1` (the shipped weights' 242 objects) or `v2` (v1 + 1,260 more).
+        #[arg(long)]
+        recipe: Option<String>,
+        /// Number of objects (categories cycle) [default: 200].
+        #[arg(long)]
+        objects: Option<usize>,
+        /// Views per object [default: 4].
+        #[arg(long)]
+        views: Option<usize>,
+        /// Seed: the same seed and config give the same dataset [default: 0].
+        #[arg(long)]
+        seed: Option<u64>,
         /// Worker threads.
         #[arg(long, default_value_t = 2)]
         threads: usize,
@@ -50,6 +55,17 @@ enum Cmd {
         /// Unit of the meshes: m, cm, mm or auto (by size).
         #[arg(long, default_value = "auto")]
         mesh_unit: String,
+        /// Build only shard `i` of `n` (objects with index mod n = i, 0-based)
+        /// and write `shards/shard-i-of-n.json` instead of `dataset.json`;
+        /// `merge` assembles the manifest once every shard is done.
+        #[arg(long)]
+        shard: Option<String>,
+    },
+    /// Assemble `dataset.json` from the shard files of `generate --shard`.
+    Merge {
+        /// Dataset directory holding `shards/` and `objects/`.
+        #[arg(long)]
+        out: PathBuf,
     },
     /// Draw one view of an object with its cloud and a few positive / negative pairs.
     Show {
@@ -70,51 +86,56 @@ enum Cmd {
 
 fn main() -> Result<()> {
     match Cli::parse().cmd {
-        Cmd::Generate { out, objects, views, seed, threads, categories, config, meshes, mesh_unit } => {
+        Cmd::Generate { out, recipe, objects, views, seed, threads, categories, config, meshes, mesh_unit, shard } => {
             let cfg: GenConfig = match config {
                 Some(p) => serde_json::from_str(&std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?)
                     .with_context(|| format!("parsing {} as a generation config", p.display()))?,
                 None => GenConfig::default(),
             };
             cfg.gripper.validate().map_err(anyhow::Error::msg)?;
-            let cats: Vec<String> = match categories {
-                Some(s) => s.split(',').map(|c| c.trim().to_string()).filter(|c| !c.is_empty()).collect(),
-                None => CATEGORIES.iter().map(|c| c.to_string()).collect(),
-            };
-            for c in &cats {
-                if !CATEGORIES.contains(&c.as_str()) {
-                    bail!("unknown category {c:?}; known: {}", CATEGORIES.join(", "));
+            let mut plan = match recipe {
+                Some(r) => {
+                    if objects.is_some() || views.is_some() || seed.is_some() || categories.is_some() {
+                        bail!("--recipe {r} fixes --objects, --views, --seed and --categories; drop them");
+                    }
+                    Plan::recipe(&r)?
                 }
-            }
-            generate(&out, objects, views, seed, threads, &cats, &meshes, &mesh_unit, &cfg)
+                None => {
+                    let cats: Vec<String> = match categories {
+                        Some(s) => s.split(',').map(|c| c.trim().to_string()).filter(|c| !c.is_empty()).collect(),
+                        None => CATEGORIES.iter().map(|c| c.to_string()).collect(),
+                    };
+                    let count = if cats.is_empty() { 0 } else { objects.unwrap_or(200) };
+                    Plan {
+                        recipe: "custom".into(),
+                        blocks: vec![Block { count, categories: cats }],
+                        views: views.unwrap_or(4),
+                        seed: seed.unwrap_or(0),
+                        meshes: Vec::new(),
+                    }
+                }
+            };
+            plan.meshes = meshes.iter().map(|m| m.display().to_string()).collect();
+            plan.validate()?;
+            let shard = shard.as_deref().map(Shard::parse).transpose()?;
+            generate(&out, &plan, threads, &mesh_unit, &cfg, shard)
         }
+        Cmd::Merge { out } => merge(&out),
         Cmd::Show { object, view, out, pairs } => partialbigrasp_data::show::show(&object, view, &out, pairs),
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn generate(
-    out: &Path,
-    n: usize,
-    views: usize,
-    seed: u64,
-    threads: usize,
-    cats: &[String],
-    meshes: &[PathBuf],
-    unit: &str,
-    cfg: &GenConfig,
-) -> Result<()> {
-    if cats.is_empty() && meshes.is_empty() {
-        bail!("nothing to generate: no categories and no meshes");
-    }
+fn generate(out: &Path, plan: &Plan, threads: usize, unit: &str, cfg: &GenConfig, shard: Option<Shard>) -> Result<()> {
     std::fs::create_dir_all(out.join("objects")).with_context(|| format!("creating {}", out.display()))?;
     // import meshes up front so a bad file fails before hours of work
     let mut mesh_sources = Vec::new();
-    for m in meshes {
-        let (verts, tris) = partialbigrasp_data::mesh_import::load(m, unit).with_context(|| format!("importing {}", m.display()))?;
-        mesh_sources.push((m.display().to_string(), verts, tris));
+    for m in &plan.meshes {
+        let (verts, tris) = partialbigrasp_data::mesh_import::load(Path::new(m), unit).with_context(|| format!("importing {m}"))?;
+        mesh_sources.push((m.clone(), verts, tris));
     }
-    let total = if cats.is_empty() { 0 } else { n } + mesh_sources.len();
+    let n_proc = plan.n_procedural();
+    let jobs: Vec<usize> = (0..plan.total()).filter(|&i| shard.is_none_or(|s| s.owns(i))).collect();
+    let total = jobs.len();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
     let pb = ProgressBar::new(total as u64);
     // without a terminal the bar is hidden: print a line every ~5 % instead
@@ -123,21 +144,21 @@ fn generate(
     let step = (total / 20).max(1);
     pb.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} objects, eta {eta} {msg}")?.progress_chars("=> "));
     let t0 = Instant::now();
-    let jobs: Vec<usize> = (0..total).collect();
-    let n_proc = if cats.is_empty() { 0 } else { n };
     let results: Vec<Result<ObjectSummary>> = pool.install(|| {
         jobs.par_iter()
             .map(|&i| {
-                let id = format!("obj_{i:05}");
-                let source = if i < n_proc {
-                    let cat = &cats[i % cats.len()];
-                    let mut r = Rng::new(seed, 0xC0FFEE + i as u64);
-                    Source::Prims { category: cat.clone(), prims: build(cat, &mut r).map_err(anyhow::Error::msg)? }
-                } else {
-                    let (path, verts, tris) = mesh_sources[i - n_proc].clone();
-                    Source::Mesh { category: "mesh".into(), path, verts, tris }
+                let id = Plan::id(i);
+                let source = match plan.category(i) {
+                    Some(cat) => {
+                        let mut r = Rng::new(plan.seed, 0xC0FFEE + i as u64);
+                        Source::Prims { category: cat.to_string(), prims: build(cat, &mut r).map_err(anyhow::Error::msg)? }
+                    }
+                    None => {
+                        let (path, verts, tris) = mesh_sources[i - n_proc].clone();
+                        Source::Mesh { category: "mesh".into(), path, verts, tris }
+                    }
                 };
-                let r = generate_object(&id, &out.join("objects").join(&id), source, views, seed, i as u64, cfg);
+                let r = generate_object(&id, &out.join("objects").join(&id), source, plan.views, plan.seed, i as u64, cfg);
                 pb.inc(1);
                 let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                 if !tty && (k % step == 0 || k == total) {
@@ -156,22 +177,39 @@ fn generate(
         summaries.push(r?);
     }
     let secs = t0.elapsed().as_secs_f32();
-    // seeded splits by object: 80 / 10 / 10
-    let mut ids: Vec<String> = summaries.iter().map(|s| s.id.clone()).collect();
-    Rng::new(seed, 0x5B117).shuffle(&mut ids);
-    let n_val = (ids.len() as f32 * 0.1).round() as usize;
-    let n_test = n_val;
-    let test: Vec<String> = ids[..n_test].to_vec();
-    let val: Vec<String> = ids[n_test..n_test + n_val].to_vec();
-    let mut train: Vec<String> = ids[n_test + n_val..].to_vec();
-    train.sort();
-    let (mut val, mut test) = (val, test);
-    val.sort();
-    test.sort();
-    let stats = stats(&summaries, secs);
+    match shard {
+        Some(s) => {
+            let path = out.join(s.file_name());
+            std::fs::create_dir_all(path.parent().expect("shards/"))?;
+            let doc = json!({
+                "format": "partialbigrasp-data shard v1",
+                "shard": s, "plan": plan, "config": cfg, "threads": threads,
+                "objects": summaries, "seconds": secs,
+            });
+            std::fs::write(&path, serde_json::to_string_pretty(&doc)?)?;
+            println!("shard {}/{}: {} objects in {secs:.0} s -> {}", s.index, s.count, summaries.len(), path.display());
+            Ok(())
+        }
+        None => write_manifest(out, plan, cfg, json!(threads), &summaries, secs),
+    }
+}
+
+/// `dataset.json`: the plan, the config, seeded splits, per-object summaries, statistics.
+fn write_manifest(
+    out: &Path,
+    plan: &Plan,
+    cfg: &GenConfig,
+    threads: serde_json::Value,
+    summaries: &[ObjectSummary],
+    secs: f32,
+) -> Result<()> {
+    let ids: Vec<String> = summaries.iter().map(|s| s.id.clone()).collect();
+    let (train, val, test) = plan.splits(&ids);
+    let stats = stats(summaries, secs);
     let manifest = json!({
         "format": "partialbigrasp-data v1",
-        "seed": seed, "views_per_object": views, "threads": threads,
+        "recipe": plan.recipe, "blocks": plan.blocks, "meshes": plan.meshes,
+        "seed": plan.seed, "views_per_object": plan.views, "threads": threads,
         "config": cfg,
         "splits": {"train": train, "val": val, "test": test},
         "objects": summaries,
@@ -180,6 +218,57 @@ fn generate(
     std::fs::write(out.join("dataset.json"), serde_json::to_string_pretty(&manifest)?)?;
     println!("{}", serde_json::to_string_pretty(&stats)?);
     Ok(())
+}
+
+#[derive(serde::Deserialize)]
+struct ShardFile {
+    shard: Shard,
+    plan: Plan,
+    config: serde_json::Value,
+    threads: usize,
+    objects: Vec<ObjectSummary>,
+    seconds: f32,
+}
+
+fn merge(out: &Path) -> Result<()> {
+    let dir = out.join("shards");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .with_context(|| format!("reading {} (run generate --shard first)", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    files.sort();
+    let mut shards: Vec<ShardFile> = Vec::new();
+    for f in &files {
+        let s: ShardFile = serde_json::from_str(&std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?)
+            .with_context(|| format!("parsing {}", f.display()))?;
+        shards.push(s);
+    }
+    let Some(first) = shards.first() else { bail!("{}: no shard files", dir.display()) };
+    let n = first.shard.count;
+    for (s, f) in shards.iter().zip(&files) {
+        if s.shard.count != n {
+            bail!("{}: shard of {} but {} is of {n}", f.display(), s.shard.count, files[0].display());
+        }
+        if s.plan != first.plan || s.config != first.config {
+            bail!("{}: built with another plan or config than {}", f.display(), files[0].display());
+        }
+    }
+    let missing: Vec<usize> = (0..n).filter(|k| !shards.iter().any(|s| s.shard.index == *k)).collect();
+    if !missing.is_empty() {
+        bail!("shards {missing:?} of {n} are missing in {}", dir.display());
+    }
+    let mut summaries: Vec<ObjectSummary> = shards.iter().flat_map(|s| s.objects.clone()).collect();
+    summaries.sort_by(|a, b| a.id.cmp(&b.id));
+    let want: Vec<String> = (0..first.plan.total()).map(Plan::id).collect();
+    let got: Vec<&String> = summaries.iter().map(|s| &s.id).collect();
+    if got.len() != want.len() || got.iter().zip(&want).any(|(a, b)| *a != b) {
+        bail!("the shards hold {} objects, the plan {}: a shard was built from another plan or twice", got.len(), want.len());
+    }
+    let cfg: GenConfig = serde_json::from_value(first.config.clone())?;
+    let secs = shards.iter().map(|s| s.seconds).fold(0.0, f32::max);
+    let threads = json!(shards.iter().map(|s| s.threads).collect::<Vec<_>>());
+    write_manifest(out, &first.plan, &cfg, threads, &summaries, secs)
 }
 
 fn stats(s: &[ObjectSummary], secs: f32) -> serde_json::Value {

@@ -77,6 +77,25 @@ pub struct LocalCrop {
     pub labels: Vec<bool>,
 }
 
+/// Margin (m) around the box of the occupied queries for [`View::occ_box`].
+pub const OCC_BOX_MARGIN: f32 = 0.05;
+
+/// Splits a view's global queries into cube, in-box and near-surface pools.
+/// The generator writes cube queries at even and near-surface queries at
+/// odd indices (`tools/data/src/labels.rs`).
+pub fn occ_pools(points: &[Vec3], labels: &[bool]) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+    let cube: Vec<usize> = (0..points.len()).step_by(2).collect();
+    let surface: Vec<usize> = (1..points.len()).step_by(2).collect();
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for (p, _) in points.iter().zip(labels).filter(|(_, &l)| l) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let (lo, hi) = (lo - Vec3::splat(OCC_BOX_MARGIN), hi + Vec3::splat(OCC_BOX_MARGIN));
+    let in_box = cube.iter().copied().filter(|&i| points[i].cmpge(lo).all() && points[i].cmple(hi).all()).collect();
+    (cube, in_box, surface)
+}
+
 /// One view, ready for training.
 #[derive(Clone, Debug)]
 pub struct View {
@@ -96,6 +115,14 @@ pub struct View {
     pub occ_points: Vec<Vec3>,
     /// Labels of `occ_points`.
     pub occ_labels: Vec<bool>,
+    /// Indices of the queries drawn uniformly in the scene cube (the even
+    /// ones: the generator alternates cube and near-surface queries).
+    pub occ_cube: Vec<usize>,
+    /// Those of `occ_cube` inside the object's box: the box of the occupied
+    /// queries, grown by [`OCC_BOX_MARGIN`].
+    pub occ_box: Vec<usize>,
+    /// Indices of the near-surface queries (the odd ones).
+    pub occ_surface: Vec<usize>,
     /// Visible pairs (indices into the object's pairs) with FC = 1.
     pub pairs_pos: Vec<usize>,
     /// Visible pairs with FC = 0.
@@ -217,6 +244,10 @@ fn load_view(path: &Path, oi: usize, obj: &Object, lp: &LoadParams, stream: u64)
     }
     let occ_points = v3(&f32s(&st, "occ_points")?);
     let occ_labels: Vec<bool> = u8s(&st, "occ_labels")?.into_iter().map(|x| x == 1).collect();
+    if occ_labels.len() != occ_points.len() {
+        bail!("occ_labels has {} entries for {} occ_points", occ_labels.len(), occ_points.len());
+    }
+    let (occ_cube, occ_box, occ_surface) = occ_pools(&occ_points, &occ_labels);
     let pv = u8s(&st, "pair_visible")?;
     let (mut pairs_pos, mut pairs_neg) = (Vec::new(), Vec::new());
     for (k, &v) in pv.iter().enumerate() {
@@ -245,5 +276,20 @@ fn load_view(path: &Path, oi: usize, obj: &Object, lp: &LoadParams, stream: u64)
             });
         }
     }
-    Ok(Some(View { object: oi, cloud, center, gsp, positives, negatives, occ_points, occ_labels, pairs_pos, pairs_neg, crops }))
+    Ok(Some(View {
+        object: oi,
+        cloud,
+        center,
+        gsp,
+        positives,
+        negatives,
+        occ_points,
+        occ_labels,
+        occ_cube,
+        occ_box,
+        occ_surface,
+        pairs_pos,
+        pairs_neg,
+        crops,
+    }))
 }

@@ -31,10 +31,10 @@ enum Cmd {
         /// Output model directory.
         #[arg(long)]
         out: PathBuf,
-        /// Network config: `small`, `paper` or a config.json path.
+        /// Network config: `small`, `sharp`, `paper` or a config.json path.
         #[arg(long, default_value = "small")]
         config: String,
-        /// Trainer config: `small`, `paper` or a JSON path.
+        /// Trainer config: `small`, `sharp`, `paper` or a JSON path.
         #[arg(long, default_value = "small")]
         train_config: String,
         /// Override the steps of the three stages, e.g. `1500,600,800`.
@@ -61,6 +61,22 @@ enum Cmd {
         /// Val views evaluated after each stage (0 = all).
         #[arg(long, default_value_t = 0)]
         eval_views: usize,
+    },
+    /// Training throughput per stage (views/s, optimiser steps included) of
+    /// network × recipe rows, in one process; the first row is the baseline.
+    Bench {
+        /// Dataset root.
+        #[arg(long)]
+        data: PathBuf,
+        /// Rows `net:recipe` (each `small`, `sharp` or a JSON path).
+        #[arg(long, value_delimiter = ',', default_value = "small:small,small:sharp,sharp:sharp")]
+        rows: Vec<String>,
+        /// Timed steps per stage and row (after one warm-up step).
+        #[arg(long, default_value_t = 20)]
+        steps: usize,
+        /// Use at most this many training objects (0 = all).
+        #[arg(long, default_value_t = 0)]
+        max_objects: usize,
     },
     /// Evaluate a model dir (or the untrained init with --random) on a split.
     Eval {
@@ -101,6 +117,58 @@ fn read_json<T: serde::de::DeserializeOwned>(p: &str) -> Result<T> {
     serde_json::from_str(&std::fs::read_to_string(p).with_context(|| format!("reading {p}"))?).with_context(|| format!("parsing {p}"))
 }
 
+fn net_config(name: &str) -> Result<Config> {
+    match Config::named(name) {
+        Some(c) => Ok(c),
+        None => read_json(name),
+    }
+}
+
+fn recipe(name: &str) -> Result<TrainConfig> {
+    let tc = match name {
+        "small" => TrainConfig::small(),
+        "sharp" => TrainConfig::sharp(),
+        "paper" => TrainConfig::paper(),
+        p => read_json(p)?,
+    };
+    tc.validate()?;
+    Ok(tc)
+}
+
+fn bench(data: &Path, rows: &[String], steps: usize, max_objects: usize) -> Result<()> {
+    let mut table = Vec::new();
+    for row in rows {
+        let (net, recipe_name) = row.split_once(':').with_context(|| format!("--rows {row:?}: net:recipe, e.g. small:sharp"))?;
+        let cfg = net_config(net)?;
+        cfg.validate().map_err(anyhow::Error::msg)?;
+        let tc = recipe(recipe_name)?;
+        let dev = Device::flex().autodiff();
+        let ds = Dataset::load(data, "train", &load_params(&cfg, tc.seed, max_objects))?;
+        let (model, canon) = init_model(&cfg, tc.seed, &dev);
+        let mut r = vec![row.clone()];
+        for stage in 1..=3 {
+            let (vps, setup) = partialbigrasp_train::train::throughput(stage, steps, &model, &cfg, &tc, &canon, &ds, &dev);
+            eprintln!("{row} stage {stage}: {vps:.2} views/s (setup {setup:.1} s)");
+            r.push(format!("{vps:.2}"));
+            r.push(format!("{setup:.1}"));
+        }
+        table.push(r);
+    }
+    println!("| net:recipe | stage 1 views/s | setup s | stage 2 views/s | setup s | stage 3 views/s | setup s |");
+    println!("| --- | --- | --- | --- | --- | --- | --- |");
+    let base: Vec<f64> = table[0].iter().skip(1).step_by(2).map(|x| x.parse().unwrap_or(f64::NAN)).collect();
+    for r in &table {
+        let cells: Vec<String> = (0..3)
+            .flat_map(|k| {
+                let v: f64 = r[1 + 2 * k].parse().unwrap_or(f64::NAN);
+                [format!("{v:.2} (×{:.2})", v / base[k]), r[2 + 2 * k].clone()]
+            })
+            .collect();
+        println!("| {} | {} |", r[0], cells.join(" | "));
+    }
+    Ok(())
+}
+
 fn load_params(cfg: &Config, seed: u64, max_objects: usize) -> LoadParams {
     LoadParams { n_points: cfg.inference.n_points, crop_size: cfg.local.crop_size, contact_radius: 0.0075, max_gt: 16, seed, max_objects }
 }
@@ -109,6 +177,7 @@ fn main() -> Result<()> {
     match Cli::parse().cmd {
         Cmd::Fixture { out, seed } => partialbigrasp_train::fixture::write_fixture(&out, seed),
         Cmd::Report { dirs } => report(&dirs),
+        Cmd::Bench { data, rows, steps, max_objects } => bench(&data, &rows, steps, max_objects),
         Cmd::Eval { data, model, random, split, views } => {
             let dev = Device::flex();
             let (cfg, m, canon) = match (model, random) {
@@ -125,16 +194,8 @@ fn main() -> Result<()> {
             Ok(())
         }
         Cmd::Train { data, out, config, train_config, steps, no_residual, resume, init, from_stage, seed, max_objects, eval_views } => {
-            let mut cfg = match config.as_str() {
-                "small" => Config::small(),
-                "paper" => Config::paper(),
-                p => read_json(p)?,
-            };
-            let mut tc = match train_config.as_str() {
-                "small" => TrainConfig::small(),
-                "paper" => TrainConfig::paper(),
-                p => read_json(p)?,
-            };
+            let mut cfg = net_config(&config)?;
+            let mut tc = recipe(&train_config)?;
             tc.seed = seed;
             if let Some(s) = steps {
                 let v: Vec<usize> = s

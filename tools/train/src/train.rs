@@ -60,6 +60,28 @@ pub struct TrainConfig {
     pub seed: u64,
     /// Checkpoint every this many steps.
     pub ckpt_every: usize,
+    /// Stage-1 global occupancy queries as fractions of `n_occ`: uniform in
+    /// the scene cube, uniform in the object's box (the box of the occupied
+    /// queries + 5 cm), near the surface. `None`: uniform over the view's
+    /// stored queries (half cube, half near-surface), as v1 trained.
+    pub occ_mix: Option<[f32; 3]>,
+    /// Learning-rate schedule per stage: `constant`, or `cosine` (linear
+    /// warm-up over the first `warmup` of the steps, then a cosine from lr
+    /// down to `lr_min` × lr at the last step).
+    pub lr_schedule: String,
+    /// Warm-up fraction of each stage's steps (cosine schedule).
+    pub warmup: f32,
+    /// Final learning rate as a fraction of the stage's lr (cosine schedule).
+    pub lr_min: f32,
+    /// Stage 1: rotate each view (cloud, queries, GT grasps) by a random yaw
+    /// about gravity (world z) through its centre. The labels are invariant:
+    /// occupancy and graspability move with the object, and the force test's
+    /// gravity is along −z.
+    pub yaw_aug: bool,
+    /// Stages 2–3 read the frozen global encoder's planes of every training
+    /// view from a cache computed once per stage, instead of re-encoding the
+    /// batch each step (same values: the encoder is frozen and unaugmented).
+    pub cache_planes: bool,
 }
 
 impl Default for TrainConfig {
@@ -84,7 +106,66 @@ impl TrainConfig {
             lambda: [1.0, 1.0, 10.0, 10.0],
             seed: 0,
             ckpt_every: 250,
+            occ_mix: None,
+            lr_schedule: "constant".into(),
+            warmup: 0.0,
+            lr_min: 1.0,
+            yaw_aug: false,
+            cache_planes: false,
         }
+    }
+    /// The v2 recipe (issue 11): four times the occupancy queries per encoder
+    /// pass, concentrated in the object's box and near its surface; cosine
+    /// schedule; yaw augmentation; cached planes in stages 2–3 (which makes
+    /// their steps cheap enough for more of them).
+    pub fn sharp() -> Self {
+        Self {
+            steps: [5000, 8000, 3000],
+            n_occ: 4096,
+            occ_mix: Some([0.15, 0.35, 0.5]),
+            lr_schedule: "cosine".into(),
+            warmup: 0.02,
+            lr_min: 0.05,
+            yaw_aug: true,
+            cache_planes: true,
+            ..Self::small()
+        }
+    }
+    /// Learning rate of `stage` (1..=3) at `step`.
+    pub fn lr_at(&self, stage: usize, step: usize) -> f64 {
+        let base = self.lr[stage - 1];
+        let n = self.steps[stage - 1].max(1) as f64;
+        match self.lr_schedule.as_str() {
+            "cosine" => {
+                let w = (self.warmup as f64 * n).round();
+                let s = step as f64;
+                if s < w {
+                    base * (s + 1.0) / w
+                } else {
+                    let t = ((s - w) / (n - w - 1.0).max(1.0)).min(1.0);
+                    let lo = self.lr_min as f64;
+                    base * (lo + (1.0 - lo) * 0.5 * (1.0 + (std::f64::consts::PI * t).cos()))
+                }
+            }
+            _ => base,
+        }
+    }
+    /// Checks the fields a JSON file may get wrong.
+    pub fn validate(&self) -> Result<()> {
+        anyhow::ensure!(self.batch >= 1, "batch must be ≥ 1");
+        anyhow::ensure!(
+            matches!(self.lr_schedule.as_str(), "constant" | "cosine"),
+            "lr_schedule {:?}: constant or cosine",
+            self.lr_schedule
+        );
+        anyhow::ensure!((0.0..1.0).contains(&self.warmup) && (0.0..=1.0).contains(&self.lr_min), "warmup in [0, 1), lr_min in [0, 1]");
+        if let Some(m) = self.occ_mix {
+            anyhow::ensure!(
+                m.iter().all(|x| *x >= 0.0 && x.is_finite()) && m.iter().sum::<f32>() > 0.0,
+                "occ_mix {m:?}: three fractions ≥ 0, not all 0"
+            );
+        }
+        Ok(())
     }
     /// The paper's scale (with `Config::paper`), for a machine with a GPU.
     pub fn paper() -> Self {
@@ -141,6 +222,97 @@ pub fn frozen_planes(frozen: &Family, cfg: &Config, views: &[&View], dev: &Devic
     Tensor::from_data(p.into_data(), dev)
 }
 
+/// The frozen global planes of every view of a split, computed once
+/// (`TrainConfig::cache_planes`): view `i`'s block is `[3, c, r, r]`.
+pub struct PlaneCache {
+    dims: [usize; 3],
+    data: Vec<f32>,
+}
+
+impl PlaneCache {
+    /// Encodes every view, `chunk` views per forward.
+    pub fn build(frozen: &Family, cfg: &Config, views: &[View], chunk: usize) -> Self {
+        let mut data = Vec::new();
+        let mut dims = [0; 3];
+        for c in views.chunks(chunk.max(1)) {
+            let refs: Vec<&View> = c.iter().collect();
+            let (pts, s, _) = batch_points(cfg, &refs);
+            let p = frozen.encode(&pts, &s, &Device::flex());
+            let [_, ch, r, _] = p.dims();
+            dims = [ch, r, r];
+            data.extend(to_vec(p));
+        }
+        Self { dims, data }
+    }
+    /// The planes `[3·len, c, r, r]` of views `idx`, on `dev`.
+    pub fn planes(&self, idx: &[usize], dev: &Device) -> Tensor<4> {
+        let per = 3 * self.dims.iter().product::<usize>();
+        let mut v = Vec::with_capacity(per * idx.len());
+        for &i in idx {
+            v.extend_from_slice(&self.data[i * per..(i + 1) * per]);
+        }
+        Tensor::from_data(TensorData::new(v, [3 * idx.len(), self.dims[0], self.dims[1], self.dims[2]]), dev)
+    }
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        4 * self.data.len()
+    }
+}
+
+/// A copy of `v` (without its local crops) rotated by `yaw` about gravity
+/// through its centre, re-centred like the engine would (AABB midpoint of the
+/// rotated cloud), and the rigid transform that moves its GT grasps.
+pub fn yawed(v: &View, yaw: f32) -> (View, Pose) {
+    let t = Pose::yaw_about(v.center, yaw);
+    let cloud: Vec<Vec3> = v.cloud.iter().map(|p| t.apply(*p)).collect();
+    let center = crate::geom::aabb_center(&cloud);
+    let occ_points = v.occ_points.iter().map(|p| t.apply(*p)).collect();
+    let out = View {
+        object: v.object,
+        cloud,
+        center,
+        gsp: v.gsp.clone(),
+        positives: v.positives.clone(),
+        negatives: v.negatives.clone(),
+        occ_points,
+        occ_labels: v.occ_labels.clone(),
+        occ_cube: v.occ_cube.clone(),
+        occ_box: v.occ_box.clone(),
+        occ_surface: v.occ_surface.clone(),
+        pairs_pos: v.pairs_pos.clone(),
+        pairs_neg: v.pairs_neg.clone(),
+        crops: Vec::new(),
+    };
+    (out, t)
+}
+
+/// Stage-1 global occupancy query indices of a view (`TrainConfig::occ_mix`).
+/// The pools are indices, so they follow a yawed view's points.
+pub fn occ_queries(v: &View, tc: &TrainConfig, rng: &mut Rng) -> Vec<usize> {
+    let Some(m) = tc.occ_mix else {
+        return rng.choose(v.occ_points.len(), tc.n_occ);
+    };
+    let sum: f32 = m.iter().sum();
+    let n_box = (tc.n_occ as f32 * m[1] / sum).round() as usize;
+    let n_surf = (tc.n_occ as f32 * m[2] / sum).round() as usize;
+    let n_cube = tc.n_occ.saturating_sub(n_box + n_surf);
+    let box_pool = if v.occ_box.is_empty() { &v.occ_cube } else { &v.occ_box };
+    let mut out = Vec::with_capacity(tc.n_occ);
+    for (pool, k) in [(&v.occ_cube, n_cube), (box_pool, n_box), (&v.occ_surface, n_surf)] {
+        if pool.is_empty() {
+            continue;
+        }
+        // distinct while the pool lasts, then with repeats
+        let mut left = k;
+        while left > 0 {
+            let take = left.min(pool.len());
+            out.extend(rng.choose(pool.len(), take).into_iter().map(|i| pool[i]));
+            left -= take;
+        }
+    }
+    out
+}
+
 /// Losses of one stage-1 batch (each a scalar tensor).
 pub struct Stage1Loss {
     /// Total.
@@ -149,7 +321,9 @@ pub struct Stage1Loss {
     pub parts: [f32; 4],
 }
 
-/// Stage 1 loss on a batch.
+/// Stage 1 loss on a batch; `aug[b]` moves view `b`'s GT grasps (the
+/// identity without augmentation, see [`yawed`]).
+#[allow(clippy::too_many_arguments)]
 pub fn stage1_loss(
     model: &Model,
     cfg: &Config,
@@ -157,6 +331,7 @@ pub fn stage1_loss(
     canon: &Canon,
     ds: &Dataset,
     views: &[&View],
+    aug: &[Pose],
     rng: &mut Rng,
     dev: &Device,
 ) -> Stage1Loss {
@@ -167,7 +342,7 @@ pub fn stage1_loss(
     let mut qb = Vec::new();
     let mut y = Vec::new();
     for (b, v) in views.iter().enumerate() {
-        for i in rng.choose(v.occ_points.len(), tc.n_occ) {
+        for i in occ_queries(v, tc, rng) {
             q.push(((v.occ_points[i] - v.center) / cfg.scene_size).to_array());
             qb.push(b);
             y.push(v.occ_labels[i] as u8 as f32);
@@ -238,7 +413,7 @@ pub fn stage1_loss(
                     .grasps
                     .iter()
                     .flat_map(|&g| {
-                        let p = obj.grasps[g];
+                        let p = aug[b].compose(&obj.grasps[g]);
                         [p, p.jaw_flipped()]
                     })
                     .collect()
@@ -285,10 +460,11 @@ pub fn stage1_loss(
     Stage1Loss { parts: [scalar(&l_occ), scalar(&l_gsp), cp_v, off_v], total }
 }
 
-/// Stage 2 loss (critic BCE) on a batch; returns (loss, accuracy).
+/// Stage 2 loss (critic BCE) on a batch with its frozen `planes`; returns (loss, accuracy).
+#[allow(clippy::too_many_arguments)]
 pub fn stage2_loss(
     model: &Model,
-    frozen: &Family,
+    planes: Tensor<4>,
     cfg: &Config,
     tc: &TrainConfig,
     canon: &Canon,
@@ -297,7 +473,6 @@ pub fn stage2_loss(
     rng: &mut Rng,
     dev: &Device,
 ) -> Option<(Tensor<1>, f32)> {
-    let planes = frozen_planes(frozen, cfg, views, dev);
     let mut poses = Vec::new();
     let mut pb = Vec::new();
     let (mut a, mut b, mut y) = (Vec::new(), Vec::new(), Vec::new());
@@ -344,10 +519,10 @@ pub fn make_crop(cfg: &Config, v: &View, pose: &Pose, batch: usize, rng: &mut Rn
     Crop { pose: *pose, batch, pts: idx.iter().map(|&i| inside[i].to_array()).collect() }
 }
 
-/// Stage 3 loss (local occupancy BCE) on a batch.
+/// Stage 3 loss (local occupancy BCE) on a batch with its frozen global `planes`.
 pub fn stage3_loss(
     model: &Model,
-    frozen: &Family,
+    planes: Tensor<4>,
     cfg: &Config,
     tc: &TrainConfig,
     views: &[&View],
@@ -355,7 +530,6 @@ pub fn stage3_loss(
     dev: &Device,
 ) -> Option<Tensor<1>> {
     let centers: Vec<Vec3> = views.iter().map(|v| v.center).collect();
-    let planes = frozen_planes(frozen, cfg, views, dev);
     let mut crops = Vec::new();
     let (mut q, mut qb, mut y) = (Vec::new(), Vec::new(), Vec::new());
     for (bi, v) in views.iter().enumerate() {
@@ -375,6 +549,129 @@ pub fn stage3_loss(
     }
     let lp = local_encode(&model.local, cfg, &crops, &planes, &centers, cfg.local.residual, dev);
     Some(bce_logits(model.local.decode(&lp, &q, &qb), &y))
+}
+
+/// Where stages 2–3 get the frozen global planes of a batch.
+pub enum Frozen {
+    /// Re-encode the batch with this copy of the global family (no autodiff).
+    Encode(Family),
+    /// Read them from the cache of every view.
+    Cache(PlaneCache),
+}
+
+impl Frozen {
+    /// For `stage`: a cache when `tc.cache_planes` (stages 2–3), else the encoder.
+    pub fn new(model: &Model, cfg: &Config, tc: &TrainConfig, stage: usize, ds: &Dataset) -> Self {
+        let frozen = model.global.valid();
+        if tc.cache_planes && stage >= 2 {
+            let t = Instant::now();
+            let c = PlaneCache::build(&frozen, cfg, &ds.views, 8);
+            eprintln!(
+                "stage {stage}: cached the planes of {} views ({:.0} MB) in {:.1} s",
+                ds.views.len(),
+                c.bytes() as f64 / 1e6,
+                t.elapsed().as_secs_f64()
+            );
+            Self::Cache(c)
+        } else {
+            Self::Encode(frozen)
+        }
+    }
+    fn planes(&self, cfg: &Config, idx: &[usize], views: &[&View], dev: &Device) -> Tensor<4> {
+        match self {
+            Self::Encode(f) => frozen_planes(f, cfg, views, dev),
+            Self::Cache(c) => c.planes(idx, dev),
+        }
+    }
+}
+
+/// The loss of step `step` of `stage` and its CSV columns (without step and
+/// seconds); `None` when the batch has nothing to learn from. The batch is
+/// drawn from an RNG seeded by (seed, stage, step).
+#[allow(clippy::too_many_arguments)]
+pub fn batch_loss(
+    stage: usize,
+    step: usize,
+    model: &Model,
+    frozen: &Frozen,
+    cfg: &Config,
+    tc: &TrainConfig,
+    canon: &Canon,
+    ds: &Dataset,
+    dev: &Device,
+) -> (Option<Tensor<1>>, String) {
+    let mut rng = Rng::new(tc.seed, (stage as u64) << 32 | step as u64);
+    let vi: Vec<usize> = (0..tc.batch).map(|_| rng.below(ds.views.len())).collect();
+    let views: Vec<&View> = vi.iter().map(|&i| &ds.views[i]).collect();
+    match stage {
+        1 => {
+            let (owned, aug): (Vec<View>, Vec<Pose>) = if tc.yaw_aug {
+                views.iter().map(|v| yawed(v, rng.range(0.0, std::f32::consts::TAU))).unzip()
+            } else {
+                (Vec::new(), vec![Pose::IDENTITY; views.len()])
+            };
+            let views: Vec<&View> = if tc.yaw_aug { owned.iter().collect() } else { views };
+            let l = stage1_loss(model, cfg, tc, canon, ds, &views, &aug, &mut rng, dev);
+            let p = l.parts;
+            let v = scalar(&l.total);
+            (Some(l.total), format!("{v},{},{},{},{}", p[0], p[1], p[2], p[3]))
+        }
+        2 => {
+            let planes = frozen.planes(cfg, &vi, &views, dev);
+            match stage2_loss(model, planes, cfg, tc, canon, ds, &views, &mut rng, dev) {
+                Some((l, acc)) => {
+                    let v = scalar(&l);
+                    (Some(l), format!("{v},{acc}"))
+                }
+                None => (None, String::new()),
+            }
+        }
+        _ => {
+            let planes = frozen.planes(cfg, &vi, &views, dev);
+            match stage3_loss(model, planes, cfg, tc, &views, &mut rng, dev) {
+                Some(l) => {
+                    let v = scalar(&l);
+                    (Some(l), format!("{v}"))
+                }
+                None => (None, String::new()),
+            }
+        }
+    }
+}
+
+/// Training throughput of `stage`: `steps` optimiser steps (forward,
+/// backward, Adam) from `model`, timed after one warm-up step. Returns
+/// (views per second, seconds to build the frozen planes / cache).
+#[allow(clippy::too_many_arguments)]
+pub fn throughput(
+    stage: usize,
+    steps: usize,
+    model: &Model,
+    cfg: &Config,
+    tc: &TrainConfig,
+    canon: &Canon,
+    ds: &Dataset,
+    dev: &Device,
+) -> (f64, f64) {
+    let t = Instant::now();
+    let frozen = Frozen::new(model, cfg, tc, stage, ds);
+    let setup = t.elapsed().as_secs_f64();
+    let mut m = model.clone();
+    let mut optim = AdamConfig::new().init();
+    let mut views = 0usize;
+    let mut t0 = Instant::now();
+    for step in 0..=steps {
+        if step == 1 {
+            t0 = Instant::now();
+            views = 0;
+        }
+        if let (Some(loss), _) = batch_loss(stage, step, &m, &frozen, cfg, tc, canon, ds, dev) {
+            let grads = GradientsParams::from_grads(loss.backward(), &m);
+            m = optim.step(tc.lr_at(stage, step), m, grads);
+        }
+        views += tc.batch;
+    }
+    (views as f64 / t0.elapsed().as_secs_f64(), setup)
 }
 
 /// Where a run writes: `out/` gets the model dir, `out/logs/stage{k}.csv|png`,
@@ -436,7 +733,7 @@ pub fn run(
             writeln!(csv, "{head}")?;
         }
         let mut optim = AdamConfig::new().init();
-        let frozen = model.global.valid();
+        let frozen = Frozen::new(&model, cfg, tc, stage, ds);
         let pb = ProgressBar::new(steps as u64);
         pb.set_style(
             ProgressStyle::with_template(&format!("stage {stage} {{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} eta {{eta}} {{msg}}"))?
@@ -447,31 +744,7 @@ pub fn run(
         let base = st.seconds[stage - 1];
         let mut run_loss: Option<f32> = None;
         for step in start..steps {
-            let mut rng = Rng::new(tc.seed, (stage as u64) << 32 | step as u64);
-            let vi: Vec<usize> = (0..tc.batch).map(|_| rng.below(ds.views.len())).collect();
-            let views: Vec<&View> = vi.iter().map(|&i| &ds.views[i]).collect();
-            let (loss, line) = match stage {
-                1 => {
-                    let l = stage1_loss(&model, cfg, tc, canon, ds, &views, &mut rng, dev);
-                    let p = l.parts;
-                    let v = scalar(&l.total);
-                    (Some(l.total), format!("{v},{},{},{},{}", p[0], p[1], p[2], p[3]))
-                }
-                2 => match stage2_loss(&model, &frozen, cfg, tc, canon, ds, &views, &mut rng, dev) {
-                    Some((l, acc)) => {
-                        let v = scalar(&l);
-                        (Some(l), format!("{v},{acc}"))
-                    }
-                    None => (None, String::new()),
-                },
-                _ => match stage3_loss(&model, &frozen, cfg, tc, &views, &mut rng, dev) {
-                    Some(l) => {
-                        let v = scalar(&l);
-                        (Some(l), format!("{v}"))
-                    }
-                    None => (None, String::new()),
-                },
-            };
+            let (loss, line) = batch_loss(stage, step, &model, &frozen, cfg, tc, canon, ds, dev);
             if let Some(loss) = loss {
                 let v = scalar(&loss);
                 run_loss = Some(match run_loss {
@@ -479,7 +752,7 @@ pub fn run(
                     Some(r) => 0.98 * r + 0.02 * v,
                 });
                 let grads = GradientsParams::from_grads(loss.backward(), &model);
-                model = optim.step(tc.lr[stage - 1], model, grads);
+                model = optim.step(tc.lr_at(stage, step), model, grads);
                 let secs = base + t0.elapsed().as_secs_f64();
                 writeln!(csv, "{step},{line},{secs:.2}")?;
             }
