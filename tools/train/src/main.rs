@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 use partialbigrasp::model::config::Config;
 use partialbigrasp_train::data::{Dataset, LoadParams};
 use partialbigrasp_train::metrics::evaluate;
-use partialbigrasp_train::train::{run, State, TrainConfig};
+use partialbigrasp_train::train::{run, train_critic_epochs, write_ckpt, State, TrainConfig};
 use partialbigrasp_train::weights_io::{init_model, load_dir, save_dir};
 use serde_json::json;
 
@@ -61,6 +61,9 @@ enum Cmd {
         /// Val views evaluated after each stage (0 = all).
         #[arg(long, default_value_t = 0)]
         eval_views: usize,
+        /// Last stage to run (e.g. `--init M --from-stage 2 --to-stage 2` retrains only the critic).
+        #[arg(long, default_value_t = 3)]
+        to_stage: usize,
     },
     /// Training throughput per stage (views/s, optimiser steps included) of
     /// network × recipe rows, in one process; the first row is the baseline.
@@ -193,7 +196,7 @@ fn main() -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&met)?);
             Ok(())
         }
-        Cmd::Train { data, out, config, train_config, steps, no_residual, resume, init, from_stage, seed, max_objects, eval_views } => {
+        Cmd::Train { data, out, config, train_config, steps, no_residual, resume, init, from_stage, seed, max_objects, eval_views, to_stage } => {
             let mut cfg = net_config(&config)?;
             let mut tc = recipe(&train_config)?;
             tc.seed = seed;
@@ -211,7 +214,7 @@ fn main() -> Result<()> {
                 cfg.name = format!("{}-no-residual", cfg.name);
             }
             cfg.validate().map_err(anyhow::Error::msg)?;
-            train(&data, &out, &cfg, &tc, resume, init.as_deref(), from_stage, max_objects, eval_views)
+            train(&data, &out, &cfg, &tc, resume, init.as_deref(), from_stage, to_stage, max_objects, eval_views)
         }
     }
 }
@@ -225,6 +228,7 @@ fn train(
     resume: bool,
     init: Option<&Path>,
     from_stage: usize,
+    to_stage: usize,
     max_objects: usize,
     eval_views: usize,
 ) -> Result<()> {
@@ -264,10 +268,21 @@ fn train(
         eprintln!("untrained: {}", serde_json::to_string(&met)?);
         report["untrained"] = serde_json::to_value(&met)?;
     }
-    for stage in st.stage..=3 {
-        let (m, s) = run(out, cfg, tc, &canon, &train_ds, model, st, Some(stage), &dev)?;
-        model = m;
-        st = s;
+    for stage in st.stage..=to_stage.min(3) {
+        if stage == 2 && tc.critic_epochs > 0 {
+            std::fs::create_dir_all(out.join("logs"))?;
+            let (m, secs, loss) = train_critic_epochs(model, cfg, tc, &canon, &train_ds, &val_ds, &out.join("logs"), &dev)?;
+            model = m;
+            st.seconds[1] = secs;
+            st.final_loss[1] = loss;
+            st.stage = 3;
+            st.step = 0;
+            write_ckpt(out, cfg, &model, &st)?;
+        } else {
+            let (m, s) = run(out, cfg, tc, &canon, &train_ds, model, st, Some(stage), &dev)?;
+            model = m;
+            st = s;
+        }
         let met = evaluate(&model, cfg, &canon, &val_ds, eval_views, &Device::flex());
         eprintln!("after stage {stage}: {}", serde_json::to_string(&met)?);
         report[format!("after_stage{stage}")] = serde_json::to_value(&met)?;
@@ -298,6 +313,7 @@ fn report(dirs: &[PathBuf]) -> Result<()> {
         ("cp_error_mm_median", "control-point error at positives, median (mm)"),
         ("critic_accuracy", "critic accuracy"),
         ("critic_ap", "critic average precision"),
+        ("critic_ap_per_view", "critic AP per view (mean)"),
         ("critic_positive_rate", "(FC-positive rate of visible pairs)"),
     ];
     for d in dirs {

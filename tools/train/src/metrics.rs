@@ -39,8 +39,11 @@ pub struct Metrics {
     pub cp_error_mm_median: f32,
     /// Critic accuracy (score > 0.5) on visible pairs.
     pub critic_accuracy: f32,
-    /// Critic average precision on visible pairs.
+    /// Critic average precision on visible pairs (pooled over the views).
     pub critic_ap: f32,
+    /// Critic average precision per view, averaged over the views with both
+    /// classes among their scored pairs (what ranking inside one scene needs).
+    pub critic_ap_per_view: f32,
     /// Fraction of visible pairs that are force-closure positives.
     pub critic_positive_rate: f32,
 }
@@ -75,6 +78,56 @@ fn sig(x: f32) -> f32 {
     1.0 / (1.0 + (-x).exp())
 }
 
+/// Critic scores `½(σ(l(A,B)) + σ(l(B,A)))` and labels of up to 256 of a
+/// view's visible pairs (GT poses; seeded subsample), with its `planes`.
+#[allow(clippy::too_many_arguments)]
+pub fn critic_view_scores(
+    model: &Model,
+    cfg: &Config,
+    canon: &Canon,
+    ds: &Dataset,
+    v: &View,
+    planes: &Tensor<4>,
+    centers: &[Vec3],
+    rng: &mut Rng,
+) -> (Vec<f32>, Vec<bool>) {
+    let obj = &ds.objects[v.object];
+    let mut prs: Vec<(usize, bool)> = v.pairs_pos.iter().map(|&p| (p, true)).chain(v.pairs_neg.iter().map(|&p| (p, false))).collect();
+    if prs.len() > 256 {
+        let keep = rng.choose(prs.len(), 256);
+        prs = keep.into_iter().map(|k| prs[k]).collect();
+    }
+    if prs.is_empty() {
+        return (Vec::new(), Vec::new());
+    }
+    let poses: Vec<_> = prs.iter().flat_map(|&(p, _)| [obj.grasps[obj.pairs[p][0]], obj.grasps[obj.pairs[p][1]]]).collect();
+    let desc = model.critic.descriptors(planes, &poses, &vec![0; poses.len()], centers, &canon.critic_points, cfg.scene_size);
+    let a: Vec<usize> = (0..prs.len()).map(|k| 2 * k).collect();
+    let b: Vec<usize> = (0..prs.len()).map(|k| 2 * k + 1).collect();
+    let ab = to_vec(model.critic.pair_logits(&desc, &a, &b));
+    let ba = to_vec(model.critic.pair_logits(&desc, &b, &a));
+    (prs.iter().enumerate().map(|(k, _)| 0.5 * (sig(ab[k]) + sig(ba[k]))).collect(), prs.iter().map(|p| p.1).collect())
+}
+
+/// Pooled and per-view critic AP of `ds` with its planes from `cache`
+/// (the early-stopping signal of stage 2; same pair subsample rule as [`evaluate`]).
+pub fn critic_ap(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, cache: &crate::train::PlaneCache) -> (f32, f32) {
+    let model = model.valid();
+    let dev = Device::flex();
+    let mut rng = Rng::new(1234, 98);
+    let (mut cs, mut cl, mut per_view) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, v) in ds.views.iter().enumerate() {
+        let planes = cache.planes(&[i], &dev);
+        let (vs, vl) = critic_view_scores(&model, cfg, canon, ds, v, &planes, &[v.center], &mut rng);
+        if vl.iter().any(|&l| l) && vl.iter().any(|&l| !l) {
+            per_view.push(average_precision(&vs, &vl));
+        }
+        cs.extend(vs);
+        cl.extend(vl);
+    }
+    (average_precision(&cs, &cl), per_view.iter().sum::<f32>() / per_view.len().max(1) as f32)
+}
+
 /// Evaluates `model` on every view of `ds` (no gradients; seeded subsampling).
 pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_views: usize, dev: &Device) -> Metrics {
     let model = model.valid();
@@ -84,6 +137,7 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
     let (mut gtp, mut gfp, mut gfn, mut gpos, mut glab) = (0, 0, 0, 0, 0);
     let mut cp_err = Vec::new();
     let (mut cs, mut cl) = (Vec::new(), Vec::new());
+    let mut per_view = Vec::new();
     let thr = (0.8f32 / 0.2).ln();
     let nviews = ds.views.len().min(if max_views == 0 { usize::MAX } else { max_views });
     for v in ds.views.iter().take(nviews) {
@@ -144,24 +198,12 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
             }
         }
         // critic on visible pairs (GT poses)
-        let obj = &ds.objects[v.object];
-        let mut prs: Vec<(usize, bool)> = v.pairs_pos.iter().map(|&p| (p, true)).chain(v.pairs_neg.iter().map(|&p| (p, false))).collect();
-        if prs.len() > 256 {
-            let keep = rng.choose(prs.len(), 256);
-            prs = keep.into_iter().map(|k| prs[k]).collect();
+        let (vs, vl) = critic_view_scores(&model, cfg, canon, ds, v, &planes, &centers, &mut rng);
+        if vl.iter().any(|&l| l) && vl.iter().any(|&l| !l) {
+            per_view.push(average_precision(&vs, &vl));
         }
-        if !prs.is_empty() {
-            let poses: Vec<_> = prs.iter().flat_map(|&(p, _)| [obj.grasps[obj.pairs[p][0]], obj.grasps[obj.pairs[p][1]]]).collect();
-            let desc = model.critic.descriptors(&planes, &poses, &vec![0; poses.len()], &centers, &canon.critic_points, cfg.scene_size);
-            let a: Vec<usize> = (0..prs.len()).map(|k| 2 * k).collect();
-            let b: Vec<usize> = (0..prs.len()).map(|k| 2 * k + 1).collect();
-            let ab = to_vec(model.critic.pair_logits(&desc, &a, &b));
-            let ba = to_vec(model.critic.pair_logits(&desc, &b, &a));
-            for (k, &(_, lab)) in prs.iter().enumerate() {
-                cs.push(0.5 * (sig(ab[k]) + sig(ba[k])));
-                cl.push(lab);
-            }
-        }
+        cs.extend(vs);
+        cl.extend(vl);
         // local occupancy
         let ci = rng.choose(v.crops.len(), 8);
         if !ci.is_empty() {
@@ -199,6 +241,7 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
         cp_error_mm_median: cp_err.get(cp_err.len() / 2).copied().unwrap_or(f32::NAN),
         critic_accuracy: acc,
         critic_ap: average_precision(&cs, &cl),
+        critic_ap_per_view: per_view.iter().sum::<f32>() / per_view.len().max(1) as f32,
         critic_positive_rate: cl.iter().filter(|&&l| l).count() as f32 / cl.len().max(1) as f32,
     }
 }

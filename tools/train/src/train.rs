@@ -82,6 +82,16 @@ pub struct TrainConfig {
     /// view from a cache computed once per stage, instead of re-encoding the
     /// batch each step (same values: the encoder is frozen and unaugmented).
     pub cache_planes: bool,
+    /// Stage 2 by epochs (issue 10): when > 0, at most this many passes over
+    /// every unique (view, visible pair) in shuffled order, class-weighted
+    /// BCE instead of balanced repetition, keeping the critic with the best
+    /// per-view val AP (`steps[1]` is then unused). 0: v1's 16 + 16 pairs per
+    /// view drawn with replacement for `steps[1]` steps.
+    pub critic_epochs: usize,
+    /// Pairs per stage-2 step in epoch mode.
+    pub critic_batch: usize,
+    /// Epoch mode stops after this many epochs without a better val per-view AP.
+    pub critic_patience: usize,
 }
 
 impl Default for TrainConfig {
@@ -112,6 +122,9 @@ impl TrainConfig {
             lr_min: 1.0,
             yaw_aug: false,
             cache_planes: false,
+            critic_epochs: 0,
+            critic_batch: 256,
+            critic_patience: 3,
         }
     }
     /// The v2 recipe (issue 11): four times the occupancy queries per encoder
@@ -128,6 +141,7 @@ impl TrainConfig {
             lr_min: 0.05,
             yaw_aug: true,
             cache_planes: true,
+            critic_epochs: 30,
             ..Self::small()
         }
     }
@@ -471,7 +485,6 @@ pub fn stage2_loss(
     ds: &Dataset,
     views: &[&View],
     rng: &mut Rng,
-    dev: &Device,
 ) -> Option<(Tensor<1>, f32)> {
     let mut poses = Vec::new();
     let mut pb = Vec::new();
@@ -618,7 +631,7 @@ pub fn batch_loss(
         }
         2 => {
             let planes = frozen.planes(cfg, &vi, &views, dev);
-            match stage2_loss(model, planes, cfg, tc, canon, ds, &views, &mut rng, dev) {
+            match stage2_loss(model, planes, cfg, tc, canon, ds, &views, &mut rng) {
                 Some((l, acc)) => {
                     let v = scalar(&l);
                     (Some(l), format!("{v},{acc}"))
@@ -688,7 +701,117 @@ pub struct State {
     pub final_loss: [f32; 3],
 }
 
-fn write_ckpt(dir: &Path, cfg: &Config, model: &Model, st: &State) -> Result<()> {
+/// Weighted BCE with logits: `Σ wᵢ·bce(xᵢ, yᵢ) / Σ wᵢ`.
+pub fn bce_logits_weighted(x: Tensor<1>, y: &[f32], w: &[f32]) -> Tensor<1> {
+    let dev = x.device();
+    let t = Tensor::<1>::from_data(TensorData::new(y.to_vec(), [y.len()]), &dev);
+    let sw: f32 = w.iter().sum();
+    let wt = Tensor::<1>::from_data(TensorData::new(w.iter().map(|v| v / sw).collect::<Vec<f32>>(), [w.len()]), &dev);
+    ((relu(x.clone()) - x.clone() * t + x.abs().neg().exp().log1p()) * wt).sum()
+}
+
+/// Stage 2 by epochs (`TrainConfig::critic_epochs`): every unique visible
+/// pair of every training view once per epoch, class-weighted, planes from a
+/// cache; after each epoch the per-view critic AP on `val` decides which
+/// critic is kept and when to stop. Writes `logs/stage2.csv` (per step) and
+/// `logs/stage2_epochs.csv`; returns the best model, wall seconds and the
+/// final running loss.
+#[allow(clippy::too_many_arguments)]
+pub fn train_critic_epochs(
+    mut model: Model,
+    cfg: &Config,
+    tc: &TrainConfig,
+    canon: &Canon,
+    ds: &Dataset,
+    val: &Dataset,
+    logs: &Path,
+    dev: &Device,
+) -> Result<(Model, f64, f32)> {
+    let t0 = Instant::now();
+    let frozen = model.global.valid();
+    let cache = PlaneCache::build(&frozen, cfg, &ds.views, 8);
+    let vcache = PlaneCache::build(&frozen, cfg, &val.views, 8);
+    let mut items: Vec<(usize, usize, bool)> = Vec::new();
+    for (vi, v) in ds.views.iter().enumerate() {
+        items.extend(v.pairs_pos.iter().map(|&p| (vi, p, true)));
+        items.extend(v.pairs_neg.iter().map(|&p| (vi, p, false)));
+    }
+    let npos = items.iter().filter(|x| x.2).count().max(1);
+    let nneg = (items.len() - npos).max(1);
+    let (w_pos, w_neg) = (items.len() as f32 / (2.0 * npos as f32), items.len() as f32 / (2.0 * nneg as f32));
+    let per_epoch = items.len().div_ceil(tc.critic_batch.max(1));
+    let sched = TrainConfig { steps: [0, per_epoch * tc.critic_epochs, 0], ..tc.clone() };
+    eprintln!(
+        "stage 2 by epochs: {} unique pairs ({npos} positive) over {} views, {per_epoch} steps per epoch, planes cached in {:.1} s",
+        items.len(),
+        ds.views.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    let mut csv = std::fs::File::create(logs.join("stage2.csv"))?;
+    writeln!(csv, "step,loss,acc,seconds")?;
+    let mut ecsv = std::fs::File::create(logs.join("stage2_epochs.csv"))?;
+    writeln!(ecsv, "epoch,val_ap,val_ap_per_view,seconds")?;
+    let (ap0, apv0) = crate::metrics::critic_ap(&model, cfg, canon, val, &vcache);
+    writeln!(ecsv, "0,{ap0},{apv0},{:.2}", t0.elapsed().as_secs_f64())?;
+    let mut best = (apv0, model.clone());
+    let mut optim = AdamConfig::new().init();
+    let (mut step, mut since, mut run_loss) = (0usize, 0usize, None::<f32>);
+    for epoch in 1..=tc.critic_epochs {
+        Rng::new(tc.seed, 2 << 32 | epoch as u64).shuffle(&mut items);
+        let mut rng = Rng::new(tc.seed, 3 << 32 | epoch as u64);
+        for chunk in items.chunks(tc.critic_batch.max(1)) {
+            let mut uniq: Vec<usize> = chunk.iter().map(|x| x.0).collect();
+            uniq.sort_unstable();
+            uniq.dedup();
+            let planes = cache.planes(&uniq, dev);
+            let centers: Vec<Vec3> = uniq.iter().map(|&i| ds.views[i].center).collect();
+            let (mut poses, mut pb, mut a, mut b, mut y, mut w) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for &(vi, p, lab) in chunk {
+                let bi = uniq.binary_search(&vi).expect("in uniq");
+                let obj = &ds.objects[ds.views[vi].object];
+                let pr = obj.pairs[p];
+                let (i, j) = (poses.len(), poses.len() + 1);
+                poses.extend([obj.grasps[pr[0]], obj.grasps[pr[1]]]);
+                pb.extend([bi, bi]);
+                let (x, z) = if rng.chance(0.5) { (j, i) } else { (i, j) };
+                a.push(x);
+                b.push(z);
+                y.push(lab as u8 as f32);
+                w.push(if lab { w_pos } else { w_neg });
+            }
+            let desc = model.critic.descriptors(&planes, &poses, &pb, &centers, &canon.critic_points, cfg.scene_size);
+            let logits = model.critic.pair_logits(&desc, &a, &b);
+            let lv = to_vec(logits.clone());
+            let acc = lv.iter().zip(&y).filter(|(l, t)| (**l >= 0.0) == (**t == 1.0)).count() as f32 / y.len() as f32;
+            let loss = bce_logits_weighted(logits, &y, &w);
+            let v = scalar(&loss);
+            run_loss = Some(run_loss.map_or(v, |r| 0.98 * r + 0.02 * v));
+            let grads = GradientsParams::from_grads(loss.backward(), &model);
+            model = optim.step(sched.lr_at(2, step), model, grads);
+            writeln!(csv, "{step},{v},{acc},{:.2}", t0.elapsed().as_secs_f64())?;
+            step += 1;
+        }
+        let (ap, apv) = crate::metrics::critic_ap(&model, cfg, canon, val, &vcache);
+        writeln!(ecsv, "{epoch},{ap},{apv},{:.2}", t0.elapsed().as_secs_f64())?;
+        eprintln!("stage 2 epoch {epoch}: running loss {:.4}, val AP {ap:.3}, per-view AP {apv:.3}", run_loss.unwrap_or(f32::NAN));
+        if apv > best.0 {
+            best = (apv, model.clone());
+            since = 0;
+        } else {
+            since += 1;
+            if since >= tc.critic_patience {
+                eprintln!("stage 2: no better per-view AP for {since} epochs, keeping epoch {}", epoch - since);
+                break;
+            }
+        }
+    }
+    drop(csv);
+    crate::plot::plot_csv(&logs.join("stage2.csv"), &logs.join("stage2.png"))?;
+    Ok((best.1, t0.elapsed().as_secs_f64(), run_loss.unwrap_or(0.0)))
+}
+
+/// Writes `dir/checkpoint` (model + `state.json`).
+pub fn write_ckpt(dir: &Path, cfg: &Config, model: &Model, st: &State) -> Result<()> {
     let ck = dir.join("checkpoint");
     save_dir(&ck, cfg, model)?;
     std::fs::write(ck.join("state.json"), serde_json::to_string_pretty(st)?)?;
@@ -788,8 +911,39 @@ pub fn run(
 
 #[cfg(test)]
 mod tests {
-    use super::bce_logits;
-    use burn::tensor::{Device, Tensor, TensorData};
+    use super::*;
+    use crate::data::{occ_pools, Positive};
+    use crate::fixture::fixture_config;
+    use crate::weights_io::init_model;
+
+    /// A synthetic view of `cfg.inference.n_points` random points and 200
+    /// queries (even: cube, odd: near a 0.2 m cube, occupied inside it).
+    fn view(cfg: &Config, seed: u64) -> View {
+        let mut r = Rng::new(seed, 5);
+        let c = Vec3::new(r.range(-0.2, 0.2), r.range(-0.2, 0.2), 0.3);
+        let cloud: Vec<Vec3> = (0..cfg.inference.n_points).map(|_| c + 0.2 * Vec3::new(r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0))).collect();
+        let occ_points: Vec<Vec3> = (0..200)
+            .map(|q| if q % 2 == 0 { c + 0.8 * Vec3::new(r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0)) } else { cloud[q] + 0.01 * Vec3::X })
+            .collect();
+        let occ_labels: Vec<bool> = occ_points.iter().map(|p| (*p - c).abs().max_element() < 0.2).collect();
+        let (occ_cube, occ_box, occ_surface) = occ_pools(&occ_points, &occ_labels);
+        View {
+            object: 0,
+            center: crate::geom::aabb_center(&cloud),
+            gsp: vec![0; cloud.len()],
+            positives: vec![Positive { point: 3, grasps: vec![0] }],
+            negatives: vec![1, 2],
+            cloud,
+            occ_points,
+            occ_labels,
+            occ_cube,
+            occ_box,
+            occ_surface,
+            pairs_pos: Vec::new(),
+            pairs_neg: Vec::new(),
+            crops: Vec::new(),
+        }
+    }
 
     #[test]
     fn bce_matches_the_formula() {
@@ -811,5 +965,89 @@ mod tests {
             .sum::<f64>() as f32
             / 5.0;
         assert!((got - want).abs() < 1e-5, "{got} vs {want}");
+        // weights: the weighted mean of the per-item terms
+        let w = [1.0f32, 3.0, 0.5, 2.0, 1.5];
+        let got_w = scalar(&bce_logits_weighted(Tensor::<1>::from_data(TensorData::new(x.to_vec(), [5]), &dev), &y, &w));
+        let terms: Vec<f32> =
+            x.iter().zip(&y).map(|(&x, &y)| scalar(&bce_logits(Tensor::<1>::from_data(TensorData::new(vec![x], [1]), &dev), &[y]))).collect();
+        let want_w = terms.iter().zip(&w).map(|(t, w)| t * w).sum::<f32>() / w.iter().sum::<f32>();
+        assert!((got_w - want_w).abs() < 1e-5, "{got_w} vs {want_w}");
+    }
+
+    #[test]
+    fn cosine_schedule_warms_up_then_decays_to_the_floor() {
+        let tc = TrainConfig { steps: [1000, 10, 10], lr: [1e-3, 5e-4, 1e-3], ..TrainConfig::sharp() };
+        assert_eq!(TrainConfig::small().lr_at(1, 777), 1e-3);
+        let w = (tc.warmup * 1000.0).round() as usize; // 20
+        assert!((tc.lr_at(1, 0) - 1e-3 / w as f64).abs() < 1e-12);
+        assert!((tc.lr_at(1, w - 1) - 1e-3).abs() < 1e-12);
+        assert!((tc.lr_at(1, w) - 1e-3).abs() < 1e-12);
+        assert!((tc.lr_at(1, 999) - 1e-3 * tc.lr_min as f64).abs() < 1e-9);
+        let mid = tc.lr_at(1, w + (999 - w) / 2);
+        assert!((mid - 1e-3 * (1.0 + tc.lr_min as f64) / 2.0).abs() < 2e-6, "{mid}");
+        for s in w..999 {
+            assert!(tc.lr_at(1, s + 1) <= tc.lr_at(1, s));
+        }
+        assert!(TrainConfig { lr_schedule: "step".into(), ..TrainConfig::sharp() }.validate().is_err());
+        assert!(TrainConfig { occ_mix: Some([0.0, 0.0, 0.0]), ..TrainConfig::sharp() }.validate().is_err());
+    }
+
+    #[test]
+    fn occupancy_mix_draws_from_its_pools() {
+        let cfg = fixture_config();
+        let v = view(&cfg, 1);
+        assert!(!v.occ_box.is_empty() && v.occ_box.len() < v.occ_cube.len(), "{} of {}", v.occ_box.len(), v.occ_cube.len());
+        let tc = TrainConfig { n_occ: 400, occ_mix: Some([0.25, 0.25, 0.5]), ..TrainConfig::sharp() };
+        let q = occ_queries(&v, &tc, &mut Rng::new(0, 0));
+        assert_eq!(q.len(), 400);
+        let in_box = q.iter().filter(|i| v.occ_box.contains(i)).count();
+        let surf = q.iter().filter(|&&i| i % 2 == 1).count();
+        assert_eq!(surf, 200);
+        // box draws are cube queries too: at least the box share is in the box
+        assert!(in_box >= 100, "{in_box}");
+        // v1: uniform over the stored queries, distinct
+        let q1 = occ_queries(&v, &TrainConfig { n_occ: 150, ..TrainConfig::small() }, &mut Rng::new(0, 0));
+        let mut d = q1.clone();
+        d.sort_unstable();
+        d.dedup();
+        assert_eq!(d.len(), 150);
+    }
+
+    #[test]
+    fn a_yawed_view_moves_cloud_queries_and_grasps_rigidly() {
+        let cfg = fixture_config();
+        let v = view(&cfg, 2);
+        let (y, t) = yawed(&v, 0.7);
+        let g = Pose { r: glam::Mat3::from_rotation_x(0.3), t: Vec3::new(0.1, -0.2, 0.4) };
+        let moved = t.compose(&g);
+        for p in [Vec3::ZERO, Vec3::X, Vec3::new(0.02, 0.05, -0.01)] {
+            assert!((moved.apply(p) - t.apply(g.apply(p))).length() < 1e-6);
+        }
+        for (a, b) in [(0, 5), (7, 100), (3, 42)] {
+            let d0 = v.cloud[a].distance(v.cloud[b]);
+            assert!((y.cloud[a].distance(y.cloud[b]) - d0).abs() < 1e-5);
+            assert!((y.cloud[a].z - v.cloud[a].z).abs() < 1e-6, "a yaw keeps heights");
+        }
+        assert!((y.occ_points[9] - t.apply(v.occ_points[9])).length() < 1e-6);
+        assert_eq!(y.occ_labels, v.occ_labels);
+        assert_eq!(y.center, crate::geom::aabb_center(&y.cloud));
+        assert!((moved.r.determinant() - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn cached_planes_equal_the_frozen_encoder() {
+        let cfg = fixture_config();
+        let (model, _) = init_model(&cfg, 3, &Device::flex());
+        let frozen = model.global.valid();
+        let views: Vec<View> = (0..5).map(|s| view(&cfg, 10 + s)).collect();
+        let cache = PlaneCache::build(&frozen, &cfg, &views, 2);
+        let idx = [4, 0, 3];
+        let refs: Vec<&View> = idx.iter().map(|&i| &views[i]).collect();
+        let a = to_vec(cache.planes(&idx, &Device::flex()));
+        let b = to_vec(frozen_planes(&frozen, &cfg, &refs, &Device::flex()));
+        assert_eq!(a.len(), b.len());
+        let err = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+        let scale = b.iter().map(|x| x.abs()).fold(0.0f32, f32::max);
+        assert!(scale > 0.0 && err <= 1e-5 * scale, "max |cache − encode| = {err} (scale {scale})");
     }
 }
