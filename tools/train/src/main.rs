@@ -64,6 +64,9 @@ enum Cmd {
         /// Last stage to run (e.g. `--init M --from-stage 2 --to-stage 2` retrains only the critic).
         #[arg(long, default_value_t = 3)]
         to_stage: usize,
+        /// burn backend: `flex` (CPU) or `wgpu` (any wgpu adapter; needs `--features wgpu`).
+        #[arg(long, default_value = "flex")]
+        backend: String,
     },
     /// Training throughput per stage (views/s, optimiser steps included) of
     /// network × recipe rows, in one process; the first row is the baseline.
@@ -80,6 +83,9 @@ enum Cmd {
         /// Use at most this many training objects (0 = all).
         #[arg(long, default_value_t = 0)]
         max_objects: usize,
+        /// burn backend: `flex` (CPU) or `wgpu` (needs `--features wgpu`).
+        #[arg(long, default_value = "flex")]
+        backend: String,
     },
     /// Evaluate a model dir (or the untrained init with --random) on a split.
     Eval {
@@ -98,6 +104,9 @@ enum Cmd {
         /// Views (0 = all).
         #[arg(long, default_value_t = 0)]
         views: usize,
+        /// burn backend: `flex` (CPU) or `wgpu` (needs `--features wgpu`).
+        #[arg(long, default_value = "flex")]
+        backend: String,
     },
     /// Print the metrics.json of model dirs as a markdown table (untrained vs after each stage).
     Report {
@@ -120,6 +129,24 @@ fn read_json<T: serde::de::DeserializeOwned>(p: &str) -> Result<T> {
     serde_json::from_str(&std::fs::read_to_string(p).with_context(|| format!("reading {p}"))?).with_context(|| format!("parsing {p}"))
 }
 
+/// The burn device of `--backend` (without autodiff).
+fn base_device(backend: &str) -> Result<Device> {
+    match backend {
+        "flex" => Ok(Device::flex()),
+        #[cfg(feature = "wgpu")]
+        "wgpu" => {
+            let d = Device::wgpu(burn::tensor::DeviceKind::DefaultDevice);
+            eprintln!("burn backend: wgpu ({:?})", d.identity());
+            Ok(d)
+        }
+        #[cfg(not(feature = "wgpu"))]
+        "wgpu" => anyhow::bail!(
+            "--backend wgpu: this binary was built without it; build with `cargo build --release -p partialbigrasp-train --features wgpu`"
+        ),
+        other => anyhow::bail!("--backend {other:?}: flex or wgpu"),
+    }
+}
+
 fn net_config(name: &str) -> Result<Config> {
     match Config::named(name) {
         Some(c) => Ok(c),
@@ -138,14 +165,14 @@ fn recipe(name: &str) -> Result<TrainConfig> {
     Ok(tc)
 }
 
-fn bench(data: &Path, rows: &[String], steps: usize, max_objects: usize) -> Result<()> {
+fn bench(data: &Path, rows: &[String], steps: usize, max_objects: usize, backend: &str) -> Result<()> {
     let mut table = Vec::new();
     for row in rows {
         let (net, recipe_name) = row.split_once(':').with_context(|| format!("--rows {row:?}: net:recipe, e.g. small:sharp"))?;
         let cfg = net_config(net)?;
         cfg.validate().map_err(anyhow::Error::msg)?;
         let tc = recipe(recipe_name)?;
-        let dev = Device::flex().autodiff();
+        let dev = base_device(backend)?.autodiff();
         let ds = Dataset::load(data, "train", &load_params(&cfg, tc.seed, max_objects))?;
         let (model, canon) = init_model(&cfg, tc.seed, &dev);
         let mut r = vec![row.clone()];
@@ -180,9 +207,9 @@ fn main() -> Result<()> {
     match Cli::parse().cmd {
         Cmd::Fixture { out, seed } => partialbigrasp_train::fixture::write_fixture(&out, seed),
         Cmd::Report { dirs } => report(&dirs),
-        Cmd::Bench { data, rows, steps, max_objects } => bench(&data, &rows, steps, max_objects),
-        Cmd::Eval { data, model, random, split, views } => {
-            let dev = Device::flex();
+        Cmd::Bench { data, rows, steps, max_objects, backend } => bench(&data, &rows, steps, max_objects, &backend),
+        Cmd::Eval { data, model, random, split, views, backend } => {
+            let dev = base_device(&backend)?;
             let (cfg, m, canon) = match (model, random) {
                 (Some(dir), false) => load_dir(&dir, &dev)?,
                 _ => {
@@ -196,7 +223,22 @@ fn main() -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&met)?);
             Ok(())
         }
-        Cmd::Train { data, out, config, train_config, steps, no_residual, resume, init, from_stage, seed, max_objects, eval_views, to_stage } => {
+        Cmd::Train {
+            data,
+            out,
+            config,
+            train_config,
+            steps,
+            no_residual,
+            resume,
+            init,
+            from_stage,
+            seed,
+            max_objects,
+            eval_views,
+            to_stage,
+            backend,
+        } => {
             let mut cfg = net_config(&config)?;
             let mut tc = recipe(&train_config)?;
             tc.seed = seed;
@@ -214,7 +256,8 @@ fn main() -> Result<()> {
                 cfg.name = format!("{}-no-residual", cfg.name);
             }
             cfg.validate().map_err(anyhow::Error::msg)?;
-            train(&data, &out, &cfg, &tc, resume, init.as_deref(), from_stage, to_stage, max_objects, eval_views)
+            let dev = base_device(&backend)?;
+            train(&data, &out, &cfg, &tc, resume, init.as_deref(), from_stage, to_stage, max_objects, eval_views, &dev)
         }
     }
 }
@@ -231,8 +274,9 @@ fn train(
     to_stage: usize,
     max_objects: usize,
     eval_views: usize,
+    base: &Device,
 ) -> Result<()> {
-    let dev = Device::flex().autodiff();
+    let dev = base.clone().autodiff();
     let t0 = Instant::now();
     let lp = load_params(cfg, tc.seed, max_objects);
     let train_ds = Dataset::load(data, "train", &lp)?;
@@ -263,8 +307,8 @@ fn train(
         (m, c, State { stage: 1, step: 0, seconds: [0.0; 3], final_loss: [0.0; 3] })
     };
     if report.get("untrained").is_none() && init.is_none() {
-        let (m0, c0) = init_model(cfg, tc.seed, &Device::flex());
-        let met = evaluate(&m0, cfg, &c0, &val_ds, eval_views, &Device::flex());
+        let (m0, c0) = init_model(cfg, tc.seed, base);
+        let met = evaluate(&m0, cfg, &c0, &val_ds, eval_views, base);
         eprintln!("untrained: {}", serde_json::to_string(&met)?);
         report["untrained"] = serde_json::to_value(&met)?;
     }
@@ -283,7 +327,7 @@ fn train(
             model = m;
             st = s;
         }
-        let met = evaluate(&model, cfg, &canon, &val_ds, eval_views, &Device::flex());
+        let met = evaluate(&model, cfg, &canon, &val_ds, eval_views, base);
         eprintln!("after stage {stage}: {}", serde_json::to_string(&met)?);
         report[format!("after_stage{stage}")] = serde_json::to_value(&met)?;
         report["seconds_per_stage"] = json!(st.seconds);

@@ -111,9 +111,9 @@ pub fn critic_view_scores(
 
 /// Pooled and per-view critic AP of `ds` with its planes from `cache`
 /// (the early-stopping signal of stage 2; same pair subsample rule as [`evaluate`]).
-pub fn critic_ap(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, cache: &crate::train::PlaneCache) -> (f32, f32) {
+pub fn critic_ap(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, cache: &crate::train::PlaneCache, dev: &Device) -> (f32, f32) {
     let model = model.valid();
-    let dev = Device::flex();
+    let dev = dev.clone().without_autodiff();
     let mut rng = Rng::new(1234, 98);
     let (mut cs, mut cl, mut per_view) = (Vec::new(), Vec::new(), Vec::new());
     for (i, v) in ds.views.iter().enumerate() {

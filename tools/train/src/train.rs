@@ -232,7 +232,7 @@ pub fn batch_points(cfg: &Config, views: &[&View]) -> (Vec<[f32; 3]>, Splat, Vec
 /// autodiff forward would keep its never-backwarded graph alive.)
 pub fn frozen_planes(frozen: &Family, cfg: &Config, views: &[&View], dev: &Device) -> Tensor<4> {
     let (pts, s, _) = batch_points(cfg, views);
-    let p = frozen.encode(&pts, &s, &Device::flex());
+    let p = frozen.encode(&pts, &s, &dev.clone().without_autodiff());
     Tensor::from_data(p.into_data(), dev)
 }
 
@@ -244,14 +244,15 @@ pub struct PlaneCache {
 }
 
 impl PlaneCache {
-    /// Encodes every view, `chunk` views per forward.
-    pub fn build(frozen: &Family, cfg: &Config, views: &[View], chunk: usize) -> Self {
+    /// Encodes every view, `chunk` views per forward, on `dev` (without autodiff).
+    pub fn build(frozen: &Family, cfg: &Config, views: &[View], chunk: usize, dev: &Device) -> Self {
+        let dev = dev.clone().without_autodiff();
         let mut data = Vec::new();
         let mut dims = [0; 3];
         for c in views.chunks(chunk.max(1)) {
             let refs: Vec<&View> = c.iter().collect();
             let (pts, s, _) = batch_points(cfg, &refs);
-            let p = frozen.encode(&pts, &s, &Device::flex());
+            let p = frozen.encode(&pts, &s, &dev);
             let [_, ch, r, _] = p.dims();
             dims = [ch, r, r];
             data.extend(to_vec(p));
@@ -574,11 +575,11 @@ pub enum Frozen {
 
 impl Frozen {
     /// For `stage`: a cache when `tc.cache_planes` (stages 2–3), else the encoder.
-    pub fn new(model: &Model, cfg: &Config, tc: &TrainConfig, stage: usize, ds: &Dataset) -> Self {
+    pub fn new(model: &Model, cfg: &Config, tc: &TrainConfig, stage: usize, ds: &Dataset, dev: &Device) -> Self {
         let frozen = model.global.valid();
         if tc.cache_planes && stage >= 2 {
             let t = Instant::now();
-            let c = PlaneCache::build(&frozen, cfg, &ds.views, 8);
+            let c = PlaneCache::build(&frozen, cfg, &ds.views, 8, dev);
             eprintln!(
                 "stage {stage}: cached the planes of {} views ({:.0} MB) in {:.1} s",
                 ds.views.len(),
@@ -667,7 +668,7 @@ pub fn throughput(
     dev: &Device,
 ) -> (f64, f64) {
     let t = Instant::now();
-    let frozen = Frozen::new(model, cfg, tc, stage, ds);
+    let frozen = Frozen::new(model, cfg, tc, stage, ds, dev);
     let setup = t.elapsed().as_secs_f64();
     let mut m = model.clone();
     let mut optim = AdamConfig::new().init();
@@ -729,8 +730,8 @@ pub fn train_critic_epochs(
 ) -> Result<(Model, f64, f32)> {
     let t0 = Instant::now();
     let frozen = model.global.valid();
-    let cache = PlaneCache::build(&frozen, cfg, &ds.views, 8);
-    let vcache = PlaneCache::build(&frozen, cfg, &val.views, 8);
+    let cache = PlaneCache::build(&frozen, cfg, &ds.views, 8, dev);
+    let vcache = PlaneCache::build(&frozen, cfg, &val.views, 8, dev);
     let mut items: Vec<(usize, usize, bool)> = Vec::new();
     for (vi, v) in ds.views.iter().enumerate() {
         items.extend(v.pairs_pos.iter().map(|&p| (vi, p, true)));
@@ -751,7 +752,7 @@ pub fn train_critic_epochs(
     writeln!(csv, "step,loss,acc,seconds")?;
     let mut ecsv = std::fs::File::create(logs.join("stage2_epochs.csv"))?;
     writeln!(ecsv, "epoch,val_ap,val_ap_per_view,seconds")?;
-    let (ap0, apv0) = crate::metrics::critic_ap(&model, cfg, canon, val, &vcache);
+    let (ap0, apv0) = crate::metrics::critic_ap(&model, cfg, canon, val, &vcache, dev);
     writeln!(ecsv, "0,{ap0},{apv0},{:.2}", t0.elapsed().as_secs_f64())?;
     let mut best = (apv0, model.clone());
     let mut optim = AdamConfig::new().init();
@@ -791,7 +792,7 @@ pub fn train_critic_epochs(
             writeln!(csv, "{step},{v},{acc},{:.2}", t0.elapsed().as_secs_f64())?;
             step += 1;
         }
-        let (ap, apv) = crate::metrics::critic_ap(&model, cfg, canon, val, &vcache);
+        let (ap, apv) = crate::metrics::critic_ap(&model, cfg, canon, val, &vcache, dev);
         writeln!(ecsv, "{epoch},{ap},{apv},{:.2}", t0.elapsed().as_secs_f64())?;
         eprintln!("stage 2 epoch {epoch}: running loss {:.4}, val AP {ap:.3}, per-view AP {apv:.3}", run_loss.unwrap_or(f32::NAN));
         if apv > best.0 {
@@ -856,7 +857,7 @@ pub fn run(
             writeln!(csv, "{head}")?;
         }
         let mut optim = AdamConfig::new().init();
-        let frozen = Frozen::new(&model, cfg, tc, stage, ds);
+        let frozen = Frozen::new(&model, cfg, tc, stage, ds, dev);
         let pb = ProgressBar::new(steps as u64);
         pb.set_style(
             ProgressStyle::with_template(&format!("stage {stage} {{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} eta {{eta}} {{msg}}"))?
@@ -921,9 +922,16 @@ mod tests {
     fn view(cfg: &Config, seed: u64) -> View {
         let mut r = Rng::new(seed, 5);
         let c = Vec3::new(r.range(-0.2, 0.2), r.range(-0.2, 0.2), 0.3);
-        let cloud: Vec<Vec3> = (0..cfg.inference.n_points).map(|_| c + 0.2 * Vec3::new(r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0))).collect();
+        let cloud: Vec<Vec3> =
+            (0..cfg.inference.n_points).map(|_| c + 0.2 * Vec3::new(r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0))).collect();
         let occ_points: Vec<Vec3> = (0..200)
-            .map(|q| if q % 2 == 0 { c + 0.8 * Vec3::new(r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0)) } else { cloud[q] + 0.01 * Vec3::X })
+            .map(|q| {
+                if q % 2 == 0 {
+                    c + 0.8 * Vec3::new(r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0))
+                } else {
+                    cloud[q] + 0.01 * Vec3::X
+                }
+            })
             .collect();
         let occ_labels: Vec<bool> = occ_points.iter().map(|p| (*p - c).abs().max_element() < 0.2).collect();
         let (occ_cube, occ_box, occ_surface) = occ_pools(&occ_points, &occ_labels);
@@ -968,8 +976,11 @@ mod tests {
         // weights: the weighted mean of the per-item terms
         let w = [1.0f32, 3.0, 0.5, 2.0, 1.5];
         let got_w = scalar(&bce_logits_weighted(Tensor::<1>::from_data(TensorData::new(x.to_vec(), [5]), &dev), &y, &w));
-        let terms: Vec<f32> =
-            x.iter().zip(&y).map(|(&x, &y)| scalar(&bce_logits(Tensor::<1>::from_data(TensorData::new(vec![x], [1]), &dev), &[y]))).collect();
+        let terms: Vec<f32> = x
+            .iter()
+            .zip(&y)
+            .map(|(&x, &y)| scalar(&bce_logits(Tensor::<1>::from_data(TensorData::new(vec![x], [1]), &dev), &[y])))
+            .collect();
         let want_w = terms.iter().zip(&w).map(|(t, w)| t * w).sum::<f32>() / w.iter().sum::<f32>();
         assert!((got_w - want_w).abs() < 1e-5, "{got_w} vs {want_w}");
     }
@@ -1040,7 +1051,7 @@ mod tests {
         let (model, _) = init_model(&cfg, 3, &Device::flex());
         let frozen = model.global.valid();
         let views: Vec<View> = (0..5).map(|s| view(&cfg, 10 + s)).collect();
-        let cache = PlaneCache::build(&frozen, &cfg, &views, 2);
+        let cache = PlaneCache::build(&frozen, &cfg, &views, 2, &Device::flex());
         let idx = [4, 0, 3];
         let refs: Vec<&View> = idx.iter().map(|&i| &views[i]).collect();
         let a = to_vec(cache.planes(&idx, &Device::flex()));
