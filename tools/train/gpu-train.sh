@@ -21,6 +21,7 @@
 #   STEPS      override the steps, e.g. 5000,0,3000
 #   RESUME     a previous run directory (its checkpoint/ is continued)
 #   BACKEND    burn backend (default wgpu; flex for a CPU-only smoke test)
+#   EVAL_VIEWS val views evaluated after each stage (default 0 = all)
 set -euo pipefail
 t0=$(date +%s)
 BUDGET_S=${BUDGET_S:-480}
@@ -57,6 +58,7 @@ if [ "$left" -le 30 ]; then
 fi
 args=(train --data "$DATA" --out "$RUN" --config "$NET" --train-config "$TRAIN" --backend "$BACKEND" --resume)
 [ -n "${STEPS:-}" ] && args+=(--steps "$STEPS")
+[ -n "${EVAL_VIEWS:-}" ] && args+=(--eval-views "$EVAL_VIEWS")
 log "training for at most $left s: ${args[*]}"
 set +e
 timeout --signal=INT --kill-after=15 "$left" "$BIN/partialbigrasp-train" "${args[@]}" 2>&1 | tee "$OUT/train.log" | grep -v "^stage .*\[" | tail -40
