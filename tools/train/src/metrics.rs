@@ -109,23 +109,41 @@ pub fn critic_view_scores(
     (prs.iter().enumerate().map(|(k, _)| 0.5 * (sig(ab[k]) + sig(ba[k]))).collect(), prs.iter().map(|p| p.1).collect())
 }
 
+/// Critic scores of the views seen so far: pooled, and the per-view APs of
+/// the views with both classes.
+#[derive(Default)]
+struct CriticAp {
+    scores: Vec<f32>,
+    labels: Vec<bool>,
+    per_view: Vec<f32>,
+}
+
+impl CriticAp {
+    fn add(&mut self, (vs, vl): (Vec<f32>, Vec<bool>)) {
+        if vl.iter().any(|&l| l) && vl.iter().any(|&l| !l) {
+            self.per_view.push(average_precision(&vs, &vl));
+        }
+        self.scores.extend(vs);
+        self.labels.extend(vl);
+    }
+    /// (pooled AP, mean per-view AP).
+    fn aps(&self) -> (f32, f32) {
+        (average_precision(&self.scores, &self.labels), self.per_view.iter().sum::<f32>() / self.per_view.len().max(1) as f32)
+    }
+}
+
 /// Pooled and per-view critic AP of `ds` with its planes from `cache`
 /// (the early-stopping signal of stage 2; same pair subsample rule as [`evaluate`]).
 pub fn critic_ap(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, cache: &crate::train::PlaneCache, dev: &Device) -> (f32, f32) {
     let model = model.valid();
     let dev = dev.clone().without_autodiff();
     let mut rng = Rng::new(1234, 98);
-    let (mut cs, mut cl, mut per_view) = (Vec::new(), Vec::new(), Vec::new());
+    let mut acc = CriticAp::default();
     for (i, v) in ds.views.iter().enumerate() {
         let planes = cache.planes(&[i], &dev);
-        let (vs, vl) = critic_view_scores(&model, cfg, canon, ds, v, &planes, &[v.center], &mut rng);
-        if vl.iter().any(|&l| l) && vl.iter().any(|&l| !l) {
-            per_view.push(average_precision(&vs, &vl));
-        }
-        cs.extend(vs);
-        cl.extend(vl);
+        acc.add(critic_view_scores(&model, cfg, canon, ds, v, &planes, &[v.center], &mut rng));
     }
-    (average_precision(&cs, &cl), per_view.iter().sum::<f32>() / per_view.len().max(1) as f32)
+    acc.aps()
 }
 
 /// Evaluates `model` on every view of `ds` (no gradients; seeded subsampling).
@@ -136,8 +154,7 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
     let (mut ltp, mut lfp, mut lfn) = (0, 0, 0);
     let (mut gtp, mut gfp, mut gfn, mut gpos, mut glab) = (0, 0, 0, 0, 0);
     let mut cp_err = Vec::new();
-    let (mut cs, mut cl) = (Vec::new(), Vec::new());
-    let mut per_view = Vec::new();
+    let mut critic = CriticAp::default();
     let thr = (0.8f32 / 0.2).ln();
     let nviews = ds.views.len().min(if max_views == 0 { usize::MAX } else { max_views });
     for v in ds.views.iter().take(nviews) {
@@ -198,12 +215,7 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
             }
         }
         // critic on visible pairs (GT poses)
-        let (vs, vl) = critic_view_scores(&model, cfg, canon, ds, v, &planes, &centers, &mut rng);
-        if vl.iter().any(|&l| l) && vl.iter().any(|&l| !l) {
-            per_view.push(average_precision(&vs, &vl));
-        }
-        cs.extend(vs);
-        cl.extend(vl);
+        critic.add(critic_view_scores(&model, cfg, canon, ds, v, &planes, &centers, &mut rng));
         // local occupancy
         let ci = rng.choose(v.crops.len(), 8);
         if !ci.is_empty() {
@@ -229,7 +241,9 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
         }
     }
     cp_err.sort_by(|a, b| a.total_cmp(b));
-    let acc = cs.iter().zip(&cl).filter(|(s, l)| (**s > 0.5) == **l).count() as f32 / cs.len().max(1) as f32;
+    let (cs, cl) = (&critic.scores, &critic.labels);
+    let acc = cs.iter().zip(cl).filter(|(s, l)| (**s > 0.5) == **l).count() as f32 / cs.len().max(1) as f32;
+    let (critic_ap, critic_ap_per_view) = critic.aps();
     Metrics {
         views: nviews,
         occ_iou_global: iou(otp, ofp, ofn),
@@ -240,8 +254,8 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
         cp_error_mm_mean: cp_err.iter().sum::<f32>() / cp_err.len().max(1) as f32,
         cp_error_mm_median: cp_err.get(cp_err.len() / 2).copied().unwrap_or(f32::NAN),
         critic_accuracy: acc,
-        critic_ap: average_precision(&cs, &cl),
-        critic_ap_per_view: per_view.iter().sum::<f32>() / per_view.len().max(1) as f32,
+        critic_ap,
+        critic_ap_per_view,
         critic_positive_rate: cl.iter().filter(|&&l| l).count() as f32 / cl.len().max(1) as f32,
     }
 }

@@ -198,11 +198,15 @@ impl TrainConfig {
     }
 }
 
-/// Numerically stable BCE with logits, mean: `max(x,0) − x·y + log(1 + e^{−|x|})`.
+/// Per-item numerically stable BCE with logits: `max(x,0) − x·y + log(1 + e^{−|x|})`.
+fn bce_terms(x: Tensor<1>, y: &[f32]) -> Tensor<1> {
+    let t = Tensor::<1>::from_data(TensorData::new(y.to_vec(), [y.len()]), &x.device());
+    relu(x.clone()) - x.clone() * t + x.abs().neg().exp().log1p()
+}
+
+/// BCE with logits, mean over the items ([`bce_terms`]).
 pub fn bce_logits(x: Tensor<1>, y: &[f32]) -> Tensor<1> {
-    let dev = x.device();
-    let t = Tensor::<1>::from_data(TensorData::new(y.to_vec(), [y.len()]), &dev);
-    (relu(x.clone()) - x.clone() * t + x.abs().neg().exp().log1p()).mean()
+    bce_terms(x, y).mean()
 }
 
 fn scalar(t: &Tensor<1>) -> f32 {
@@ -393,11 +397,8 @@ pub fn stage1_loss(
     // balanced BCE: mean over positives + mean over negatives, halved
     let l_gsp = if npos > 0 && nneg > 0 {
         let w: Vec<f32> = gy.iter().map(|&t| if t == 1.0 { 0.5 / npos as f32 } else { 0.5 / nneg as f32 } * gy.len() as f32).collect();
-        let dev2 = h.logit.device();
-        let x = h.logit.clone();
-        let t = Tensor::<1>::from_data(TensorData::new(gy.clone(), [gy.len()]), &dev2);
-        let wt = Tensor::<1>::from_data(TensorData::new(w, [gy.len()]), &dev2);
-        ((relu(x.clone()) - x.clone() * t + x.abs().neg().exp().log1p()) * wt).mean()
+        let wt = Tensor::<1>::from_data(TensorData::new(w, [gy.len()]), &h.logit.device());
+        (bce_terms(h.logit.clone(), &gy) * wt).mean()
     } else {
         bce_logits(h.logit.clone(), &gy)
     };
@@ -704,11 +705,9 @@ pub struct State {
 
 /// Weighted BCE with logits: `Σ wᵢ·bce(xᵢ, yᵢ) / Σ wᵢ`.
 pub fn bce_logits_weighted(x: Tensor<1>, y: &[f32], w: &[f32]) -> Tensor<1> {
-    let dev = x.device();
-    let t = Tensor::<1>::from_data(TensorData::new(y.to_vec(), [y.len()]), &dev);
     let sw: f32 = w.iter().sum();
-    let wt = Tensor::<1>::from_data(TensorData::new(w.iter().map(|v| v / sw).collect::<Vec<f32>>(), [w.len()]), &dev);
-    ((relu(x.clone()) - x.clone() * t + x.abs().neg().exp().log1p()) * wt).sum()
+    let wt = Tensor::<1>::from_data(TensorData::new(w.iter().map(|v| v / sw).collect::<Vec<f32>>(), [w.len()]), &x.device());
+    (bce_terms(x, y) * wt).sum()
 }
 
 /// Stage 2 by epochs (`TrainConfig::critic_epochs`): every unique visible
