@@ -88,6 +88,7 @@ registry! {
     PairPhysics => "pair_physics", [], ["main"], c::pair_physics::PairPhysicsParams::BINDINGS;
     GraspContacts => "grasp_contacts", [LAYOUT], ["main"], c::grasp_contacts::GraspContactsParams::BINDINGS;
     OccupancyCom => "occupancy_com", [LAYOUT], ["main"], c::occupancy_com::OccupancyComParams::BINDINGS;
+    CloudHits => "cloud_hits", [], ["main"], c::cloud_hits::CloudHitsParams::BINDINGS;
 }
 
 impl Shader {

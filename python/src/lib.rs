@@ -170,6 +170,7 @@ fn options(
     if !validation {
         o.max_outer_occ = f32::INFINITY;
         o.min_inner_occ = f32::NEG_INFINITY;
+        o.max_cloud_hits = None;
     }
     Ok(o)
 }

@@ -8,7 +8,8 @@ const STAT_UNIQUE: u32 = 3u;
 const STAT_FINAL: u32 = 5u;
 const STAT_COM: u32 = 8u;
 // Pair output record: pose A at 0, pose B at 12 (R row-major, t), width +e,
-// graspability +e, score, cost before/after +2e, candidate +e, occupancy outer/inner +2e.
+// graspability +e, score, cost before/after +2e, candidate +e, occupancy outer/inner +2e,
+// cloud points in the body / closing region +2e.
 const PAIR_POSE: u32 = 0u;
 const PAIR_WIDTH: u32 = 24u;
 const PAIR_GRASPABILITY: u32 = 26u;
@@ -16,7 +17,8 @@ const PAIR_SCORE: u32 = 28u;
 const PAIR_COST: u32 = 29u;
 const PAIR_CANDIDATE: u32 = 33u;
 const PAIR_OCCUPANCY: u32 = 35u;
-const PAIR_LEN: u32 = 40u;
+const PAIR_CLOUD: u32 = 40u;
+const PAIR_LEN: u32 = 44u;
 // MPPI sampling modes.
 const MODE_SAMPLE: u32 = 0u;
 const MODE_MEAN: u32 = 1u;

@@ -186,7 +186,10 @@ impl Backend for CpuBackend {
             PipeOp::FramePoints { p, poses, crops, pts, out } => {
                 c::frame_points::forward(&p, &poses.borrow(), &crops.borrow(), &pts.borrow(), &mut out.borrow_mut())
             }
-            PipeOp::FinalPairs { p, slots, scores, poses, cand, uniq, evals, out, fscore } => c::final_pairs::forward(
+            PipeOp::CloudHits { p, poses, cloud, boxes, hits, cost } => {
+                c::cloud_hits::forward(&p, &poses.borrow(), &cloud.borrow(), &boxes.borrow(), &mut hits.borrow_mut(), &mut cost.borrow_mut())
+            }
+            PipeOp::FinalPairs { p, slots, scores, poses, cand, uniq, evals, hits, out, fscore } => c::final_pairs::forward(
                 &p,
                 &slots.borrow(),
                 &scores.borrow(),
@@ -194,6 +197,7 @@ impl Backend for CpuBackend {
                 &cand.borrow(),
                 &uniq.borrow(),
                 &evals.borrow(),
+                &hits.borrow(),
                 &mut out.borrow_mut(),
                 &mut fscore.borrow_mut(),
             ),

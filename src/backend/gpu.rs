@@ -186,8 +186,9 @@ impl Backend for GpuBackend {
             PipeOp::PairPhysics { p, pairs, contacts, coms, critic, score } => {
                 k::pair_physics::record(s, &p, &[pairs, contacts, coms, critic, score])?
             }
-            PipeOp::FinalPairs { p, slots, scores, poses, cand, uniq, evals, out, fscore } => {
-                k::final_pairs::record(s, &p, &[slots, scores, poses, cand, uniq, evals, out, fscore])?
+            PipeOp::CloudHits { p, poses, cloud, boxes, hits, cost } => k::cloud_hits::record(s, &p, &[poses, cloud, boxes, hits, cost])?,
+            PipeOp::FinalPairs { p, slots, scores, poses, cand, uniq, evals, hits, out, fscore } => {
+                k::final_pairs::record(s, &p, &[slots, scores, poses, cand, uniq, evals, hits, out, fscore])?
             }
         }
         Ok(())

@@ -26,7 +26,7 @@ use crate::contract::{
     gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
     pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams,
 };
-use crate::contract::{grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::PairPhysicsParams};
+use crate::contract::{cloud_hits::CloudHitsParams, grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::PairPhysicsParams};
 use crate::error::Result;
 use crate::gpu::Counts;
 
@@ -63,6 +63,8 @@ pub enum PipeOp<'a, T> {
     MppiUpdate { p: MppiUpdateParams, cost: &'a T, xi: &'a T, stats: &'a T, mu: &'a T, sigma: &'a T },
     /// `shaders/frame_points.wgsl`
     FramePoints { p: FramePointsParams, poses: &'a T, crops: &'a T, pts: &'a T, out: &'a T },
+    /// `shaders/cloud_hits.wgsl`
+    CloudHits { p: CloudHitsParams, poses: &'a T, cloud: &'a T, boxes: &'a T, hits: &'a T, cost: &'a T },
     /// `shaders/final_pairs.wgsl`
     FinalPairs {
         p: FinalPairsParams,
@@ -72,6 +74,7 @@ pub enum PipeOp<'a, T> {
         cand: &'a T,
         uniq: &'a T,
         evals: &'a T,
+        hits: &'a T,
         out: &'a T,
         fscore: &'a T,
     },
@@ -169,6 +172,7 @@ impl<T> PipeOp<'_, T> {
             PipeOp::MppiCost { p, .. } => p.work(),
             PipeOp::MppiUpdate { p, .. } => p.work(),
             PipeOp::FramePoints { p, .. } => p.work(),
+            PipeOp::CloudHits { p, .. } => p.work(),
             PipeOp::FinalPairs { p, .. } => p.work(),
         }
     }

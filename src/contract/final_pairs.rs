@@ -21,19 +21,20 @@ pub struct FinalPairsParams {
     pub max_width: f32,
     /// Grasp slots U.
     pub grasps: u32,
+    /// Keep a grasp only if at most this many observed points lie inside its
+    /// body (`hits`, from `shaders/cloud_hits.wgsl`); negative: no cloud check.
+    pub max_hits: f32,
     /// Padding.
     pub _p0: u32,
-    /// Padding.
-    pub _p1: u32,
 }
 
 impl Contract for FinalPairsParams {
     const SHADER: Shader = Shader::FinalPairs;
-    const BINDINGS: Bindings = Bindings { read: &["slots", "scores", "poses", "cand", "uniq", "evals"], write: &["out", "fscore"] };
+    const BINDINGS: Bindings = Bindings { read: &["slots", "scores", "poses", "cand", "uniq", "evals", "hits"], write: &["out", "fscore"] };
     fn groups(&self) -> [u32; 3] {
         groups_1d(self.k as usize, 64)
     }
     fn work(&self) -> Work {
-        Work::new(f(self.k) * 20.0, f(self.k) * 80.0)
+        Work::new(f(self.k) * 22.0, f(self.k) * 88.0)
     }
 }

@@ -42,8 +42,11 @@ pub mod pair {
     pub const CANDIDATE: usize = 33;
     /// Max outer / inner occupancy of grasp e at its final pose, at `OCCUPANCY + 2 e` / `+ 1`.
     pub const OCCUPANCY: usize = 35;
+    /// Observed cloud points inside the body / the closing region of grasp e at
+    /// its final pose (`shaders/cloud_hits.wgsl`), at `CLOUD + 2 e` / `+ 1`.
+    pub const CLOUD: usize = 40;
     /// Floats per record.
-    pub const LEN: usize = 40;
+    pub const LEN: usize = 44;
 }
 
 /// MPPI sampling modes of `shaders/mppi_sample.wgsl`.
@@ -74,6 +77,7 @@ pub const WGSL_MIRROR: &[(&str, usize)] = &[
     ("PAIR_COST", pair::COST),
     ("PAIR_CANDIDATE", pair::CANDIDATE),
     ("PAIR_OCCUPANCY", pair::OCCUPANCY),
+    ("PAIR_CLOUD", pair::CLOUD),
     ("PAIR_LEN", pair::LEN),
     ("MODE_SAMPLE", sample_mode::SAMPLE as usize),
     ("MODE_MEAN", sample_mode::MEAN as usize),

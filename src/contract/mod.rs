@@ -10,6 +10,7 @@
 //! the counter-based RNG ([`rng`]), the pipeline's shared stats slots and the
 //! pair record layout ([`layout`], mirrored in `shaders/common/layout.wgsl`).
 
+pub mod cloud_hits;
 pub mod concat;
 pub mod conv2d;
 pub mod conv_transpose;

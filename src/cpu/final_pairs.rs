@@ -1,5 +1,6 @@
 //! CPU reference of `shaders/final_pairs.wgsl`.
 pub use crate::contract::final_pairs::FinalPairsParams;
+use crate::contract::layout::pair::{CLOUD, LEN};
 
 /// Output records and validated scores; see the shader for the layout.
 pub fn forward(
@@ -10,12 +11,13 @@ pub fn forward(
     cand: &[f32],
     uniq: &[f32],
     evals: &[f32],
+    hits: &[f32],
     out: &mut [f32],
     fscore: &mut [f32],
 ) {
     let ug = p.grasps as usize;
     for q in 0..p.k as usize {
-        let o = &mut out[40 * q..40 * q + 40];
+        let o = &mut out[LEN * q..LEN * q + LEN];
         o.fill(0.0);
         let s = slots[3 * q];
         if s < 0.0 {
@@ -35,7 +37,12 @@ pub fn forward(
             o[33 + e] = c as f32;
             o[35 + 2 * e] = a[1];
             o[36 + 2 * e] = a[2];
+            o[CLOUD + 2 * e] = hits[2 * u];
+            o[CLOUD + 2 * e + 1] = hits[2 * u + 1];
             if !(a[1] < p.max_outer && a[2] > p.min_inner) {
+                ok = false;
+            }
+            if p.max_hits >= 0.0 && hits[2 * u] > p.max_hits {
                 ok = false;
             }
         }

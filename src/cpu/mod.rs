@@ -2,6 +2,7 @@
 //! and the engine's last-resort path when no adapter exists. Same stems and the
 //! same params structs as [`crate::kernels`]; every function writes its whole output.
 
+pub mod cloud_hits;
 pub mod concat;
 pub mod conv2d;
 pub mod conv_transpose;

@@ -3,6 +3,7 @@
 //! means (params, buffers, sizes, work) is its contract in [`crate::contract`],
 //! and the CPU reference of the same kernel is in [`crate::cpu`].
 
+pub mod cloud_hits;
 pub mod concat;
 pub mod conv2d;
 pub mod conv_transpose;

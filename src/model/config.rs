@@ -279,6 +279,16 @@ pub struct InferenceConfig {
     pub max_outer_occ: f32,
     /// Validation: required max inner occupancy.
     pub min_inner_occ: f32,
+    /// Validation by the observed cloud: keep a grasp only if at most this many
+    /// of the (resampled, distinct) input points lie inside its open gripper's
+    /// boxes at its final pose (`None`: no cloud check, the paper).
+    pub max_cloud_hits: Option<u32>,
+    /// Grow the gripper's boxes by this much per side (m) for the cloud check
+    /// and the cloud cost term (negative shrinks them, tolerating sensor noise).
+    pub cloud_margin: f32,
+    /// MPPI cost weight per observed point inside the gripper's boxes (0 = off,
+    /// the paper's cost).
+    pub w_cloud: f32,
     /// Seed of the counter-based RNG.
     pub seed: u64,
 }
@@ -309,6 +319,9 @@ impl Default for InferenceConfig {
             sigma_decay: 0.9,
             max_outer_occ: 0.2,
             min_inner_occ: 0.7,
+            max_cloud_hits: None,
+            cloud_margin: 0.0,
+            w_cloud: 0.0,
             seed: 0,
         }
     }

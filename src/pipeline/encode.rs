@@ -16,11 +16,15 @@ pub struct Encoded<B: Backend> {
     pub grasps: B::T,
     /// Contacts.
     pub n: usize,
+    /// Distinct points at the front of `cloud` (fewer than `n` when a short
+    /// input was repeated to `n`): what the cloud checks count.
+    pub distinct: usize,
 }
 
 /// Normalize the cloud into the scene cube (centre of its bounding box,
-/// `scene_size`), encode it and run the grasp heads on every point.
-pub fn encode<B: Backend>(net: &Net<B>, pts: &[[f32; 3]]) -> Result<Encoded<B>> {
+/// `scene_size`), encode it and run the grasp heads on every point. The first
+/// `distinct` points of `pts` are distinct (the rest repeat them).
+pub fn encode<B: Backend>(net: &Net<B>, pts: &[[f32; 3]], distinct: usize) -> Result<Encoded<B>> {
     let b = &net.backend;
     let size = net.cfg.scene_size;
     let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
@@ -38,5 +42,5 @@ pub fn encode<B: Backend>(net: &Net<B>, pts: &[[f32; 3]]) -> Result<Encoded<B>> 
     let scene = b.upload(&[centre[0], centre[1], centre[2], size])?;
     let planes = net.global_encode(&b.upload(&norm)?, 1, n)?;
     let grasps = net.grasp_heads(&planes, &cloud, &scene, n)?;
-    Ok(Encoded { cloud, scene, planes, grasps, n })
+    Ok(Encoded { cloud, scene, planes, grasps, n, distinct: distinct.clamp(1, n) })
 }

@@ -146,8 +146,8 @@ impl Engine {
         validate_cloud(cloud)?;
         let pts = resample(cloud, o.n_points, o.seed);
         let mut r = match &self.dev {
-            Dev::Gpu(net, f) => run::run(net, f, &pts, o)?,
-            Dev::Cpu(net, f) => run::run(net, f, &pts, o)?,
+            Dev::Gpu(net, f) => run::run(net, f, &pts, cloud.len(), o)?,
+            Dev::Cpu(net, f) => run::run(net, f, &pts, cloud.len(), o)?,
         };
         r.device = self.path.clone();
         r.input_points = cloud.len();
@@ -196,6 +196,12 @@ fn validate_opts(o: &InferenceConfig) -> Result<()> {
     if !(o.lambda > 0.0) {
         return bad(format!("lambda = {} must be > 0", o.lambda));
     }
+    if !(o.cloud_margin.is_finite() && (-0.02..=0.05).contains(&o.cloud_margin)) {
+        return bad(format!("cloud_margin = {} m must be in [-0.02, 0.05]", o.cloud_margin));
+    }
+    if !(o.w_cloud >= 0.0 && o.w_cloud.is_finite()) {
+        return bad(format!("w_cloud = {} must be a finite number ≥ 0", o.w_cloud));
+    }
     let ph = &o.physics;
     if ph.k_pairs == 0 || ph.line_samples < 2 || ph.com_grid == 0 || ph.com_grid > 128 {
         return bad(format!(
@@ -228,7 +234,7 @@ pub fn stage_work(cfg: &Config, w: &Weights, opts: &InferenceConfig, refined: us
     let net = Net::new(CountBackend::with_reads(refined as f32), cfg, w)?;
     let fixed = fixed::Fixed::new(&net, w, true)?;
     let pts = vec![[0.0f32; 3]; opts.n_points];
-    let r = run::run(&net, &fixed, &pts, opts)?;
+    let r = run::run(&net, &fixed, &pts, opts.n_points, opts)?;
     let marks = net.backend.marks();
     let mut prev = Work::default();
     Ok(r.timings

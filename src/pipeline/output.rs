@@ -36,6 +36,7 @@ pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o:
         min_inner: o.min_inner_occ,
         max_width: net.cfg.gripper.max_width,
         grasps: u as u32,
+        max_hits: o.max_cloud_hits.map_or(-1.0, |h| h as f32),
         ..Default::default()
     };
     b.pipe(PipeOp::FinalPairs {
@@ -46,6 +47,7 @@ pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o:
         cand: &top.cand,
         uniq: &top.uniq,
         evals: &evals,
+        hits: &r.hits,
         out: &out,
         fscore: &fscore,
     })?;
@@ -85,8 +87,12 @@ pub fn reason(pairs: usize, c: &StageCounts, o: &InferenceConfig) -> Option<Stri
         Some(format!("no candidate pair has its grasp centres at least {} m apart", o.min_pair_distance))
     } else if c.valid_pairs < c.top_pairs {
         Some(format!(
-            "{} of {} top pairs passed occupancy validation (max outer < {}, max inner > {})",
-            c.valid_pairs, c.top_pairs, o.max_outer_occ, o.min_inner_occ
+            "{} of {} top pairs passed occupancy validation (max outer < {}, max inner > {}{})",
+            c.valid_pairs,
+            c.top_pairs,
+            o.max_outer_occ,
+            o.min_inner_occ,
+            o.max_cloud_hits.map_or(String::new(), |h| format!(", at most {h} observed points inside each gripper"))
         ))
     } else {
         Some(format!("only {} candidate pairs exist (requested {})", c.top_pairs, o.n_pairs_out))
@@ -105,6 +111,8 @@ fn parse_pair(r: &[f32]) -> GraspPair {
             cost_after: r[pair::COST + 2 * e + 1],
             max_outer_occupancy: r[pair::OCCUPANCY + 2 * e],
             max_inner_occupancy: r[pair::OCCUPANCY + 2 * e + 1],
+            cloud_hits: r[pair::CLOUD + 2 * e] as usize,
+            cloud_between: r[pair::CLOUD + 2 * e + 1] as usize,
             contact_index: r[pair::CANDIDATE + e] as usize,
         }
     };

@@ -11,7 +11,7 @@ use super::pairs::TopPairs;
 use crate::backend::{Backend, PipeOp};
 use crate::contract::layout::sample_mode;
 use crate::contract::{
-    crop::CropParams, frame_points::FramePointsParams, gather_rows::GatherRowsParams, mppi_cost::MppiCostParams,
+    cloud_hits::CloudHitsParams, crop::CropParams, frame_points::FramePointsParams, gather_rows::GatherRowsParams, mppi_cost::MppiCostParams,
     mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pose_points::PosePointsParams,
 };
 use crate::error::Result;
@@ -29,6 +29,9 @@ pub struct Eval<T> {
     pub cost: T,
     /// `[c][6]` the sampled twists ξ.
     pub xi: T,
+    /// `[c][2]` observed points inside each sample's gripper body and closing
+    /// region, when the cost's cloud term ran (`w_cloud > 0`).
+    pub hits: Option<T>,
 }
 
 /// The refinement's result: the cost of every unique grasp before, and the
@@ -38,6 +41,9 @@ pub struct Refined<T> {
     pub before: T,
     /// The final poses and their costs.
     pub after: Eval<T>,
+    /// `[u][2]` observed points inside the body / the closing region of each
+    /// unique grasp at its final pose (`shaders/cloud_hits.wgsl`).
+    pub hits: T,
     /// Unique grasps refined.
     pub grasps: usize,
 }
@@ -56,6 +62,8 @@ struct Mppi<'a, B: Backend> {
     seed: u32,
     field: Refine,
     per_iteration: bool,
+    /// `[nb + 1][6]` the gripper's boxes for the cloud check, and `nb`.
+    boxes: (B::T, u32),
 }
 
 impl<B: Backend> Mppi<'_, B> {
@@ -70,7 +78,23 @@ impl<B: Backend> Mppi<'_, B> {
         } else {
             self.local_cost(c, &crops, &xi, &cost)?;
         }
-        Ok(Eval { poses, cost, xi })
+        let hits = self.cloud_term(c, &poses, &cost)?;
+        Ok(Eval { poses, cost, xi, hits })
+    }
+
+    /// Observed points inside each of `c` poses' gripper (`[c][2]`), adding
+    /// `w · hits` to their costs.
+    fn cloud(&self, c: usize, poses: &B::T, cost: &B::T, w: f32) -> Result<B::T> {
+        let b = &self.net.backend;
+        let hits = b.alloc(2 * c)?;
+        let p = CloudHitsParams { m: c as u32, n: self.enc.distinct as u32, nb: self.boxes.1, stride: 12, w, ..Default::default() };
+        b.pipe(PipeOp::CloudHits { p, poses, cloud: &self.enc.cloud, boxes: &self.boxes.0, hits: &hits, cost })?;
+        Ok(hits)
+    }
+
+    /// The cost's cloud term, when it is on (`w_cloud > 0`).
+    fn cloud_term(&self, c: usize, poses: &B::T, cost: &B::T) -> Result<Option<B::T>> {
+        (self.o.w_cloud > 0.0).then(|| self.cloud(c, poses, cost, self.o.w_cloud)).transpose()
     }
 
     /// Sample `samples` poses per grasp and score them all in one field per
@@ -87,7 +111,8 @@ impl<B: Backend> Mppi<'_, B> {
         let logits = self.net.decode(Family::Local, &post, &q, u, samples * nq)?;
         let cost = b.alloc(u * samples * 4)?;
         b.pipe(PipeOp::MppiCost { p: self.cost_params(u * samples, 0), logits: &logits, xi: &xi, cost: &cost })?;
-        Ok(Eval { poses, cost, xi })
+        let hits = self.cloud_term(u * samples, &poses, &cost)?;
+        Ok(Eval { poses, cost, xi, hits })
     }
 
     /// `(xi, poses, crop records)` of `samples` poses per grasp.
@@ -261,6 +286,10 @@ pub fn refine<B: Backend>(
         seed: (o.seed ^ (o.seed >> 32)) as u32,
         field: if o.refine == Refine::Global { Refine::Global } else { Refine::Local },
         per_iteration: o.refine == Refine::Local && o.local_field == LocalField::PerIteration,
+        boxes: {
+            let (nb, boxes) = CloudHitsParams::boxes(&net.cfg.gripper, o.cloud_margin);
+            (b.upload(&boxes)?, nb)
+        },
     };
     let before = if o.refine != Refine::None && o.mppi_iters > 0 {
         let before = m.first_iteration()?;
@@ -272,6 +301,10 @@ pub fn refine<B: Backend>(
         m.evaluate(sample_mode::ZERO, 1, 0)?.cost
     };
     let last = if o.refine == Refine::None { sample_mode::ZERO } else { sample_mode::MEAN };
-    let after = m.evaluate(last, 1, 0)?;
-    Ok(Refined { before, after, grasps: u })
+    let mut after = m.evaluate(last, 1, 0)?;
+    let hits = match after.hits.take() {
+        Some(h) => h,
+        None => m.cloud(u, &after.poses, &after.cost, 0.0)?,
+    };
+    Ok(Refined { before, after, hits, grasps: u })
 }

@@ -18,6 +18,11 @@ pub struct Grasp {
     pub max_outer_occupancy: f32,
     /// Max predicted occupancy at the inner (contact) points, refined pose.
     pub max_inner_occupancy: f32,
+    /// Observed (distinct, resampled) cloud points inside the open gripper's
+    /// boxes at the refined pose, grown by `cloud_margin`: a seen collision.
+    pub cloud_hits: usize,
+    /// Observed cloud points between the open fingers at the refined pose.
+    pub cloud_between: usize,
     /// Index of the contact in the resampled cloud.
     pub contact_index: usize,
 }

@@ -47,12 +47,14 @@ impl<B: Backend> Clock<'_, B> {
     }
 }
 
-/// Run SPEC §4–5 on an already validated and resampled world-frame cloud.
-pub fn run<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, pts: &[[f32; 3]], o: &InferenceConfig) -> Result<GraspResult> {
+/// Run SPEC §4–5 on an already validated and resampled world-frame cloud whose
+/// first `distinct` points are distinct ([`super::input::resample`] repeats a
+/// short input cyclically).
+pub fn run<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, pts: &[[f32; 3]], distinct: usize, o: &InferenceConfig) -> Result<GraspResult> {
     let b = &net.backend;
     let dt0 = b.device_times().unwrap_or_default();
     let mut clock = Clock { b, timing: fixed.timing, start: Instant::now(), timings: Vec::new(), counts: Vec::new() };
-    let enc = clock.stage(0, || encode(net, pts))?;
+    let enc = clock.stage(0, || encode(net, pts, distinct))?;
     let st = b.alloc(stats::LEN)?;
     let top = clock.stage(1, || top_pairs(net, fixed, &enc, o, &st))?;
     let refined = clock.stage(2, || {

@@ -22,6 +22,9 @@ use partialbigrasp::kernels::{
 };
 use partialbigrasp::model::rng::SplitMix64;
 
+use partialbigrasp::contract::layout::pair::{CLOUD as PAIR_CLOUD, LEN as PAIR_LEN};
+use partialbigrasp::kernels::cloud_hits::CloudHitsParams;
+
 use crate::common::{assert_close, gpu, rand_vec};
 use crate::parity::rand_rot;
 
@@ -642,14 +645,15 @@ struct FinalIn {
     cand: Vec<f32>,
     uniq: Vec<f32>,
     evals: Vec<f32>,
+    hits: Vec<f32>,
 }
 
 fn final_on<B: Side>(b: &B, p: FinalPairsParams, i: &FinalIn) -> [Vec<f32>; 2] {
     let (sl, sc, po) = (up(b, &i.slots), up(b, &i.scores), up(b, &i.poses));
-    let (ca, un, ev) = (up(b, &i.cand), up(b, &i.uniq), up(b, &i.evals));
-    let (out, fscore) = (b.out(40 * p.k as usize), b.out(p.k as usize));
-    b.pipe(PipeOp::FinalPairs { p, slots: &sl, scores: &sc, poses: &po, cand: &ca, uniq: &un, evals: &ev, out: &out, fscore: &fscore })
-        .unwrap();
+    let (ca, un, ev, hi) = (up(b, &i.cand), up(b, &i.uniq), up(b, &i.evals), up(b, &i.hits));
+    let (out, fscore) = (b.out(PAIR_LEN * p.k as usize), b.out(p.k as usize));
+    let op = PipeOp::FinalPairs { p, slots: &sl, scores: &sc, poses: &po, cand: &ca, uniq: &un, evals: &ev, hits: &hi, out: &out, fscore: &fscore };
+    b.pipe(op).unwrap();
     [rd(b, &out), rd(b, &fscore)]
 }
 
@@ -686,8 +690,10 @@ fn final_pairs_matches_cpu() {
             uniq,
             // [2][U][4] (before, after): J, max o_outer, max o_inner, kth
             evals: (0..8 * u).map(|_| rng.next_f32()).collect(),
+            // [U][2] observed points in the body (0..4), in the closing region
+            hits: (0..u).flat_map(|_| [rng.below(5) as f32, rng.below(40) as f32]).collect(),
         };
-        for validate in [1u32, 0] {
+        for (validate, max_hits) in [(1u32, -1.0f32), (0, -1.0), (1, 2.0), (0, 0.0)] {
             let p = FinalPairsParams {
                 k: k as u32,
                 validate,
@@ -695,10 +701,25 @@ fn final_pairs_matches_cpu() {
                 min_inner: 0.3,
                 max_width: 0.08,
                 grasps: u as u32,
+                max_hits,
                 ..Default::default()
             };
             let [want_out, want_fs] = final_on(&CpuBackend, p, &inp);
-            let what = format!("final_pairs k {k} real {real} U {u} validate {validate}");
+            let what = format!("final_pairs k {k} real {real} U {u} validate {validate} max_hits {max_hits}");
+            // the cloud check only removes pairs: every pair it keeps passes the occupancy check too
+            if validate == 1 && max_hits >= 0.0 {
+                let [_, occ_fs] = final_on(&CpuBackend, FinalPairsParams { max_hits: -1.0, ..p }, &inp);
+                for q in 0..real {
+                    let r = &want_out[PAIR_LEN * q..PAIR_LEN * (q + 1)];
+                    let cloud_ok = r[PAIR_CLOUD] <= max_hits && r[PAIR_CLOUD + 2] <= max_hits;
+                    let want = if cloud_ok { occ_fs[q] } else { -1.0 };
+                    assert_eq!(want_fs[q], want, "{what}: pair {q} kept iff it passes both checks");
+                }
+                if real >= 20 {
+                    let cut = (0..real).filter(|&q| occ_fs[q] >= 0.0 && want_fs[q] < 0.0).count();
+                    assert!(cut > 0, "{what}: the cloud check removes some pairs the occupancy check keeps");
+                }
+            }
             let kept = want_fs[..real].iter().filter(|&&s| s >= 0.0).count();
             if validate == 0 {
                 assert_eq!(kept, real, "{what}: every real pair kept");
@@ -706,7 +727,7 @@ fn final_pairs_matches_cpu() {
                 assert!(kept > 0 && kept < real, "{what}: want pairs passing and failing validation, {kept} of {real} kept");
             }
             if real >= 20 {
-                let w: Vec<f32> = want_out.chunks(40).take(real).flat_map(|r| [r[24], r[25]]).collect();
+                let w: Vec<f32> = want_out.chunks(PAIR_LEN).take(real).flat_map(|r| [r[24], r[25]]).collect();
                 assert!(w.iter().any(|&v| v == 0.08) && w.iter().any(|&v| v > 0.0 && v < 0.08), "{what}: clamped and unclamped widths");
             }
             assert!(want_fs[real..].iter().all(|&s| s == -1.0), "{what}: -1 past the real pairs");
@@ -714,6 +735,100 @@ fn final_pairs_matches_cpu() {
             // copies, min and abs only: exact
             exact(&format!("{what}: out"), &got_out, &want_out);
             exact(&format!("{what}: fscore"), &got_fs, &want_fs);
+        }
+    }
+}
+
+// ---------------------------------------------------------------- cloud_hits
+
+fn cloud_hits_on<B: Side>(b: &B, p: CloudHitsParams, poses: &[f32], cloud: &[f32], boxes: &[f32], cost: &[f32]) -> [Vec<f32>; 2] {
+    let (po, cl, bx, co) = (up(b, poses), up(b, cloud), up(b, boxes), up(b, cost));
+    let hits = b.out(2 * p.m as usize);
+    b.pipe(PipeOp::CloudHits { p, poses: &po, cloud: &cl, boxes: &bx, hits: &hits, cost: &co }).unwrap();
+    [rd(b, &hits), rd(b, &co)]
+}
+
+#[test]
+fn cloud_hits_matches_cpu() {
+    let mut rng = SplitMix64::new(131);
+    let g = gpu_backend();
+    let gripper = partialbigrasp::geometry::gripper::GripperConfig::default();
+    // (poses, cloud points given, points counted, record stride)
+    for &(m, n_all, n, stride) in &[(37usize, 1999usize, 1999usize, 12usize), (3, 70, 41, 16), (131, 517, 517, 12)] {
+        let margin = [0.0f32, -0.003, 0.01][m % 3];
+        let (nb, boxes) = CloudHitsParams::boxes(&gripper, margin);
+        // gripper poses whose fingers are near the origin
+        let poses: Vec<f32> = (0..m)
+            .flat_map(|_| {
+                // the palm 9 cm behind the origin along the approach (R's y column), ± 5 cm
+                let mut r = grasp_record(&mut rng, [0.0; 3], [0.0; 4]);
+                for a in 0..3 {
+                    r[9 + a] = -0.09 * r[3 * a + 1] + 0.1 * (rng.next_f32() - 0.5);
+                }
+                r.truncate(12);
+                r.resize(stride, 0.5);
+                r
+            })
+            .collect();
+        // a cube sized so that a gripper (≈ 3·10⁻⁴ m³) holds about one point: some empty, some not
+        // (ten times denser for the few-pose case, so that its grippers hold some)
+        let side = (n as f32 * if m > 10 { 3e-4 } else { 3e-5 }).cbrt();
+        let cloud: Vec<f32> = (0..3 * n_all).map(|_| side * (rng.next_f32() - 0.5)).collect();
+        let cost: Vec<f32> = (0..4 * m).map(|_| rng.next_f32()).collect();
+        for w in [0.0f32, 0.25] {
+            let p = CloudHitsParams { m: m as u32, n: n as u32, nb, stride: stride as u32, w, ..Default::default() };
+            let [want_h, want_c] = cloud_hits_on(&CpuBackend, p, &poses, &cloud, &boxes, &cost);
+            let what = format!("cloud_hits m {m} n {n} stride {stride} w {w}");
+            let (body, seen): (Vec<f32>, Vec<f32>) = want_h.chunks(2).map(|h| (h[0], h[1])).unzip();
+            assert!(body.iter().any(|&h| h > 0.0) && seen.iter().any(|&h| h > 0.0), "{what}: some points inside");
+            if m > 10 {
+                assert!(body.iter().any(|&h| h == 0.0), "{what}: some grippers free");
+            }
+            for i in 0..m {
+                let want = if w == 0.0 { cost[4 * i] } else { cost[4 * i] + w * body[i] };
+                assert_eq!(want_c[4 * i], want, "{what}: cost of pose {i} gains w · hits only");
+                assert_eq!(&want_c[4 * i + 1..4 * i + 4], &cost[4 * i + 1..4 * i + 4], "{what}: the other cost fields untouched");
+            }
+            let [got_h, got_c] = cloud_hits_on(&g, p, &poses, &cloud, &boxes, &cost);
+            exact(&format!("{what}: hits"), &got_h, &want_h);
+            close(&format!("{what}: cost"), &got_c, &want_c);
+        }
+    }
+}
+
+/// Known cases: a wall through the closing region is between the fingers, not
+/// in the body; the same wall moved onto a finger, the palm or the stem is in
+/// the body; a margin grows the boxes.
+#[test]
+fn cloud_hits_analytic() {
+    let g = partialbigrasp::geometry::gripper::GripperConfig::default();
+    let identity = [1.0f32, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+    // a pose: rotate 90° about z (x → y) and translate; the cloud is moved the same way
+    let rot = [0.0f32, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.3, -0.2, 0.5];
+    let to_world = |q: [f32; 3]| [-q[1] + 0.3, q[0] - 0.2, q[2] + 0.5];
+    // a 5 × 5 patch of points in the plane x = x0, around (y0, 0), 2 mm apart
+    let patch = |x0: f32, y0: f32| -> Vec<[f32; 3]> {
+        (0..25).map(|i| [x0, y0 + 0.002 * ((i % 5) as f32 - 2.0), 0.002 * ((i / 5) as f32 - 2.0)]).collect()
+    };
+    let h = 0.5 * g.max_width;
+    let cases: [(&str, Vec<[f32; 3]>, f32, [f32; 2]); 6] = [
+        ("wall between the fingers", patch(0.0, g.depth), 0.0, [0.0, 25.0]),
+        ("wall on a finger", patch(h + 0.5 * g.finger_thickness, g.depth), 0.0, [25.0, 0.0]),
+        ("wall in the palm", patch(0.0, g.finger_base() - 0.5 * g.palm_depth), 0.0, [25.0, 0.0]),
+        ("wall in the stem", patch(0.0, 0.03), 0.0, [25.0, 0.0]),
+        ("wall 3 mm outside a finger", patch(h + g.finger_thickness + 0.003, g.depth), 0.0, [0.0, 0.0]),
+        ("... inside it with a 5 mm margin", patch(h + g.finger_thickness + 0.003, g.depth), 0.005, [25.0, 0.0]),
+    ];
+    let gpu = gpu_backend();
+    for (what, pts, margin, want) in cases {
+        let (nb, boxes) = CloudHitsParams::boxes(&g, margin);
+        for (pose, map) in [(&identity, false), (&rot, true)] {
+            let cloud: Vec<f32> = pts.iter().flat_map(|&q| if map { to_world(q) } else { q }).collect();
+            let p = CloudHitsParams { m: 1, n: pts.len() as u32, nb, stride: 12, w: 0.0, ..Default::default() };
+            let [h_cpu, _] = cloud_hits_on(&CpuBackend, p, pose, &cloud, &boxes, &[0.0; 4]);
+            let [h_gpu, _] = cloud_hits_on(&gpu, p, pose, &cloud, &boxes, &[0.0; 4]);
+            assert_eq!(h_cpu, want.to_vec(), "{what} (rotated pose {map}): CPU (body, between)");
+            assert_eq!(h_gpu, want.to_vec(), "{what} (rotated pose {map}): GPU (body, between)");
         }
     }
 }

@@ -210,7 +210,8 @@ fn params_structs_match_their_wgsl_mirror() {
     );
     check!(c, Shader::MppiUpdate, mppi_update::MppiUpdateParams { grasps, samples, lambda, decay, floor, stride, _p1, _p2 });
     // WGSL numbers this struct's padding from 1, Rust from 0.
-    check!(c, Shader::FinalPairs, final_pairs::FinalPairsParams { k, validate, max_outer, min_inner, max_width, grasps, _p1 = _p0, _p2 = _p1 });
+    check!(c, Shader::FinalPairs, final_pairs::FinalPairsParams { k, validate, max_outer, min_inner, max_width, grasps, max_hits, _p1 = _p0 });
+    check!(c, Shader::CloudHits, cloud_hits::CloudHitsParams { m, n, nb, stride, w, _p0, _p1, _p2 });
     check!(c, Shader::FramePoints, frame_points::FramePointsParams { grasps, samples, nq, _pad });
     check!(c, Shader::PairPhysics, pair_physics::PairPhysicsParams { pairs, ncom, iters, mode, mu, fmax, weight, tau, soft, _p0 = _pad[0], _p1 = _pad[1], _p2 = _pad[2] });
     check!(c, Shader::GraspContacts, grasp_contacts::GraspContactsParams { k, samples, fallback, _p1 = _pad, depth, half, thr, _p3 = _pad2 });

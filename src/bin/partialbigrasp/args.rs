@@ -79,9 +79,26 @@ pub struct Common {
     /// config.json; the paper's is 0.7, the shipped models' -1 = off, calibrated on val).
     #[arg(long)]
     pub min_inner: Option<f32>,
-    /// Keep every refined pair (skip the occupancy validation of SPEC §4 step 6).
-    #[arg(long, conflicts_with_all = ["max_outer", "min_inner"])]
+    /// Validation by the observed cloud: keep a grasp only if at most this many input points lie
+    /// inside its open gripper (default: the model's config.json; "off" disables the check).
+    #[arg(long, value_parser = parse_cloud_hits)]
+    pub max_cloud_hits: Option<Option<u32>>,
+    /// Grow the gripper's boxes by this much per side (m) for the cloud check (negative shrinks).
+    #[arg(long, allow_hyphen_values = true)]
+    pub cloud_margin: Option<f32>,
+    /// MPPI cost weight per observed point inside the gripper (0: the paper's cost).
+    #[arg(long)]
+    pub w_cloud: Option<f32>,
+    /// Keep every refined pair (skip the occupancy and cloud validation of SPEC §4 step 6).
+    #[arg(long, conflicts_with_all = ["max_outer", "min_inner", "max_cloud_hits"])]
     pub no_validation: bool,
+}
+
+fn parse_cloud_hits(s: &str) -> Result<Option<u32>, String> {
+    match s {
+        "off" | "none" => Ok(None),
+        _ => s.parse().map(Some).map_err(|_| format!("expected a count of points or \"off\", got {s:?}")),
+    }
 }
 
 pub fn repo_path(rel: &str) -> PathBuf {
@@ -142,9 +159,19 @@ pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
     if let Some(v) = c.min_inner {
         o.min_inner_occ = v;
     }
+    if let Some(v) = c.max_cloud_hits {
+        o.max_cloud_hits = v;
+    }
+    if let Some(v) = c.cloud_margin {
+        o.cloud_margin = v;
+    }
+    if let Some(v) = c.w_cloud {
+        o.w_cloud = v;
+    }
     if c.no_validation {
         o.max_outer_occ = f32::INFINITY;
         o.min_inner_occ = f32::NEG_INFINITY;
+        o.max_cloud_hits = None;
     }
     o
 }

@@ -244,6 +244,7 @@ fn eval_view(
     let t0 = Instant::now();
     let mut occ = Vec::new();
     let mut cost = Vec::new();
+    let mut cloud_hits = Vec::new();
     let mut com_error_m = None;
     let (pairs, timings, reason, dev): (Vec<(f32, Mat4, Mat4)>, _, _, String) = match engine {
         Some(e) => {
@@ -255,6 +256,7 @@ fn eval_view(
                 .map(|p| [p.a.max_outer_occupancy, p.a.max_inner_occupancy, p.b.max_outer_occupancy, p.b.max_inner_occupancy])
                 .collect();
             cost = r.pairs.iter().map(|p| [p.a.cost_before, p.a.cost_after, p.b.cost_before, p.b.cost_after]).collect();
+            cloud_hits = r.pairs.iter().map(|p| [p.a.cloud_hits, p.a.cloud_between, p.b.cloud_hits, p.b.cloud_between]).collect();
             com_error_m = r.com.as_ref().map(|c| ((c.xy[0] - obj.com.x) as f64).hypot((c.xy[1] - obj.com.y) as f64));
             (p, r.timings.clone(), r.reason.clone(), r.device.clone())
         }
@@ -276,6 +278,9 @@ fn eval_view(
     }
     for (r, c) in recs.iter_mut().zip(cost) {
         r.cost = Some(c);
+    }
+    for (r, c) in recs.iter_mut().zip(cloud_hits) {
+        r.cloud = Some(c);
     }
     Ok(ViewRecord {
         method: name.to_string(),

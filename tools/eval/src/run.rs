@@ -42,6 +42,10 @@ pub struct PairRecord {
     /// at the final pose, whatever `local_field` the refinement used.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cost: Option<[f32; 4]>,
+    /// Observed points inside the body and between the fingers of grasp A,
+    /// then of grasp B, at the final poses (model runs only; `cloud_hits`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cloud: Option<[usize; 4]>,
 }
 
 /// One evaluated view.
@@ -126,7 +130,7 @@ pub fn score_pairs(
         } else {
             (None, None, None)
         };
-        out.push(PairRecord { score, a: to_row_major(a), b: to_row_major(b), outcome, gs, rise, tilt, occ: None, cost: None });
+        out.push(PairRecord { score, a: to_row_major(a), b: to_row_major(b), outcome, gs, rise, tilt, occ: None, cost: None, cloud: None });
     }
     let (enc, tot) = coverage(obj, &valid);
     (out, enc, tot)

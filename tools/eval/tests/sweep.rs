@@ -15,6 +15,7 @@ fn pair(score: f32, occ: Option<[f32; 4]>, fc: bool, pc: bool) -> PairRecord {
         tilt: None,
         occ,
         cost: None,
+        cloud: None,
     }
 }
 
