@@ -130,6 +130,7 @@ fn options(
     pairing: Option<&str>,
     mass: Option<f32>,
     local_field: Option<&str>,
+    max_cloud_hits: Option<i64>,
 ) -> PyResult<InferenceConfig> {
     let mut o = base.clone();
     if let Some(r) = refine {
@@ -166,6 +167,11 @@ fn options(
     }
     if let Some(v) = min_inner {
         o.min_inner_occ = v;
+    }
+    match max_cloud_hits {
+        None => {}
+        Some(v) if v < 0 => o.max_cloud_hits = None,
+        Some(v) => o.max_cloud_hits = Some(u32::try_from(v).map_err(|_| PyValueError::new_err(format!("max_cloud_hits = {v} is too large")))?),
     }
     if !validation {
         o.max_outer_occ = f32::INFINITY;
@@ -249,8 +255,10 @@ impl Engine {
     /// model's settings for this call: `refine` ('local' | 'global' | 'none'),
     /// `seed`, `n_pairs`, `max_outer` / `min_inner` (validation thresholds),
     /// `validation=False` (keep every refined pair), `pairing` ('critic' |
-    /// 'physics' | 'both'), `mass` (kg, for the physics score), `local_field`.
-    #[pyo3(signature = (points, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, local_field = None))]
+    /// 'physics' | 'both'), `mass` (kg, for the physics score), `local_field`,
+    /// `max_cloud_hits` (keep a grasp only if at most this many observed points
+    /// lie inside its open gripper; -1 = no cloud check).
+    #[pyo3(signature = (points, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, local_field = None, max_cloud_hits = None))]
     #[allow(clippy::too_many_arguments)]
     fn grasp(
         &self,
@@ -265,8 +273,9 @@ impl Engine {
         pairing: Option<&str>,
         mass: Option<f32>,
         local_field: Option<&str>,
+        max_cloud_hits: Option<i64>,
     ) -> PyResult<GraspResult> {
-        let o = options(&self.defaults, refine, seed, n_pairs, max_outer, min_inner, validation, pairing, mass, local_field)?;
+        let o = options(&self.defaults, refine, seed, n_pairs, max_outer, min_inner, validation, pairing, mass, local_field, max_cloud_hits)?;
         let cloud = points_of(points)?;
         self.run(py, cloud, o, format!("numpy array ({} points)", points.len().unwrap_or(0)))
     }
@@ -276,7 +285,7 @@ impl Engine {
     /// (non-zero = the object) or None, `intrinsics` the 3×3 K matrix,
     /// `cam_to_world` the 4×4 camera-to-world transform (the world must be
     /// gravity-aligned, +z up). Keywords as for `grasp`.
-    #[pyo3(signature = (depth, mask, intrinsics, cam_to_world, depth_scale = 0.001, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, local_field = None))]
+    #[pyo3(signature = (depth, mask, intrinsics, cam_to_world, depth_scale = 0.001, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, local_field = None, max_cloud_hits = None))]
     #[allow(clippy::too_many_arguments)]
     fn grasp_rgbd(
         &self,
@@ -295,8 +304,9 @@ impl Engine {
         pairing: Option<&str>,
         mass: Option<f32>,
         local_field: Option<&str>,
+        max_cloud_hits: Option<i64>,
     ) -> PyResult<GraspResult> {
-        let o = options(&self.defaults, refine, seed, n_pairs, max_outer, min_inner, validation, pairing, mass, local_field)?;
+        let o = options(&self.defaults, refine, seed, n_pairs, max_outer, min_inner, validation, pairing, mass, local_field, max_cloud_hits)?;
         let cloud = rgbd_cloud(depth, mask, intrinsics, cam_to_world, depth_scale)?;
         let n = cloud.len();
         self.run(py, cloud, o, format!("depth image ({n} masked points)"))
@@ -383,6 +393,11 @@ impl GraspResult {
     #[getter]
     fn cost_after<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         self.per_grasp(py, |g| g.cost_after)
+    }
+    /// `(M, 2)` observed points inside each open gripper at its refined pose (a seen collision).
+    #[getter]
+    fn cloud_hits<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        self.per_grasp(py, |g| g.cloud_hits as f32)
     }
     /// Why fewer than the requested pairs came out, or None.
     #[getter]

@@ -166,3 +166,55 @@ fn physics_pairing_agrees_between_gpu_and_cpu_and_reranks_the_critics_pairs() {
         assert_ne!(key(&c), key(&critic), "{what}: the same pairs as the critic's");
     }
 }
+
+/// The cloud check on the CPU path and the GPU: each returned grasp's
+/// `cloud_hits` equals an independent count (parry's cuboids at the grasp's
+/// pose) over the resampled cloud; `max_cloud_hits = 0` keeps exactly the
+/// unvalidated run's pairs with no seen collision, in order; `w_cloud` adds
+/// `w · hits` to the reported cost.
+#[test]
+fn the_cloud_check_counts_observed_points_inside_each_gripper_and_validates_by_them() {
+    use parry3d::query::PointQuery;
+    crate::common::gpu();
+    let mut cfg = small();
+    cfg.inference.n_pairs_out = cfg.inference.k_pairs;
+    let cloud = box_cloud(1);
+    let w = random_weights(&cfg, 5);
+    let mut o = cfg.inference.clone();
+    o.refine = Refine::None;
+    let pts = partialbigrasp::pipeline::resample(&cloud, o.n_points, o.seed);
+    let g = cfg.gripper;
+    for dev in [DeviceChoice::Cpu, DeviceChoice::Gpu] {
+        let e = Engine::from_parts(cfg.clone(), &w, dev).unwrap();
+        let all = e.grasp(&cloud, Some(&o)).unwrap();
+        assert!(all.pairs.len() >= 10, "{dev:?}: the unvalidated run returns pairs");
+        let mut seen = [0usize; 2];
+        for p in &all.pairs {
+            for gr in [&p.a, &p.b] {
+                let m = glam::Mat4::from_cols_array_2d(&gr.pose).transpose();
+                let pose = partialbigrasp::geometry::gripper::mat4_to_pose(m);
+                let boxes = g.collision_boxes(g.max_width);
+                let inside = pts.iter().filter(|q| boxes.iter().any(|(bp, c)| c.contains_point(&(pose * *bp), glam::Vec3::from(**q)))).count();
+                assert_eq!(gr.cloud_hits, inside, "{dev:?}: cloud_hits of the grasp at contact {}", gr.contact_index);
+                seen[(inside > 0) as usize] += 1;
+            }
+        }
+        assert!(seen[0] > 0 && seen[1] > 0, "{dev:?}: grasps with and without seen collisions ({seen:?})");
+        let mut oc = o.clone();
+        oc.max_cloud_hits = Some(0);
+        let kept = e.grasp(&cloud, Some(&oc)).unwrap();
+        let want: Vec<_> = all.pairs.iter().filter(|p| p.a.cloud_hits == 0 && p.b.cloud_hits == 0).collect();
+        assert!(!want.is_empty() && want.len() < all.pairs.len(), "{dev:?}: the check keeps some pairs and removes some");
+        assert_eq!(kept.pairs.iter().collect::<Vec<_>>(), want, "{dev:?}: max_cloud_hits = 0 keeps the collision-free pairs, in order");
+        assert!(kept.reason.as_deref().is_some_and(|r| r.contains("observed points")), "{dev:?}: the reason names the cloud check");
+        let mut ow = o.clone();
+        ow.w_cloud = 0.5;
+        let costed = e.grasp(&cloud, Some(&ow)).unwrap();
+        for (a, b) in all.pairs.iter().zip(&costed.pairs) {
+            for (x, y) in [(&a.a, &b.a), (&a.b, &b.b)] {
+                let want = x.cost_before + 0.5 * x.cloud_hits as f32;
+                assert!((y.cost_before - want).abs() < 1e-4 && (y.cost_after - want).abs() < 1e-4, "{dev:?}: cost with w_cloud 0.5");
+            }
+        }
+    }
+}
