@@ -112,6 +112,18 @@ def test_result_arrays_and_json_round_trip(engine):
     assert set(r.timings) and all(t >= 0 for t in r.timings.values())
 
 
+def test_cloud_check_keeps_grasps_without_seen_collisions(engine):
+    pts = pbg.demo_cloud()
+    free = engine.grasp(pts, refine="none", validation=False)
+    assert free.cloud_hits.shape == (len(free), 2) and free.cloud_hits.max() > 0, "the demo has grasps through the seen surface"
+    r = engine.grasp(pts, refine="none", max_cloud_hits=0)
+    assert len(r) > 0 and np.all(r.cloud_hits == 0)
+    doc = json.loads(r.to_json())
+    np.testing.assert_array_equal(np.array([[p["a"]["cloud_hits"], p["b"]["cloud_hits"]] for p in doc["pairs"]], np.float32), r.cloud_hits)
+    off = engine.grasp(pts, refine="none", max_cloud_hits=-1)
+    np.testing.assert_array_equal(off.poses, engine.grasp(pts, refine="none").poses)
+
+
 def test_fewer_pairs_come_with_a_reason(engine):
     r = engine.grasp(pbg.demo_cloud(), refine="none", max_outer=0.0)
     assert len(r) == 0 and r.reason and "validation" in r.reason

@@ -82,7 +82,7 @@ pub struct Common {
     /// Validation by the observed cloud: keep a grasp only if at most this many input points lie
     /// inside its open gripper (default: the model's config.json; "off" disables the check).
     #[arg(long, value_parser = parse_cloud_hits)]
-    pub max_cloud_hits: Option<Option<u32>>,
+    pub max_cloud_hits: Option<CloudHits>,
     /// Grow the gripper's boxes by this much per side (m) for the cloud check (negative shrinks).
     #[arg(long, allow_hyphen_values = true)]
     pub cloud_margin: Option<f32>,
@@ -94,10 +94,14 @@ pub struct Common {
     pub no_validation: bool,
 }
 
-fn parse_cloud_hits(s: &str) -> Result<Option<u32>, String> {
+/// `--max-cloud-hits`: a count of points, or `off`.
+#[derive(Clone, Copy, Debug)]
+pub struct CloudHits(Option<u32>);
+
+fn parse_cloud_hits(s: &str) -> Result<CloudHits, String> {
     match s {
-        "off" | "none" => Ok(None),
-        _ => s.parse().map(Some).map_err(|_| format!("expected a count of points or \"off\", got {s:?}")),
+        "off" | "none" => Ok(CloudHits(None)),
+        _ => s.parse().map(|v| CloudHits(Some(v))).map_err(|_| format!("expected a count of points or \"off\", got {s:?}")),
     }
 }
 
@@ -159,7 +163,7 @@ pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
     if let Some(v) = c.min_inner {
         o.min_inner_occ = v;
     }
-    if let Some(v) = c.max_cloud_hits {
+    if let Some(CloudHits(v)) = c.max_cloud_hits {
         o.max_cloud_hits = v;
     }
     if let Some(v) = c.cloud_margin {
