@@ -120,8 +120,11 @@ def test_cloud_check_keeps_grasps_without_seen_collisions(engine):
     assert len(r) > 0 and np.all(r.cloud_hits == 0)
     doc = json.loads(r.to_json())
     np.testing.assert_array_equal(np.array([[p["a"]["cloud_hits"], p["b"]["cloud_hits"]] for p in doc["pairs"]], np.float32), r.cloud_hits)
+    # -1 switches the check off: the occupancy check alone keeps a few seen collisions on the demo
     off = engine.grasp(pts, refine="none", max_cloud_hits=-1)
-    np.testing.assert_array_equal(off.poses, engine.grasp(pts, refine="none").poses)
+    assert off.cloud_hits.max() > 0
+    # the shipped config checks with max_cloud_hits = 0
+    np.testing.assert_array_equal(engine.grasp(pts, refine="none").poses, r.poses)
 
 
 def test_fewer_pairs_come_with_a_reason(engine):
