@@ -56,9 +56,6 @@ impl CloudHitsParams {
     }
 }
 
-/// Invocations per workgroup (one workgroup per pose).
-pub const WG: usize = 64;
-
 impl Contract for CloudHitsParams {
     const SHADER: Shader = Shader::CloudHits;
     const BINDINGS: Bindings = Bindings { read: &["poses", "cloud", "boxes"], write: &["hits", "cost"] };

@@ -1,11 +1,11 @@
 //! CPU reference of `shaders/cloud_hits.wgsl`.
-pub use crate::contract::cloud_hits::CloudHitsParams;
+pub use crate::contract::cloud_hits::{CloudHitsParams, BOX};
 
 /// Points of `cloud` inside each pose's body boxes and closing region; see the shader.
 pub fn forward(p: &CloudHitsParams, poses: &[f32], cloud: &[f32], boxes: &[f32], hits: &mut [f32], cost: &mut [f32]) {
     let s = p.stride as usize;
     let inside = |b: usize, q: [f32; 3]| {
-        let c = &boxes[6 * b..6 * b + 6];
+        let c = &boxes[BOX * b..BOX * (b + 1)];
         (0..3).all(|a| (q[a] - c[a]).abs() <= c[3 + a])
     };
     for m in 0..p.m as usize {

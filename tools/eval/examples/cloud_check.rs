@@ -59,6 +59,8 @@ fn main() -> Result<()> {
                 .collect::<Vec<_>>()
         })
         .collect();
+    // the evaluator's PC boxes (open gripper, no margin)
+    let open_boxes = swept_boxes(&gcfg, 0.0);
     // per view: pairs (score, ga, gb) and the grasps
     let mut views: Vec<(Vec<(f32, usize, usize)>, Vec<G>, Vec<bool>)> = Vec::new();
     for id in ds.split(split)?.iter().take(n_obj) {
@@ -88,9 +90,8 @@ fn main() -> Result<()> {
                             .count()
                     });
                     let inner = view.cloud.iter().filter(|c| in_closing_region(&gcfg, inv, Vec3::from(**c))).count();
-                    let sb = swept_boxes(&gcfg, 0.0);
                     gs.push(G {
-                        pc: gripper_collides(&obj.solid, &sb, m, false),
+                        pc: gripper_collides(&obj.solid, &open_boxes, m, false),
                         truth: close_on(&obj.solid, m, &gcfg),
                         hits,
                         inner,
