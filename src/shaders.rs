@@ -89,6 +89,7 @@ registry! {
     GraspContacts => "grasp_contacts", [LAYOUT], ["main"], c::grasp_contacts::GraspContactsParams::BINDINGS;
     OccupancyCom => "occupancy_com", [LAYOUT], ["main"], c::occupancy_com::OccupancyComParams::BINDINGS;
     CloudHits => "cloud_hits", [], ["main"], c::cloud_hits::CloudHitsParams::BINDINGS;
+    PairRank => "pair_rank", [], ["main"], c::pair_rank::PairRankParams::BINDINGS;
 }
 
 impl Shader {

@@ -137,7 +137,7 @@ fn options(
         o.refine = choice::<Refine>("refine", r, "'local', 'global' or 'none'")?;
     }
     if let Some(p) = pairing {
-        o.pairing = choice::<Pairing>("pairing", p, "'critic', 'physics' or 'both'")?;
+        o.pairing = choice::<Pairing>("pairing", p, "'critic', 'physics', 'both' or 'learned'")?;
     }
     if let Some(f) = local_field {
         o.local_field = choice::<LocalField>("local_field", f, "'per_sample' or 'per_iteration'")?;
@@ -171,7 +171,9 @@ fn options(
     match max_cloud_hits {
         None => {}
         Some(v) if v < 0 => o.max_cloud_hits = None,
-        Some(v) => o.max_cloud_hits = Some(u32::try_from(v).map_err(|_| PyValueError::new_err(format!("max_cloud_hits = {v} is too large")))?),
+        Some(v) => {
+            o.max_cloud_hits = Some(u32::try_from(v).map_err(|_| PyValueError::new_err(format!("max_cloud_hits = {v} is too large")))?)
+        }
     }
     if !validation {
         o.max_outer_occ = f32::INFINITY;
@@ -275,7 +277,8 @@ impl Engine {
         local_field: Option<&str>,
         max_cloud_hits: Option<i64>,
     ) -> PyResult<GraspResult> {
-        let o = options(&self.defaults, refine, seed, n_pairs, max_outer, min_inner, validation, pairing, mass, local_field, max_cloud_hits)?;
+        let o =
+            options(&self.defaults, refine, seed, n_pairs, max_outer, min_inner, validation, pairing, mass, local_field, max_cloud_hits)?;
         let cloud = points_of(points)?;
         self.run(py, cloud, o, format!("numpy array ({} points)", points.len().unwrap_or(0)))
     }
@@ -306,7 +309,8 @@ impl Engine {
         local_field: Option<&str>,
         max_cloud_hits: Option<i64>,
     ) -> PyResult<GraspResult> {
-        let o = options(&self.defaults, refine, seed, n_pairs, max_outer, min_inner, validation, pairing, mass, local_field, max_cloud_hits)?;
+        let o =
+            options(&self.defaults, refine, seed, n_pairs, max_outer, min_inner, validation, pairing, mass, local_field, max_cloud_hits)?;
         let cloud = rgbd_cloud(depth, mask, intrinsics, cam_to_world, depth_scale)?;
         let n = cloud.len();
         self.run(py, cloud, o, format!("depth image ({n} masked points)"))

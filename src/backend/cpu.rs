@@ -183,12 +183,26 @@ impl Backend for CpuBackend {
             PipeOp::PairPhysics { p, pairs, contacts, coms, critic, score } => {
                 c::pair_physics::forward(&p, &pairs.borrow(), &contacts.borrow(), &coms.borrow(), &critic.borrow(), &mut score.borrow_mut())
             }
+            PipeOp::PairRank { p, pairs, rec, phys, coms, weights, score } => c::pair_rank::forward(
+                &p,
+                &pairs.borrow(),
+                &rec.borrow(),
+                &phys.borrow(),
+                &coms.borrow(),
+                &weights.borrow(),
+                &mut score.borrow_mut(),
+            ),
             PipeOp::FramePoints { p, poses, crops, pts, out } => {
                 c::frame_points::forward(&p, &poses.borrow(), &crops.borrow(), &pts.borrow(), &mut out.borrow_mut())
             }
-            PipeOp::CloudHits { p, poses, cloud, boxes, hits, cost } => {
-                c::cloud_hits::forward(&p, &poses.borrow(), &cloud.borrow(), &boxes.borrow(), &mut hits.borrow_mut(), &mut cost.borrow_mut())
-            }
+            PipeOp::CloudHits { p, poses, cloud, boxes, hits, cost } => c::cloud_hits::forward(
+                &p,
+                &poses.borrow(),
+                &cloud.borrow(),
+                &boxes.borrow(),
+                &mut hits.borrow_mut(),
+                &mut cost.borrow_mut(),
+            ),
             PipeOp::FinalPairs { p, slots, scores, poses, cand, uniq, evals, hits, out, fscore } => c::final_pairs::forward(
                 &p,
                 &slots.borrow(),

@@ -186,6 +186,9 @@ impl Backend for GpuBackend {
             PipeOp::PairPhysics { p, pairs, contacts, coms, critic, score } => {
                 k::pair_physics::record(s, &p, &[pairs, contacts, coms, critic, score])?
             }
+            PipeOp::PairRank { p, pairs, rec, phys, coms, weights, score } => {
+                k::pair_rank::record(s, &p, &[pairs, rec, phys, coms, weights, score])?
+            }
             PipeOp::CloudHits { p, poses, cloud, boxes, hits, cost } => k::cloud_hits::record(s, &p, &[poses, cloud, boxes, hits, cost])?,
             PipeOp::FinalPairs { p, slots, scores, poses, cand, uniq, evals, hits, out, fscore } => {
                 k::final_pairs::record(s, &p, &[slots, scores, poses, cand, uniq, evals, hits, out, fscore])?

@@ -17,6 +17,10 @@ pub use gpu::GpuBackend;
 
 pub use crate::contract::Work;
 use crate::contract::{
+    cloud_hits::CloudHitsParams, grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::PairPhysicsParams,
+    pair_rank::PairRankParams,
+};
+use crate::contract::{
     concat::ConcatParams, conv2d::Conv2dParams, conv_transpose::ConvTransposeParams, critic_pairs::CriticPairsParams,
     grasp_pose::GraspPoseParams, linear::LinearParams, local_residual::LocalResidualParams, max_pool::MaxPoolParams,
     plane_index::PlaneIndexParams, pose_points::PosePointsParams, triplane_query::TriplaneQueryParams, vn_linear::VnLinearParams,
@@ -26,7 +30,6 @@ use crate::contract::{
     gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
     pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams,
 };
-use crate::contract::{cloud_hits::CloudHitsParams, grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::PairPhysicsParams};
 use crate::error::Result;
 use crate::gpu::Counts;
 
@@ -47,6 +50,8 @@ pub enum PipeOp<'a, T> {
     OccupancyCom { p: OccupancyComParams, logits: &'a T, pts: &'a T, cloud: &'a T, scene: &'a T, coms: &'a T, stats: &'a T },
     /// `shaders/pair_physics.wgsl`
     PairPhysics { p: PairPhysicsParams, pairs: &'a T, contacts: &'a T, coms: &'a T, critic: &'a T, score: &'a T },
+    /// `shaders/pair_rank.wgsl`
+    PairRank { p: PairRankParams, pairs: &'a T, rec: &'a T, phys: &'a T, coms: &'a T, weights: &'a T, score: &'a T },
     /// `shaders/topk.wgsl`
     TopK { p: TopKParams, scores: &'a T, sel: &'a T, stats: &'a T, work: &'a T },
     /// `shaders/unique.wgsl`
@@ -164,6 +169,7 @@ impl<T> PipeOp<'_, T> {
             PipeOp::GraspContacts { p, .. } => p.work(),
             PipeOp::OccupancyCom { p, .. } => p.work(),
             PipeOp::PairPhysics { p, .. } => p.work(),
+            PipeOp::PairRank { p, .. } => p.work(),
             PipeOp::TopK { p, .. } => p.work(),
             PipeOp::Unique { p, .. } => p.work(),
             PipeOp::MppiSample { p, .. } => p.work(),

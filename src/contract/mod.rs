@@ -33,6 +33,7 @@ pub mod mppi_sample;
 pub mod mppi_update;
 pub mod occupancy_com;
 pub mod pair_physics;
+pub mod pair_rank;
 pub mod pair_score;
 pub mod plane_index;
 pub mod pose_points;

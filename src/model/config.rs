@@ -130,6 +130,11 @@ pub enum Pairing {
     Physics,
     /// The critic's score times the physics score.
     Both,
+    /// The learned pair ranker (`shaders/pair_rank.wgsl`, weights in the model
+    /// directory's `ranker.safetensors`): an MLP on the pair's geometry about the
+    /// estimated centre of mass and its physics score, trained on pairs of the
+    /// engine's predicted candidates labelled on the true objects.
+    Learned,
 }
 
 /// The physics pair score: DG16M's force test on predicted contacts under a

@@ -32,6 +32,7 @@ pub struct Net<B: Backend> {
     /// The config.
     pub cfg: Config,
     w: HashMap<String, B::T>,
+    ranker_hidden: Option<usize>,
 }
 
 /// Which encoder family (tensor prefix).
@@ -71,7 +72,13 @@ impl<B: Backend> Net<B> {
         w.insert("critic.mlp.0.weight_a".into(), backend.upload(&wa)?);
         w.insert("critic.mlp.0.weight_b".into(), backend.upload(&wb)?);
         w.insert("zeros".into(), backend.upload(&vec![0.0; hid.max(cfg.grasp.head_hidden).max(8)])?);
-        Ok(Self { backend, cfg: cfg.clone(), w })
+        Ok(Self { backend, cfg: cfg.clone(), w, ranker_hidden: weights.ranker_hidden() })
+    }
+
+    /// The learned pair ranker's flat weights and hidden width, when loaded.
+    pub fn ranker(&self) -> Option<(&B::T, usize)> {
+        let h = self.ranker_hidden?;
+        Some((self.w.get(super::weights::RANKER)?, h))
     }
 
     fn t(&self, name: &str) -> &B::T {

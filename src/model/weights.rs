@@ -3,6 +3,7 @@
 //! dtype ([`Weights::load`]), and a writer of random-but-valid weights for any
 //! config ([`random_weights`]) used by tests until trained weights exist.
 
+use crate::contract::pair_rank::{PairRankParams, FEATURES, MAX_HIDDEN};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -100,6 +101,14 @@ fn encoder_tensors(v: &mut Vec<(String, Vec<usize>)>, e: &str, n: &NetConfig) {
     lin(v, &format!("{e}.decoder.fc_out"), hd, 1);
 }
 
+/// Name of the learned pair ranker's flat weights (optional; `ranker.safetensors`).
+pub const RANKER: &str = "ranker.weights";
+
+/// The hidden width whose flat ranker weights have `len` floats, if any.
+pub fn ranker_hidden(len: usize) -> Option<usize> {
+    (1..=MAX_HIDDEN).find(|&h| PairRankParams::weights_len(h) == len)
+}
+
 /// One f32 tensor on the host.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HostTensor {
@@ -154,6 +163,39 @@ impl Weights {
             tensors.insert(name, HostTensor { shape, data });
         }
         Ok(Self { tensors })
+    }
+
+    /// Read and validate the learned pair ranker (`ranker.safetensors`, one
+    /// tensor `ranker.weights`, 1-D, of [`PairRankParams::weights_len`] for a
+    /// hidden width in 1..=64) and add it as [`RANKER`].
+    pub fn load_ranker(&mut self, path: &Path) -> Result<(), ModelError> {
+        let p = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| ModelError::Io { path: p.clone(), source })?;
+        let st = SafeTensors::deserialize(&bytes).map_err(|e| ModelError::Format { path: p.clone(), reason: e.to_string() })?;
+        let name = RANKER.to_string();
+        let view =
+            st.tensor(RANKER).map_err(|_| ModelError::Missing { name: name.clone(), expected: vec![PairRankParams::weights_len(32)] })?;
+        if view.dtype() != Dtype::F32 {
+            return Err(ModelError::Dtype { name, found: format!("{:?}", view.dtype()) });
+        }
+        let shape = view.shape().to_vec();
+        if shape.len() != 1 || ranker_hidden(shape[0]).is_none() {
+            return Err(ModelError::Shape { name, found: shape, expected: vec![PairRankParams::weights_len(32)] });
+        }
+        let data: Vec<f32> = view.data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+        if data.iter().any(|x| !x.is_finite()) {
+            return Err(ModelError::NonFinite { name });
+        }
+        if data[FEATURES..2 * FEATURES].iter().any(|s| *s <= 0.0) {
+            return Err(ModelError::Shape { name: format!("{RANKER} (input std must be > 0)"), found: shape, expected: vec![] });
+        }
+        self.tensors.insert(name, HostTensor { shape, data });
+        Ok(())
+    }
+
+    /// The ranker's hidden width, when its weights are loaded.
+    pub fn ranker_hidden(&self) -> Option<usize> {
+        self.tensors.get(RANKER).and_then(|t| ranker_hidden(t.data.len()))
     }
 
     /// Read and validate `model.safetensors` against `cfg`.

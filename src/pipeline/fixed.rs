@@ -95,7 +95,7 @@ impl<B: Backend> Fixed<B> {
         let ph = &cfg.inference;
         let com_grid = match ph.pairing {
             Pairing::Critic => None,
-            Pairing::Physics | Pairing::Both => {
+            Pairing::Physics | Pairing::Both | Pairing::Learned => {
                 let g = ph.physics.com_grid.max(1);
                 Some((g, b.upload(&OccupancyComParams::grid(g))?))
             }

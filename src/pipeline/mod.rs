@@ -178,7 +178,11 @@ pub fn load_dir(dir: &Path) -> Result<(Config, Weights)> {
     let cfg: Config =
         serde_json::from_str(&text).map_err(|e| ModelError::Config { path: cpath.display().to_string(), reason: e.to_string() })?;
     cfg.validate().map_err(|reason| ModelError::Config { path: cpath.display().to_string(), reason })?;
-    let w = Weights::load(&cfg, &dir.join("model.safetensors"))?;
+    let mut w = Weights::load(&cfg, &dir.join("model.safetensors"))?;
+    let ranker = dir.join("ranker.safetensors");
+    if ranker.exists() {
+        w.load_ranker(&ranker)?;
+    }
     Ok((cfg, w))
 }
 

@@ -6,12 +6,13 @@ use super::fixed::{pair_lists, Fixed};
 use crate::backend::{Backend, PipeOp};
 use crate::contract::layout::stats;
 use crate::contract::occupancy_com::centres;
+use crate::contract::pair_rank::PairRankParams;
 use crate::contract::pose_points::{PosePointsParams, MODE_POSE};
 use crate::contract::{fps::FpsParams, gather_rows::GatherRowsParams, pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams};
 use crate::contract::{
     grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::mode, pair_physics::PairPhysicsParams,
 };
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::config::{InferenceConfig, Pairing, PhysicsContacts};
 use crate::model::net::GRASP_RECORD;
 use crate::model::Family;
@@ -67,7 +68,7 @@ pub fn top_pairs<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o
     let np = k * (k - 1) / 2;
     let kp = match o.pairing {
         Pairing::Critic => o.k_pairs,
-        Pairing::Physics | Pairing::Both => o.physics.k_pairs,
+        Pairing::Physics | Pairing::Both | Pairing::Learned => o.physics.k_pairs,
     }
     .min(np);
     let cand_idx = b.alloc(k)?;
@@ -84,7 +85,7 @@ pub fn top_pairs<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o
     b.pipe(PipeOp::PairScore { p, logits: &logits, pairs: lists.unordered(), rec: &cand, stats: st, score: &score })?;
     let score = match o.pairing {
         Pairing::Critic => score,
-        Pairing::Physics | Pairing::Both => physics_scores(net, fixed, enc, &cand, &score, lists.unordered(), o, st)?,
+        Pairing::Physics | Pairing::Both | Pairing::Learned => physics_scores(net, fixed, enc, &cand, &score, lists.unordered(), o, st)?,
     };
     let sel = b.alloc(kp)?;
     let work = b.alloc(np)?;
@@ -173,5 +174,16 @@ fn physics_scores<B: Backend>(
     };
     let score = b.alloc(np)?;
     b.pipe(PipeOp::PairPhysics { p, pairs, contacts: &contacts, coms: &coms, critic, score: &score })?;
-    Ok(score)
+    if o.pairing != Pairing::Learned {
+        return Ok(score);
+    }
+    let Some((weights, hidden)) = net.ranker() else {
+        return Err(Error::Input(
+            "pairing = learned needs the ranker's weights: ranker.safetensors in the model directory (tools/train/ranker.py)".into(),
+        ));
+    };
+    let p = PairRankParams { pairs: np as u32, hidden: hidden as u32, depth: g.depth, max_width: g.max_width };
+    let ranked = b.alloc(np)?;
+    b.pipe(PipeOp::PairRank { p, pairs, rec: cand, phys: &score, coms: &coms, weights, score: &ranked })?;
+    Ok(ranked)
 }

@@ -11,8 +11,8 @@ use super::pairs::TopPairs;
 use crate::backend::{Backend, PipeOp};
 use crate::contract::layout::sample_mode;
 use crate::contract::{
-    cloud_hits::CloudHitsParams, crop::CropParams, frame_points::FramePointsParams, gather_rows::GatherRowsParams, mppi_cost::MppiCostParams,
-    mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pose_points::PosePointsParams,
+    cloud_hits::CloudHitsParams, crop::CropParams, frame_points::FramePointsParams, gather_rows::GatherRowsParams,
+    mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pose_points::PosePointsParams,
 };
 use crate::error::Result;
 use crate::model::config::{InferenceConfig, LocalField, Refine};

@@ -167,6 +167,79 @@ fn physics_pairing_agrees_between_gpu_and_cpu_and_reranks_the_critics_pairs() {
     }
 }
 
+/// `pairing = learned`: without ranker weights a clear error; with random
+/// ones the GPU and the CPU path rank the same pairs, and each returned pair's
+/// score is the ranker's MLP on that pair's features recomputed here from the
+/// returned poses, the physics-pairing run's score and the centre estimate.
+#[test]
+fn learned_pairing_needs_its_weights_and_scores_each_pair_by_the_ranker() {
+    use partialbigrasp::contract::pair_rank::{PairRankParams, FEATURES};
+    use partialbigrasp::cpu::pair_rank::{features, logit, RankGrasp};
+    use partialbigrasp::model::config::Pairing;
+    use partialbigrasp::model::weights::{HostTensor, RANKER};
+    crate::common::gpu();
+    let cfg = small();
+    let demo = demo_cloud();
+    let mut w = random_weights(&cfg, 5);
+    let mut o = cfg.inference.clone();
+    o.refine = Refine::None;
+    o.pairing = Pairing::Learned;
+    o.n_pairs_out = 400;
+    o.physics.k_pairs = 400;
+    o.max_outer_occ = f32::INFINITY;
+    o.min_inner_occ = f32::NEG_INFINITY;
+    let e = Engine::from_parts(cfg.clone(), &w, DeviceChoice::Cpu).unwrap();
+    let err = e.grasp(&demo, Some(&o)).unwrap_err().to_string();
+    assert!(err.contains("ranker.safetensors"), "{err}");
+    let h = 6;
+    let mut rng = SplitMix64::new(9);
+    let mut flat: Vec<f32> = (0..PairRankParams::weights_len(h)).map(|_| 1.2 * (rng.next_f32() - 0.5)).collect();
+    flat[..FEATURES].fill(0.0);
+    for s in &mut flat[FEATURES..2 * FEATURES] {
+        *s = 0.1 + s.abs();
+    }
+    w.tensors.insert(RANKER.into(), HostTensor { shape: vec![flat.len()], data: flat.clone() });
+    let (eg, ec) =
+        (Engine::from_parts(cfg.clone(), &w, DeviceChoice::Gpu).unwrap(), Engine::from_parts(cfg.clone(), &w, DeviceChoice::Cpu).unwrap());
+    let (g, c) = (eg.grasp(&demo, Some(&o)).unwrap(), ec.grasp(&demo, Some(&o)).unwrap());
+    assert_eq!(c.pairing, "learned");
+    assert!(c.pairs.len() > 20, "only {} pairs", c.pairs.len());
+    assert_eq!(g.counts, c.counts, "stage counts");
+    let far = g.pairs.iter().zip(&c.pairs).filter(|(a, b)| (a.score - b.score).abs() > 1e-3).count();
+    assert!(far <= 1, "{far} pairs differ in score between GPU and CPU");
+    // the physics scores of the same candidates, from the physics run
+    let mut op = o.clone();
+    op.pairing = Pairing::Physics;
+    op.n_pairs_out = 10_000;
+    op.physics.k_pairs = 10_000;
+    let phys = ec.grasp(&demo, Some(&op)).unwrap();
+    let key = |p: &partialbigrasp::GraspPair| (p.a.contact_index.min(p.b.contact_index), p.a.contact_index.max(p.b.contact_index));
+    let s_of: std::collections::HashMap<_, f32> = phys.pairs.iter().map(|p| (key(p), p.score)).collect();
+    let com = c.com.clone().unwrap().xy;
+    let rg = |q: &partialbigrasp::Grasp| {
+        let m = q.pose;
+        RankGrasp {
+            centre: [m[0][3] + 0.13 * m[0][1], m[1][3] + 0.13 * m[1][1], m[2][3] + 0.13 * m[2][1]],
+            baseline: [m[0][0], m[1][0], m[2][0]],
+            approach: [m[0][1], m[1][1], m[2][1]],
+            width: q.width,
+            graspability: q.graspability,
+        }
+    };
+    let sig = |x: f32| 1.0 / (1.0 + (-x).exp());
+    let mut spread = (1.0f32, 0.0f32);
+    for p in &c.pairs {
+        let s = *s_of.get(&key(p)).expect("the pair is among the physics run's");
+        let (a, b) = (rg(&p.a), rg(&p.b));
+        let want = 0.5 * (sig(logit(&features(&a, &b, s, com), &flat, h)) + sig(logit(&features(&b, &a, s, com), &flat, h)));
+        assert!((p.score - want).abs() < 1e-4, "pair {:?}: score {} vs recomputed {want}", key(p), p.score);
+        spread = (spread.0.min(want), spread.1.max(want));
+    }
+    assert!(spread.1 - spread.0 > 0.05, "scores barely spread: {spread:?}");
+    // ranked best first
+    assert!(c.pairs.windows(2).all(|x| x[0].score >= x[1].score));
+}
+
 /// The cloud check on the CPU path and the GPU: each returned grasp's
 /// `cloud_hits` equals an independent count (parry's cuboids at the grasp's
 /// pose) over the resampled cloud; `max_cloud_hits = 0` keeps exactly the
@@ -194,7 +267,8 @@ fn the_cloud_check_counts_observed_points_inside_each_gripper_and_validates_by_t
                 let m = glam::Mat4::from_cols_array_2d(&gr.pose).transpose();
                 let pose = partialbigrasp::geometry::gripper::mat4_to_pose(m);
                 let boxes = g.collision_boxes(g.max_width);
-                let inside = pts.iter().filter(|q| boxes.iter().any(|(bp, c)| c.contains_point(&(pose * *bp), glam::Vec3::from(**q)))).count();
+                let inside =
+                    pts.iter().filter(|q| boxes.iter().any(|(bp, c)| c.contains_point(&(pose * *bp), glam::Vec3::from(**q)))).count();
                 assert_eq!(gr.cloud_hits, inside, "{dev:?}: cloud_hits of the grasp at contact {}", gr.contact_index);
                 seen[(inside > 0) as usize] += 1;
             }

@@ -1,7 +1,7 @@
 //! The pipeline kernels (fps, gather_rows, pair_score, topk, unique,
 //! mppi_sample, crop, crop_mask, mppi_cost, mppi_update, final_pairs,
 //! frame_points, and the physics pair score's grasp_contacts, occupancy_com,
-//! pair_physics), GPU vs CPU
+//! pair_physics, and the learned ranker's pair_rank), GPU vs CPU
 //! reference, each driven through [`Backend::pipe`] so one generic function runs
 //! both sides. Inputs are random but *valid* for the kernel (the layouts of
 //! `shaders/<k>.wgsl`), on odd shapes (never a multiple of the workgroup size);
@@ -24,6 +24,7 @@ use partialbigrasp::model::rng::SplitMix64;
 
 use partialbigrasp::contract::layout::pair::{CLOUD as PAIR_CLOUD, LEN as PAIR_LEN};
 use partialbigrasp::kernels::cloud_hits::CloudHitsParams;
+use partialbigrasp::kernels::pair_rank::PairRankParams;
 
 use crate::common::{assert_close, gpu, rand_vec};
 use crate::parity::rand_rot;
@@ -652,7 +653,18 @@ fn final_on<B: Side>(b: &B, p: FinalPairsParams, i: &FinalIn) -> [Vec<f32>; 2] {
     let (sl, sc, po) = (up(b, &i.slots), up(b, &i.scores), up(b, &i.poses));
     let (ca, un, ev, hi) = (up(b, &i.cand), up(b, &i.uniq), up(b, &i.evals), up(b, &i.hits));
     let (out, fscore) = (b.out(PAIR_LEN * p.k as usize), b.out(p.k as usize));
-    let op = PipeOp::FinalPairs { p, slots: &sl, scores: &sc, poses: &po, cand: &ca, uniq: &un, evals: &ev, hits: &hi, out: &out, fscore: &fscore };
+    let op = PipeOp::FinalPairs {
+        p,
+        slots: &sl,
+        scores: &sc,
+        poses: &po,
+        cand: &ca,
+        uniq: &un,
+        evals: &ev,
+        hits: &hi,
+        out: &out,
+        fscore: &fscore,
+    };
     b.pipe(op).unwrap();
     [rd(b, &out), rd(b, &fscore)]
 }
@@ -1078,4 +1090,118 @@ fn occupancy_com_matches_cpu_and_falls_back_to_the_cloud_mean() {
         close(&format!("{what} stats"), &gst[slot::COM..], &wst[slot::COM..]);
         close(&what, &got, &want);
     }
+}
+
+fn pair_rank_on<B: Side>(b: &B, p: PairRankParams, pairs: &[f32], rec: &[f32], phys: &[f32], coms: &[f32], w: &[f32]) -> Vec<f32> {
+    let (pr, rc, ph, cm, wt) = (up(b, pairs), up(b, rec), up(b, phys), up(b, coms), up(b, w));
+    let score = b.out(p.pairs as usize);
+    b.pipe(PipeOp::PairRank { p, pairs: &pr, rec: &rc, phys: &ph, coms: &cm, weights: &wt, score: &score }).unwrap();
+    rd(b, &score)
+}
+
+/// Random ranker weights of hidden width `h` (std > 0, scaled so that the
+/// logits spread over a few units).
+fn ranker_weights(rng: &mut SplitMix64, h: usize) -> Vec<f32> {
+    use partialbigrasp::contract::pair_rank::{PairRankParams, FEATURES};
+    let n = PairRankParams::weights_len(h);
+    let mut w: Vec<f32> = rand_vec(rng, n).iter().map(|x| 0.6 * x).collect();
+    for s in &mut w[FEATURES..2 * FEATURES] {
+        *s = 0.05 + s.abs();
+    }
+    w
+}
+
+#[test]
+fn pair_rank_matches_cpu() {
+    let mut rng = SplitMix64::new(140);
+    let g = gpu_backend();
+    // (candidates, hidden width)
+    for &(k, h) in &[(23usize, 32usize), (17, 7), (6, 64)] {
+        let pairs = pair_list(k);
+        let np = pairs.len() / 2;
+        let rec: Vec<f32> = (0..k)
+            .flat_map(|_| {
+                let t = [rng.next_f32() - 0.5, rng.next_f32() - 0.5, 0.3 * rng.next_f32()];
+                let (pg, off) = (rng.next_f32(), 0.06 * (rng.next_f32() - 0.5));
+                grasp_record(&mut rng, t, [pg, off, 0.0, 0.0])
+            })
+            .collect();
+        // physics scores in [0, 1], some exactly 0, some pairs marked none (-1)
+        let phys: Vec<f32> = (0..np)
+            .map(|q| {
+                if q % 7 == 3 {
+                    -1.0
+                } else if q % 5 == 1 {
+                    0.0
+                } else {
+                    rng.next_f32()
+                }
+            })
+            .collect();
+        let coms = [0.03, -0.02, 0.2, 1.0];
+        let w = ranker_weights(&mut rng, h);
+        let p = PairRankParams { pairs: np as u32, hidden: h as u32, depth: 0.13, max_width: 0.085 };
+        let want = pair_rank_on(&CpuBackend, p, &pairs, &rec, &phys, &coms, &w);
+        let got = pair_rank_on(&g, p, &pairs, &rec, &phys, &coms, &w);
+        let what = format!("pair_rank k {k} h {h}");
+        assert!((0..np).all(|q| (phys[q] < 0.0) == (want[q] == -1.0)), "{what}: -1 exactly where the physics score is");
+        let valid: Vec<f32> = want.iter().copied().filter(|s| *s >= 0.0).collect();
+        let (lo, hi) = valid.iter().fold((1.0f32, 0.0f32), |(a, b), &s| (a.min(s), b.max(s)));
+        assert!(hi - lo > 0.2, "{what}: scores barely spread ({lo}..{hi}): the test would not see a wrong weight");
+        assert_close(&what, &got, &want, 1e-5, 1e-4);
+    }
+}
+
+#[test]
+fn pair_rank_features_invariances() {
+    use partialbigrasp::cpu::pair_rank::{features, forward, RankGrasp};
+    let mut rng = SplitMix64::new(141);
+    let rot = |v: [f32; 3], c: f32, s: f32| [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]];
+    for _ in 0..20 {
+        let mut g = || {
+            let t = [rng.next_f32() - 0.5, rng.next_f32() - 0.5, 0.4 * rng.next_f32()];
+            let r = grasp_record(&mut rng, t, [0.7, 0.02, 0.0, 0.0]);
+            RankGrasp::from_record(&r, 0.13, 0.085)
+        };
+        let (a, b) = (g(), g());
+        let com = [0.05, -0.1];
+        let f0 = features(&a, &b, 0.4, com);
+        // yaw about gravity (and any horizontal shift) of the whole scene: same features
+        let (th, sh) = (1.234f32, [0.3, -0.7]);
+        let (c, s) = (th.cos(), th.sin());
+        let m = |x: &RankGrasp| RankGrasp {
+            centre: {
+                let p = rot(x.centre, c, s);
+                [p[0] + sh[0], p[1] + sh[1], p[2]]
+            },
+            baseline: rot(x.baseline, c, s),
+            approach: rot(x.approach, c, s),
+            ..*x
+        };
+        let cm = rot([com[0], com[1], 0.0], c, s);
+        let f1 = features(&m(&a), &m(&b), 0.4, [cm[0] + sh[0], cm[1] + sh[1]]);
+        for i in 0..f0.len() {
+            assert!((f0[i] - f1[i]).abs() < 1e-4, "feature {i} changes under yaw: {} vs {}", f0[i], f1[i]);
+        }
+        // the gripper's symmetry (baseline → −baseline) does not change them either
+        let flip = RankGrasp { baseline: a.baseline.map(|x| -x), ..a };
+        let f2 = features(&flip, &b, 0.4, com);
+        for i in 0..f0.len() {
+            assert!((f0[i] - f2[i]).abs() < 1e-5, "feature {i} changes with the baseline's sign");
+        }
+        // known entries: widths, graspabilities, score, distance
+        assert_eq!((f0[18], f0[20], f0[22]), (a.width, a.graspability, 0.4));
+        let d = ((a.centre[0] - b.centre[0]).powi(2) + (a.centre[1] - b.centre[1]).powi(2) + (a.centre[2] - b.centre[2]).powi(2)).sqrt();
+        assert!((f0[24] - d).abs() < 1e-6);
+        // B's centre lies on +x of the pair frame, A's y equals B's y
+        assert!(f0[3] > f0[0] && (f0[1] - f0[4]).abs() < 1e-5);
+    }
+    // the score of a pair does not depend on the order in the pair list
+    let w = ranker_weights(&mut rng, 9);
+    let rec: Vec<f32> = (0..2).flat_map(|i| grasp_record(&mut rng, [0.2 * i as f32, 0.1, 0.0], [0.5, 0.03, 0.0, 0.0])).collect();
+    let p = PairRankParams { pairs: 1, hidden: 9, depth: 0.13, max_width: 0.085 };
+    let (mut s0, mut s1) = ([0.0f32], [0.0f32]);
+    forward(&p, &[0.0, 1.0], &rec, &[0.3], &[0.0, 0.0, 0.0, 1.0], &w, &mut s0);
+    forward(&p, &[1.0, 0.0], &rec, &[0.3], &[0.0, 0.0, 0.0, 1.0], &w, &mut s1);
+    assert!((s0[0] - s1[0]).abs() < 1e-6 && s0[0] > 0.0 && s0[0] < 1.0);
 }

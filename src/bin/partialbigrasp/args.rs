@@ -25,6 +25,7 @@ pub enum PairingArg {
     Critic,
     Physics,
     Both,
+    Learned,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -50,7 +51,8 @@ pub struct Common {
     #[arg(long, value_enum)]
     pub local_field: Option<LocalFieldArg>,
     /// How candidate pairs are ranked: the critic (the paper), the physics pair
-    /// score (DG16M's force test on predicted contacts), or their product.
+    /// score (DG16M's force test on predicted contacts), their product, or the
+    /// learned pair ranker (needs ranker.safetensors in the model directory).
     #[arg(long, value_enum)]
     pub pairing: Option<PairingArg>,
     /// Object mass (kg) the physics pair score assumes (default 6, DG16M's).
@@ -137,6 +139,7 @@ pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
             PairingArg::Critic => Pairing::Critic,
             PairingArg::Physics => Pairing::Physics,
             PairingArg::Both => Pairing::Both,
+            PairingArg::Learned => Pairing::Learned,
         };
     }
     if let Some(m) = c.mass {

@@ -155,24 +155,29 @@ fn main() -> Result<()> {
     }
     // pipeline's last step offline
     println!("\n| filter | views with pairs | pairs | FC % | PC % | closed % | scene success % |\n|---|---|---|---|---|---|---|");
-    let mut rows: Vec<(String, Box<dyn Fn(&G) -> bool>)> = vec![
-        ("none".into(), Box::new(|_g: &G| true)),
-        ("occ < 0.3 (shipped)".into(), Box::new(|g: &G| g.outer_occ < 0.3)),
-    ];
+    let mut rows: Vec<(String, Box<dyn Fn(&G) -> bool>)> =
+        vec![("none".into(), Box::new(|_g: &G| true)), ("occ < 0.3 (shipped)".into(), Box::new(|g: &G| g.outer_occ < 0.3))];
     for (k, m) in MARGINS.iter().enumerate() {
         for t in [0usize, 1, 3] {
-            rows.push((format!("occ < 0.3, cloud hits <= {t} (margin {m:+.3})"), Box::new(move |g: &G| g.outer_occ < 0.3 && g.hits[k] <= t)));
+            rows.push((
+                format!("occ < 0.3, cloud hits <= {t} (margin {m:+.3})"),
+                Box::new(move |g: &G| g.outer_occ < 0.3 && g.hits[k] <= t),
+            ));
             rows.push((format!("cloud hits <= {t} (margin {m:+.3})"), Box::new(move |g: &G| g.hits[k] <= t)));
         }
     }
     for mi in [1usize, 3] {
-        rows.push((format!("occ < 0.3, hits <= 0 (-0.002), inner >= {mi}"), Box::new(move |g: &G| g.outer_occ < 0.3 && g.hits[1] == 0 && g.inner >= mi)));
+        rows.push((
+            format!("occ < 0.3, hits <= 0 (-0.002), inner >= {mi}"),
+            Box::new(move |g: &G| g.outer_occ < 0.3 && g.hits[1] == 0 && g.inner >= mi),
+        ));
         rows.push((format!("hits <= 0 (-0.002), inner >= {mi}"), Box::new(move |g: &G| g.hits[1] == 0 && g.inner >= mi)));
     }
     for (name, keep) in &rows {
         let (mut vw, mut np, mut nfc, mut npc, mut ncl, mut ss) = (0usize, 0usize, 0usize, 0usize, 0usize, 0.0f64);
         for (pairs, g, fc) in &views {
-            let mut kept: Vec<(f32, usize)> = pairs.iter().enumerate().filter(|(_, p)| keep(&g[p.1]) && keep(&g[p.2])).map(|(i, p)| (p.0, i)).collect();
+            let mut kept: Vec<(f32, usize)> =
+                pairs.iter().enumerate().filter(|(_, p)| keep(&g[p.1]) && keep(&g[p.2])).map(|(i, p)| (p.0, i)).collect();
             kept.sort_by(|a, b| b.0.total_cmp(&a.0));
             kept.truncate(100);
             if kept.is_empty() {
@@ -193,15 +198,7 @@ fn main() -> Result<()> {
             ss += good as f64 / kept.len() as f64;
         }
         let pct = |x: usize| 100.0 * x as f64 / np.max(1) as f64;
-        println!(
-            "| {name} | {vw} | {np} | {:.1} | {:.1} | {:.1} | {:.2} |",
-            pct(nfc),
-            pct(npc),
-            pct(ncl),
-            100.0 * ss / views.len() as f64
-        );
+        println!("| {name} | {vw} | {np} | {:.1} | {:.1} | {:.1} | {:.2} |", pct(nfc), pct(npc), pct(ncl), 100.0 * ss / views.len() as f64);
     }
     Ok(())
 }
-
-

@@ -64,7 +64,7 @@ pub struct CeilingView {
 }
 
 /// Close one grasp on the solid: (contacts, normals) or None; collision.
-type GraspOutcome = (Option<([Vec3; 2], [Vec3; 2])>, bool);
+pub type GraspOutcome = (Option<([Vec3; 2], [Vec3; 2])>, bool);
 
 fn key(m: &Mat4) -> [u32; 16] {
     m.to_cols_array().map(f32::to_bits)
@@ -82,15 +82,17 @@ pub fn average_precision(ranked: &[bool]) -> Option<f64> {
     (hits > 0).then(|| sum / hits as f64)
 }
 
-/// Score every pair `(critic score, A, B)` of one view on the true object.
-pub fn ceiling_view(obj: &Object, view: usize, pairs: &[(f32, Mat4, Mat4)]) -> CeilingView {
+/// Label every pair `(score, A, B)` of one view on the true object, in input
+/// order: (force-closed, force-closed with neither gripper colliding), and the
+/// outcome of each distinct grasp.
+pub fn pair_labels(obj: &Object, pairs: &[(f32, Mat4, Mat4)]) -> (Vec<(bool, bool)>, Vec<GraspOutcome>) {
     let boxes = swept_boxes(&obj.gripper, 0.0);
     let mut grasps: HashMap<[u32; 16], GraspOutcome> = HashMap::new();
     let mut outcome = |m: &Mat4| -> GraspOutcome {
         *grasps.entry(key(m)).or_insert_with(|| (close_on(&obj.solid, *m, &obj.gripper), gripper_collides(&obj.solid, &boxes, *m, false)))
     };
-    let mut labels: Vec<(f32, bool, bool)> = Vec::with_capacity(pairs.len());
-    for (score, a, b) in pairs {
+    let mut labels = Vec::with_capacity(pairs.len());
+    for (_, a, b) in pairs {
         let ((ca, pa), (cb, pb)) = (outcome(a), outcome(b));
         let fc = match (ca, cb) {
             (Some((pa_, na)), Some((pb_, nb))) => {
@@ -100,14 +102,31 @@ pub fn ceiling_view(obj: &Object, view: usize, pairs: &[(f32, Mat4, Mat4)]) -> C
             }
             _ => false,
         };
-        labels.push((*score, fc, fc && !pa && !pb));
+        labels.push((fc, fc && !pa && !pb));
     }
+    (labels, grasps.into_values().collect())
+}
+
+/// Score every pair `(ranking score, A, B)` of one view on the true object.
+pub fn ceiling_view(obj: &Object, view: usize, pairs: &[(f32, Mat4, Mat4)]) -> CeilingView {
+    let (l, outcomes) = pair_labels(obj, pairs);
+    ceiling_from_labels(obj, view, pairs, &l, &outcomes)
+}
+
+/// The ceiling of one view from its pairs' labels ([`pair_labels`]).
+pub fn ceiling_from_labels(
+    obj: &Object,
+    view: usize,
+    pairs: &[(f32, Mat4, Mat4)],
+    l: &[(bool, bool)],
+    outcomes: &[GraspOutcome],
+) -> CeilingView {
+    let mut labels: Vec<(f32, bool, bool)> = pairs.iter().zip(l).map(|(p, l)| (p.0, l.0, l.1)).collect();
     labels.sort_by(|x, y| y.0.total_cmp(&x.0));
     let top = labels.len().min(TOP);
     let fc = labels.iter().filter(|l| l.1).count();
     let share = |n: usize| if top == 0 { 0.0 } else { n as f64 / top as f64 };
     let ranked: Vec<bool> = labels.iter().map(|l| l.1).collect();
-    let outcomes: Vec<&GraspOutcome> = grasps.values().collect();
     CeilingView {
         ranking: critic(),
         object: obj.id.clone(),

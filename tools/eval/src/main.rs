@@ -149,6 +149,11 @@ enum Cmd {
         /// Diagnostic: the physics pair score gets the true centre of mass.
         #[arg(long)]
         oracle_com: bool,
+        /// Also write every pair with its labels, for training a pair ranker:
+        /// `FILE` gets [`DUMP_FLOATS`] little-endian f32 per pair, `FILE.jsonl`
+        /// one line per view (object, category, view, pairs, centre-of-mass estimate).
+        #[arg(long)]
+        dump: Option<PathBuf>,
     },
     /// Aggregate JSONL runs into tables (markdown + JSON).
     Table {
@@ -459,8 +464,8 @@ fn main() -> Result<()> {
             }
             Ok(())
         }
-        Cmd::Ceiling { data, split, model, device, sel, out, with, set, oracle_com } => {
-            ceiling(&data, &split, &model, device, sel, &out, &set, oracle_com)?;
+        Cmd::Ceiling { data, split, model, device, sel, out, with, set, oracle_com, dump } => {
+            ceiling(&data, &split, &model, device, sel, &out, &set, oracle_com, dump.as_deref())?;
             let mut views = Vec::new();
             for f in std::iter::once(&out).chain(&with) {
                 let text = std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?;
@@ -532,6 +537,47 @@ fn main() -> Result<()> {
     }
 }
 
+/// Floats per pair in `ceiling --dump`: pose A (R row-major 9, t 3), pose B
+/// (12), widths (2), graspabilities (2), the ranking's score, FC, FC ∧
+/// collision-free (0/1), candidate indices (2).
+const DUMP_FLOATS: usize = 33;
+
+/// Append one view's pairs to `path` and its header line to `path.jsonl`.
+fn dump_pairs(
+    path: &std::path::Path,
+    obj: &partialbigrasp_eval::data::Object,
+    view: usize,
+    r: &partialbigrasp::GraspResult,
+    labels: &[(bool, bool)],
+) -> Result<()> {
+    use std::io::Write;
+    let mut buf: Vec<u8> = Vec::with_capacity(r.pairs.len() * DUMP_FLOATS * 4);
+    for (p, l) in r.pairs.iter().zip(labels) {
+        let mut rec = Vec::with_capacity(DUMP_FLOATS);
+        for g in [&p.a, &p.b] {
+            for row in &g.pose[..3] {
+                rec.extend_from_slice(&row[..3]);
+            }
+            rec.extend((0..3).map(|i| g.pose[i][3]));
+        }
+        rec.extend([p.a.width, p.b.width, p.a.graspability, p.b.graspability, p.score]);
+        rec.extend([l.0 as u8 as f32, l.1 as u8 as f32, p.a.contact_index as f32, p.b.contact_index as f32]);
+        debug_assert_eq!(rec.len(), DUMP_FLOATS);
+        buf.extend(rec.iter().flat_map(|x| x.to_le_bytes()));
+    }
+    std::fs::OpenOptions::new().create(true).append(true).open(path)?.write_all(&buf)?;
+    let com = r.com.as_ref().map(|c| (c.xy, c.fallback));
+    let head = serde_json::json!({
+        "object": obj.id, "category": obj.category, "view": view, "pairs": r.pairs.len(),
+        "com": com.map(|c| c.0), "com_fallback": com.map(|c| c.1), "true_com": obj.com.to_array(),
+    });
+    let mut side = path.as_os_str().to_owned();
+    side.push(".jsonl");
+    let mut f = std::fs::OpenOptions::new().create(true).append(true).open(std::path::PathBuf::from(side))?;
+    writeln!(f, "{head}")?;
+    Ok(())
+}
+
 /// `ceiling`: every candidate pair of every view, scored on the true object.
 fn ceiling(
     data: &std::path::Path,
@@ -542,6 +588,7 @@ fn ceiling(
     out: &std::path::Path,
     set: &[String],
     oracle_com: bool,
+    dump: Option<&std::path::Path>,
 ) -> Result<()> {
     let ds = Dataset::open(data)?;
     let (ids, nv) = sel.apply(&ds, split)?;
@@ -554,6 +601,7 @@ fn ceiling(
     o.n_pairs_out = all;
     o.max_outer_occ = f32::INFINITY;
     o.min_inner_occ = f32::NEG_INFINITY;
+    o.max_cloud_hits = None;
     let mut done = std::collections::HashSet::new();
     if let Ok(text) = std::fs::read_to_string(out) {
         for v in text.lines().filter_map(|l| serde_json::from_str::<ceiling::CeilingView>(l).ok()) {
@@ -574,7 +622,11 @@ fn ceiling(
             let r = engine.grasp(&view.cloud, Some(&o))?;
             let pairs: Vec<(f32, Mat4, Mat4)> =
                 r.pairs.iter().map(|p| (p.score, from_row_major(p.a.pose), from_row_major(p.b.pose))).collect();
-            let mut c = ceiling::ceiling_view(&obj, v, &pairs);
+            let (labels, outcomes) = ceiling::pair_labels(&obj, &pairs);
+            let mut c = ceiling::ceiling_from_labels(&obj, v, &pairs, &labels, &outcomes);
+            if let Some(path) = dump {
+                dump_pairs(path, &obj, v, &r, &labels)?;
+            }
             c.ranking = format!("{:?}{}", o.pairing, if oracle_com { " (true centre of mass)" } else { "" }).to_lowercase();
             eprintln!(
                 "{id} ({}) view {v}: {} grasps, {} close, {} pairs, {} FC, ranking p@100 {:.2}, best {:.2} (elapsed {:.0} s)",

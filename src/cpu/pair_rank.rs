@@ -1,0 +1,132 @@
+//! CPU reference of `shaders/pair_rank.wgsl`: the learned pair ranker's
+//! features ([`features`], also what the trainer feeds its burn twin) and its
+//! MLP, averaged over both orders of the pair.
+pub use crate::contract::pair_rank::{PairRankParams, FEATURES, MAX_HIDDEN};
+
+type V = [f32; 3];
+
+fn sub(a: V, b: V) -> V {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn dot(a: V, b: V) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// One grasp as the ranker sees it: pose columns and opening.
+#[derive(Clone, Copy, Debug)]
+pub struct RankGrasp {
+    /// Grasp centre `t + d·a` (world, m).
+    pub centre: V,
+    /// Baseline (closing direction), unit.
+    pub baseline: V,
+    /// Approach, unit.
+    pub approach: V,
+    /// Opening width (m).
+    pub width: f32,
+    /// Graspability p_g.
+    pub graspability: f32,
+}
+
+impl RankGrasp {
+    /// From a 16-float grasp record (R row-major, t, p_g, offset, …).
+    pub fn from_record(r: &[f32], depth: f32, max_width: f32) -> Self {
+        let (b, a) = ([r[0], r[3], r[6]], [r[1], r[4], r[7]]);
+        RankGrasp {
+            centre: [r[9] + depth * a[0], r[10] + depth * a[1], r[11] + depth * a[2]],
+            baseline: b,
+            approach: a,
+            width: (2.0 * r[13].abs()).min(max_width),
+            graspability: r[12],
+        }
+    }
+}
+
+/// The [`FEATURES`] inputs of the ordered pair (A, B) with physics score `s`
+/// and centre-of-mass estimate `com` (x, y; world).
+pub fn features(a: &RankGrasp, b: &RankGrasp, s: f32, com: [f32; 2]) -> [f32; FEATURES] {
+    let d = sub(b.centre, a.centre);
+    let h = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    // x: horizontal A → B (any horizontal direction when B is straight above A)
+    let x = if h > 1e-9 { [d[0] / h, d[1] / h, 0.0] } else { [1.0, 0.0, 0.0] };
+    let y = [-x[1], x[0], 0.0];
+    let fr = |v: V| [dot(x, v), dot(y, v), v[2]];
+    let canon = |v: V| {
+        let f = fr(v);
+        if f[0] < 0.0 {
+            [-f[0], -f[1], -f[2]]
+        } else {
+            f
+        }
+    };
+    let c = [com[0], com[1], 0.5 * (a.centre[2] + b.centre[2])];
+    let (ra, rb) = (fr(sub(a.centre, c)), fr(sub(b.centre, c)));
+    let (ba, bb) = (canon(a.baseline), canon(b.baseline));
+    let (aa, ab) = (fr(a.approach), fr(b.approach));
+    [
+        ra[0],
+        ra[1],
+        ra[2],
+        rb[0],
+        rb[1],
+        rb[2],
+        ba[0],
+        ba[1],
+        ba[2],
+        bb[0],
+        bb[1],
+        bb[2],
+        aa[0],
+        aa[1],
+        aa[2],
+        ab[0],
+        ab[1],
+        ab[2],
+        a.width,
+        b.width,
+        a.graspability,
+        b.graspability,
+        s,
+        (s + 1e-3).max(1e-6).ln(),
+        dot(d, d).sqrt(),
+    ]
+}
+
+/// The MLP's logit on one input vector; `w` as [`PairRankParams::weights_len`].
+pub fn logit(x: &[f32; FEATURES], w: &[f32], h: usize) -> f32 {
+    let nd = FEATURES;
+    let (mean, std) = (&w[..nd], &w[nd..2 * nd]);
+    let o = 2 * nd;
+    let (w1, b1) = (&w[o..o + h * nd], &w[o + h * nd..o + h * nd + h]);
+    let o = o + h * nd + h;
+    let (w2, b2) = (&w[o..o + h * h], &w[o + h * h..o + h * h + h]);
+    let o = o + h * h + h;
+    let (w3, b3) = (&w[o..o + h], w[o + h]);
+    let xn: Vec<f32> = (0..nd).map(|i| (x[i] - mean[i]) / std[i]).collect();
+    let h1: Vec<f32> = (0..h).map(|j| (b1[j] + (0..nd).map(|i| w1[j * nd + i] * xn[i]).sum::<f32>()).max(0.0)).collect();
+    let h2: Vec<f32> = (0..h).map(|j| (b2[j] + (0..h).map(|i| w2[j * h + i] * h1[i]).sum::<f32>()).max(0.0)).collect();
+    b3 + (0..h).map(|j| w3[j] * h2[j]).sum::<f32>()
+}
+
+fn sig(v: f32) -> f32 {
+    1.0 / (1.0 + (-v).exp())
+}
+
+/// Ranker score of every unordered pair: the mean of σ(logit) over both
+/// orders; a pair the physics score marks as none (< 0) stays −1.
+pub fn forward(p: &PairRankParams, pairs: &[f32], rec: &[f32], phys: &[f32], coms: &[f32], weights: &[f32], score: &mut [f32]) {
+    let h = p.hidden as usize;
+    let com = [coms[0], coms[1]];
+    for q in 0..p.pairs as usize {
+        let s = phys[q];
+        if s < 0.0 {
+            score[q] = -1.0;
+            continue;
+        }
+        let (i, j) = (pairs[2 * q] as usize, pairs[2 * q + 1] as usize);
+        let a = RankGrasp::from_record(&rec[16 * i..16 * i + 16], p.depth, p.max_width);
+        let b = RankGrasp::from_record(&rec[16 * j..16 * j + 16], p.depth, p.max_width);
+        let l0 = logit(&features(&a, &b, s, com), weights, h);
+        let l1 = logit(&features(&b, &a, s, com), weights, h);
+        score[q] = 0.5 * (sig(l0) + sig(l1));
+    }
+}
