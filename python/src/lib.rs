@@ -257,7 +257,7 @@ impl Engine {
     /// model's settings for this call: `refine` ('local' | 'global' | 'none'),
     /// `seed`, `n_pairs`, `max_outer` / `min_inner` (validation thresholds),
     /// `validation=False` (keep every refined pair), `pairing` ('critic' |
-    /// 'physics' | 'both'), `mass` (kg, for the physics score), `local_field`,
+    /// 'physics' | 'both' | 'learned'), `mass` (kg, for the physics score), `local_field`,
     /// `max_cloud_hits` (keep a grasp only if at most this many observed points
     /// lie inside its open gripper; -1 = no cloud check).
     #[pyo3(signature = (points, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, local_field = None, max_cloud_hits = None))]

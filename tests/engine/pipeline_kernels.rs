@@ -1205,3 +1205,64 @@ fn pair_rank_features_invariances() {
     forward(&p, &[1.0, 0.0], &rec, &[0.3], &[0.0, 0.0, 0.0, 1.0], &w, &mut s1);
     assert!((s0[0] - s1[0]).abs() < 1e-6 && s0[0] > 0.0 && s0[0] < 1.0);
 }
+
+/// The CPU twin of the ranker against its trainer's independent numpy forward
+/// (`tests/fixtures/ranker.json`, written by `tools/train/ranker.py --fixture`
+/// with the shipped ranker's weights): the same features for both orders of
+/// dumped val pairs, the same logits and scores; and the shipped
+/// `weights/default/ranker.safetensors` holds exactly the fixture's weights.
+#[test]
+fn pair_rank_cpu_twin_matches_the_trainers_numpy_forward() {
+    use partialbigrasp::cpu::pair_rank::{features, forward, logit, RankGrasp};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("tests/fixtures/ranker.json")).unwrap();
+    let fx: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let fl = |v: &serde_json::Value| -> Vec<f32> { v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect() };
+    let (w, h) = (fl(&fx["weights"]), fx["hidden"].as_u64().unwrap() as usize);
+    let depth = fx["depth"].as_f64().unwrap() as f32;
+    let pairs = fx["pairs"].as_array().unwrap();
+    assert!(pairs.len() >= 12);
+    let mut labels = [0usize; 2];
+    for (n, p) in pairs.iter().enumerate() {
+        let r = fl(&p["record"]);
+        let com = fl(&p["com"]);
+        labels[(r[29] > 0.0) as usize] += 1;
+        let g = |e: usize| {
+            let o = 12 * e;
+            RankGrasp {
+                centre: [r[o + 9] + depth * r[o + 1], r[o + 10] + depth * r[o + 4], r[o + 11] + depth * r[o + 7]],
+                baseline: [r[o], r[o + 3], r[o + 6]],
+                approach: [r[o + 1], r[o + 4], r[o + 7]],
+                width: r[24 + e],
+                graspability: r[26 + e],
+            }
+        };
+        let (a, b) = (g(0), g(1));
+        for (fa, fb, key, lkey) in [(&a, &b, "features_ab", "logit_ab"), (&b, &a, "features_ba", "logit_ba")] {
+            let got = features(fa, fb, r[28], [com[0], com[1]]);
+            assert_close(&format!("pair {n} {key}"), &got, &fl(&p[key]), 2e-5, 1e-4);
+            let l = logit(&got, &w, h);
+            let want = p[lkey].as_f64().unwrap() as f32;
+            assert!((l - want).abs() < 1e-3 + 1e-4 * want.abs(), "pair {n} {lkey}: {l} vs numpy {want}");
+        }
+        // through the kernel's CPU twin on grasp records built from the dumped poses
+        let rec: Vec<f32> = (0..2)
+            .flat_map(|e| {
+                let o = 12 * e;
+                let mut v = r[o..o + 12].to_vec();
+                v.extend([r[26 + e], 0.5 * r[24 + e], 0.0, 0.0]);
+                v
+            })
+            .collect();
+        let p_ = PairRankParams { pairs: 1, hidden: h as u32, depth, max_width: 0.085 };
+        let mut s = [0.0f32];
+        forward(&p_, &[0.0, 1.0], &rec, &[r[28]], &[com[0], com[1], 0.0, 1.0], &w, &mut s);
+        let want = p["score"].as_f64().unwrap() as f32;
+        assert!((s[0] - want).abs() < 1e-4, "pair {n}: score {} vs numpy {want}", s[0]);
+    }
+    assert!(labels[0] > 0 && labels[1] > 0, "the fixture holds both classes: {labels:?}");
+    let mut wt = partialbigrasp::model::weights::random_weights(&crate::pipeline::small(), 1);
+    wt.load_ranker(&root.join("weights/default/ranker.safetensors")).unwrap();
+    assert_eq!(wt.ranker_hidden(), Some(h));
+    assert_eq!(wt.tensors[partialbigrasp::model::weights::RANKER].data, w, "the shipped ranker is the fixture's");
+}

@@ -67,3 +67,47 @@ fn config_validation_names_the_bad_field() {
     c.plane_res = 30; // not divisible by 2^(3-1)
     assert!(c.validate().unwrap_err().contains("plane_res"));
 }
+
+/// `ranker.safetensors`: a file with the tensor of the right length loads and
+/// gives its hidden width; a wrong length, another name, a zero input std or a
+/// NaN is an error that names `ranker.weights`, and leaves the weights as they were.
+#[test]
+fn a_bad_ranker_file_is_an_error_naming_its_tensor() {
+    use partialbigrasp::contract::pair_rank::{PairRankParams, FEATURES};
+    use partialbigrasp::model::weights::RANKER;
+    let dir = std::env::temp_dir().join(format!("pbg-ranker-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |file: &str, name: &str, data: &[f32]| {
+        let path = dir.join(format!("{file}.safetensors"));
+        let view = safetensors::tensor::TensorView::new(safetensors::Dtype::F32, vec![data.len()], bytemuck::cast_slice(data)).unwrap();
+        std::fs::write(&path, safetensors::serialize(vec![(name.to_string(), view)], None).unwrap()).unwrap();
+        path
+    };
+    let cfg = Config::small();
+    let good: Vec<f32> = (0..PairRankParams::weights_len(12)).map(|i| 0.5 + (i % 7) as f32 * 0.1).collect();
+    let mut w = random_weights(&cfg, 1);
+    w.load_ranker(&write("good", RANKER, &good)).unwrap();
+    assert_eq!(w.ranker_hidden(), Some(12));
+    let mut w = random_weights(&cfg, 1);
+    let mut zero_std = good.clone();
+    zero_std[FEATURES + 3] = 0.0;
+    let mut nan = good.clone();
+    nan[100] = f32::NAN;
+    for (path, kind) in [
+        (write("short", RANKER, &good[..good.len() - 1]), "shape"),
+        (write("renamed", "ranker.w", &good), "missing"),
+        (write("zero-std", RANKER, &zero_std), "shape"),
+        (write("nan", RANKER, &nan), "non-finite"),
+    ] {
+        let e = w.load_ranker(&path).unwrap_err();
+        let ok = match kind {
+            "shape" => matches!(e, ModelError::Shape { .. }),
+            "missing" => matches!(e, ModelError::Missing { .. }),
+            _ => matches!(e, ModelError::NonFinite { .. }),
+        };
+        assert!(ok && e.to_string().contains(RANKER), "{kind}: {e}");
+        assert_eq!(w.ranker_hidden(), None, "{kind}: a failed load left a ranker behind");
+    }
+    assert!(w.load_ranker(&dir.join("absent.safetensors")).is_err());
+    std::fs::remove_dir_all(&dir).ok();
+}

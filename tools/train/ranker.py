@@ -5,7 +5,8 @@ Reads pair dumps written by `partialbigrasp-eval ceiling --dump FILE` (every
 pair of the engine's own predicted candidates, refine none, labelled by
 DG16M's force test on the true object), computes the ranker's 25 features
 exactly as `src/cpu/pair_rank.rs` and `shaders/pair_rank.wgsl` do, trains a
-25 → H → H → 1 ReLU MLP with class-weighted BCE on both orders of every pair
+25 → H → H → 1 ReLU MLP with weighted BCE (by default each view's positives and
+negatives weigh the same in total, so it learns to rank within a scene) on both orders of every pair
 (Adam, numpy only), keeps the epoch with the best mean per-view FC share of
 the top 100 on the val dump, and writes `ranker.safetensors` (one tensor,
 `ranker.weights`, flat as `PairRankParams::weights_len`) plus a JSON report.
@@ -159,6 +160,36 @@ def score_pairs(mlp, a, com, mean, std):
     return s
 
 
+def write_fixture(path, flat, hidden, va, vac, rng, n=24):
+    """n val pairs (some force-closed) with numpy's features for both orders and its score."""
+    pos = np.nonzero(va[:, 29] > 0)[0]
+    neg = np.nonzero(va[:, 29] == 0)[0]
+    idx = np.concatenate([rng.choice(pos, n // 3, replace=False), rng.choice(neg, n - n // 3, replace=False)])
+    a, com = va[idx], vac[idx]
+    mean, std = flat[:D], flat[D : 2 * D]
+    o = 2 * D
+    W1 = flat[o : o + hidden * D].reshape(hidden, D); o += hidden * D
+    b1 = flat[o : o + hidden]; o += hidden
+    W2 = flat[o : o + hidden * hidden].reshape(hidden, hidden); o += hidden * hidden
+    b2 = flat[o : o + hidden]; o += hidden
+    w3 = flat[o : o + hidden]; b3 = flat[o + hidden]
+
+    def logit(x):
+        h1 = np.maximum(W1 @ ((x - mean) / std) + b1, 0)
+        return float(w3 @ np.maximum(W2 @ h1 + b2, 0) + b3)
+
+    f0, f1 = features(a, com, 0), features(a, com, 1)
+    pairs = []
+    for i in range(len(idx)):
+        l0, l1 = logit(f0[i].astype(np.float64)), logit(f1[i].astype(np.float64))
+        score = 0.5 / (1 + np.exp(-l0)) + 0.5 / (1 + np.exp(-l1))
+        pairs.append({"record": a[i].tolist(), "com": com[i].tolist(), "features_ab": f0[i].tolist(), "features_ba": f1[i].tolist(),
+                      "logit_ab": l0, "logit_ba": l1, "score": float(score)})
+    with open(path, "w") as f:
+        json.dump({"what": "tools/train/ranker.py --fixture: numpy features and scores of dumped val pairs", "depth": DEPTH,
+                   "hidden": hidden, "weights": flat.tolist(), "pairs": pairs}, f)
+
+
 def write_safetensors(path, tensors, meta):
     header = {"__metadata__": meta}
     blobs, off = [], 0
@@ -188,6 +219,9 @@ def main():
     ap_.add_argument("--batch", type=int, default=1024)
     ap_.add_argument("--neg-keep", type=float, default=0.3, help="share of negative pairs kept per epoch (all positives)")
     ap_.add_argument("--target", choices=["fc", "fc_free"], default="fc")
+    ap_.add_argument("--weighting", choices=["view", "class"], default="view",
+                     help="view: each view's positives and negatives weigh 1 each in total (ranking within a scene); class: balance the classes over all pairs")
+    ap_.add_argument("--fixture", help="also write this JSON: a few val pairs with their numpy features and scores under the kept weights (tests/engine's independent check of the Rust twin)")
     ap_.add_argument("--seed", type=int, default=0)
     args = ap_.parse_args()
     if not 1 <= args.hidden <= 64:
@@ -205,9 +239,15 @@ def main():
     std = X.std(0) + 1e-3
     Xn = (X - mean) / std
     pos, neg = np.nonzero(Y > 0)[0], np.nonzero(Y == 0)[0]
+    V = np.concatenate([trv, trv])
+    npos = np.bincount(V, weights=Y, minlength=len(trh))
+    nneg = np.bincount(V, minlength=len(trh)) - npos
+    # per-view weights (used with --weighting view): a view's positives sum to 1, its negatives to 1
+    wview = np.where(Y > 0, 1.0 / np.maximum(npos[V], 1), 1.0 / np.maximum(nneg[V] * args.neg_keep, 1)).astype(np.float32)
+    wview *= len(wview) / wview.sum()
     report = {
         "train_views": len(trh), "train_pairs": int(len(tr)), "train_pos_rate": float(ytr.mean()),
-        "val_views": len(vah), "val_pairs": int(len(va)), "target": args.target, "hidden": args.hidden,
+        "val_views": len(vah), "val_pairs": int(len(va)), "target": args.target, "hidden": args.hidden, "weighting": args.weighting, "lr": args.lr, "neg_keep": args.neg_keep,
         "val_physics": {"p100_fc": p_at(va[:, 28], yva, vav), "p100_fc_free": p_at(va[:, 28], yvf, vav), "ap_fc": ap(va[:, 28], yva, vav)},
         "val_best_possible_p100_fc": p_at(yva + 1e-6 * va[:, 28], yva, vav),
         "epochs": [],
@@ -223,7 +263,7 @@ def main():
         losses = []
         for i in range(0, len(idx), args.batch):
             j = idx[i : i + args.batch]
-            w = np.where(Y[j] > 0, wpos, 1.0).astype(np.float32)
+            w = wview[j] if args.weighting == "view" else np.where(Y[j] > 0, wpos, 1.0).astype(np.float32)
             losses.append(mlp.step(Xn[j], Y[j], w, args.lr))
         s = score_pairs(mlp, va, vac, mean, std)
         e = {"epoch": ep, "loss": float(np.mean(losses)), "p100_fc": p_at(s, yva, vav), "p100_fc_free": p_at(s, yvf, vav), "ap_fc": ap(s, yva, vav)}
@@ -233,6 +273,8 @@ def main():
             best, best_ep, flat = e["p100_fc"], ep, mlp.flat(mean, std)
         elif ep - best_ep >= args.patience:
             break
+    if args.fixture:
+        write_fixture(args.fixture, flat, args.hidden, va, vac, rng)
     report["kept_epoch"] = best_ep
     report["seconds"] = time.time() - t0
     meta = {"hidden": str(args.hidden), "features": str(D), "kept_epoch": str(best_ep), "val_p100_fc": f"{best:.4f}"}
