@@ -174,16 +174,23 @@ fn physics_scores<B: Backend>(
     };
     let score = b.alloc(np)?;
     b.pipe(PipeOp::PairPhysics { p, pairs, contacts: &contacts, coms: &coms, critic, score: &score })?;
-    if o.pairing != Pairing::Learned {
-        return Ok(score);
+    match o.pairing {
+        Pairing::Learned => learned_scores(net, cand, pairs, &score, &coms, np),
+        _ => Ok(score),
     }
+}
+
+/// `pairing = learned`: the ranker's MLP on every pair's geometry about the
+/// first centre of mass in `coms` and its physics score `phys [P]`.
+fn learned_scores<B: Backend>(net: &Net<B>, cand: &B::T, pairs: &B::T, phys: &B::T, coms: &B::T, np: usize) -> Result<B::T> {
     let Some((weights, hidden)) = net.ranker() else {
         return Err(Error::Input(
             "pairing = learned needs the ranker's weights: ranker.safetensors in the model directory (tools/train/ranker.py)".into(),
         ));
     };
+    let g = &net.cfg.gripper;
     let p = PairRankParams { pairs: np as u32, hidden: hidden as u32, depth: g.depth, max_width: g.max_width };
-    let ranked = b.alloc(np)?;
-    b.pipe(PipeOp::PairRank { p, pairs, rec: cand, phys: &score, coms: &coms, weights, score: &ranked })?;
+    let ranked = net.backend.alloc(np)?;
+    net.backend.pipe(PipeOp::PairRank { p, pairs, rec: cand, phys, coms, weights, score: &ranked })?;
     Ok(ranked)
 }
