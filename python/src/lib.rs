@@ -31,6 +31,7 @@ create_exception!(
 /// The shipped model and demo scene, embedded so they work from any install.
 const DEFAULT_CONFIG: &str = include_str!("../../weights/default/config.json");
 const DEFAULT_WEIGHTS: &[u8] = include_bytes!("../../weights/default/model.safetensors");
+const DEFAULT_RANKER: &[u8] = include_bytes!("../../weights/default/ranker.safetensors");
 const DEMO_DEPTH: &[u8] = include_bytes!("../../weights/demo/depth.png");
 const DEMO_MASK: &[u8] = include_bytes!("../../weights/demo/mask.png");
 const DEMO_CAMERA: &str = include_str!("../../weights/demo/camera.json");
@@ -55,7 +56,8 @@ fn device_choice(device: &str) -> PyResult<DeviceChoice> {
 fn default_engine(device: DeviceChoice) -> engine::Result<engine::Engine> {
     let cfg: Config = serde_json::from_str(DEFAULT_CONFIG)
         .map_err(|e| engine::ModelError::Config { path: "<embedded weights/default/config.json>".into(), reason: e.to_string() })?;
-    let w = Weights::from_bytes(&cfg, DEFAULT_WEIGHTS, "<embedded weights/default/model.safetensors>")?;
+    let mut w = Weights::from_bytes(&cfg, DEFAULT_WEIGHTS, "<embedded weights/default/model.safetensors>")?;
+    w.ranker_from_bytes(DEFAULT_RANKER, "<embedded weights/default/ranker.safetensors>")?;
     engine::Engine::from_parts(cfg, &w, device)
 }
 

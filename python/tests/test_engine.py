@@ -54,7 +54,7 @@ def same_pairs(a, b):
 def test_demo_pairs_equal_the_cli(engine, tmp_path):
     py = json.loads(engine.grasp(pbg.demo_cloud(), **FAST).to_json())
     same_pairs(py, cli(tmp_path, "--demo", "--refine", "none"))
-    assert py["pairing"] == "physics" and py["com"] is not None, "the shipped config ranks pairs by physics"
+    assert py["pairing"] == "learned" and py["com"] is not None, "the shipped config ranks pairs by the learned ranker"
     crit = json.loads(engine.grasp(pbg.demo_cloud(), pairing="critic", **FAST).to_json())
     same_pairs(crit, cli(tmp_path, "--demo", "--refine", "none", "--pairing", "critic"))
     assert crit["pairs"] != py["pairs"]

@@ -171,7 +171,12 @@ impl Weights {
     pub fn load_ranker(&mut self, path: &Path) -> Result<(), ModelError> {
         let p = path.display().to_string();
         let bytes = std::fs::read(path).map_err(|source| ModelError::Io { path: p.clone(), source })?;
-        let st = SafeTensors::deserialize(&bytes).map_err(|e| ModelError::Format { path: p.clone(), reason: e.to_string() })?;
+        self.ranker_from_bytes(&bytes, &p)
+    }
+
+    /// As [`Weights::load_ranker`] from the file's bytes (`path` only names it in errors).
+    pub fn ranker_from_bytes(&mut self, bytes: &[u8], path: &str) -> Result<(), ModelError> {
+        let st = SafeTensors::deserialize(bytes).map_err(|e| ModelError::Format { path: path.into(), reason: e.to_string() })?;
         let name = RANKER.to_string();
         let view =
             st.tensor(RANKER).map_err(|_| ModelError::Missing { name: name.clone(), expected: vec![PairRankParams::weights_len(32)] })?;
