@@ -6,7 +6,7 @@
 //! `pairing = learned` ranks the candidate pairs by a small MLP on each pair's
 //! geometry, expressed relative to the estimated centre of mass in a frame that
 //! turns with the pair about gravity, and on its physics score (the
-//! `pair_physics` output). It is trained (`partialbigrasp-train ranker`) on
+//! `pair_physics` output). It is trained (`tools/train/ranker.py`) on
 //! pairs of the engine's own *predicted* candidates, labelled by DG16M's force
 //! test on the true object (`partialbigrasp-eval ceiling --dump`).
 use super::{f, groups_1d, Bindings, Contract, Work};
@@ -19,35 +19,6 @@ use crate::shaders::Shader;
 /// from A to B, z = up, y = z × x; the centre of mass has the pair midpoint's
 /// height (the force test does not depend on it).
 pub const FEATURES: usize = 25;
-
-/// Names of the [`FEATURES`] inputs, in order (for docs and the trainer's logs).
-pub const FEATURE_NAMES: [&str; FEATURES] = [
-    "cA-com.x",
-    "cA-com.y",
-    "cA-com.z",
-    "cB-com.x",
-    "cB-com.y",
-    "cB-com.z",
-    "bA.x",
-    "bA.y",
-    "bA.z",
-    "bB.x",
-    "bB.y",
-    "bB.z",
-    "aA.x",
-    "aA.y",
-    "aA.z",
-    "aB.x",
-    "aB.y",
-    "aB.z",
-    "wA",
-    "wB",
-    "gA",
-    "gB",
-    "s",
-    "ln(s+1e-3)",
-    "|cB-cA|",
-];
 
 /// Params of `shaders/pair_rank.wgsl`.
 #[repr(C)]

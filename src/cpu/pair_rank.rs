@@ -1,6 +1,7 @@
 //! CPU reference of `shaders/pair_rank.wgsl`: the learned pair ranker's
-//! features ([`features`], also what the trainer feeds its burn twin) and its
-//! MLP, averaged over both orders of the pair.
+//! features ([`features`]; `tools/train/ranker.py` computes them independently
+//! in numpy, and a fixture test compares the two) and its MLP, averaged over
+//! both orders of the pair.
 pub use crate::contract::pair_rank::{PairRankParams, FEATURES, MAX_HIDDEN};
 
 type V = [f32; 3];
