@@ -12,7 +12,7 @@
 #
 # Environment (all optional):
 #   BUDGET_S   wall-clock seconds for the whole script (default 480); training
-#              is stopped (SIGINT, after its last checkpoint) 20 s before it
+#              is stopped by SIGINT 20 s before it (it checkpoints the step it is in)
 #   OUT        where the run goes (default $OUT of the device tool, else /tmp/pbg-out)
 #   BIN        directory of the two binaries (default dist, then target/release)
 #   DATA       dataset directory (generated there if missing)

@@ -24,13 +24,16 @@ import time
 import numpy as np
 
 DEPTH = 0.13  # gripper depth (SPEC §5); the dump stores poses
-RECORD = 33  # floats per dumped pair (tools/eval/src/main.rs DUMP_FLOATS)
+RECORD = 33  # floats per dumped pair read here; dumps name theirs ("floats", tools/eval/src/main.rs DUMP_FLOATS; 33 before the cloud counts)
 D = 25
 
 
 def load(path):
-    a = np.fromfile(path, dtype="<f4").reshape(-1, RECORD)
     heads = [json.loads(l) for l in open(path + ".jsonl")]
+    floats = {h.get("floats", 33) for h in heads}
+    if len(floats) != 1 or min(floats) < RECORD:
+        sys.exit(f"{path}: header lines name {sorted(floats)} floats per pair; one count of at least {RECORD} is needed")
+    a = np.fromfile(path, dtype="<f4").reshape(-1, floats.pop())[:, :RECORD]
     n = sum(h["pairs"] for h in heads)
     if n > len(a):
         sys.exit(f"{path}: header lines name {n} pairs, the file holds {len(a)}")

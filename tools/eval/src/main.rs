@@ -539,8 +539,11 @@ fn main() -> Result<()> {
 
 /// Floats per pair in `ceiling --dump`: pose A (R row-major 9, t 3), pose B
 /// (12), widths (2), graspabilities (2), the ranking's score, FC, FC ∧
-/// collision-free (0/1), candidate indices (2).
-const DUMP_FLOATS: usize = 33;
+/// collision-free (0/1), candidate indices (2), then the observed points
+/// inside grasp A's body and between its fingers, the same for B
+/// (`cloud_hits`, at the candidate poses). Each header line names the count
+/// (`floats`); dumps before the cloud counts had 33.
+const DUMP_FLOATS: usize = 37;
 
 /// Append one view's pairs to `path` and its header line to `path.jsonl`.
 fn dump_pairs(
@@ -562,13 +565,14 @@ fn dump_pairs(
         }
         rec.extend([p.a.width, p.b.width, p.a.graspability, p.b.graspability, p.score]);
         rec.extend([l.0 as u8 as f32, l.1 as u8 as f32, p.a.contact_index as f32, p.b.contact_index as f32]);
+        rec.extend([p.a.cloud_hits, p.a.cloud_between, p.b.cloud_hits, p.b.cloud_between].map(|c| c as f32));
         debug_assert_eq!(rec.len(), DUMP_FLOATS);
         buf.extend(rec.iter().flat_map(|x| x.to_le_bytes()));
     }
     std::fs::OpenOptions::new().create(true).append(true).open(path)?.write_all(&buf)?;
     let com = r.com.as_ref().map(|c| (c.xy, c.fallback));
     let head = serde_json::json!({
-        "object": obj.id, "category": obj.category, "view": view, "pairs": r.pairs.len(),
+        "object": obj.id, "category": obj.category, "view": view, "pairs": r.pairs.len(), "floats": DUMP_FLOATS,
         "com": com.map(|c| c.0), "com_fallback": com.map(|c| c.1), "true_com": obj.com.to_array(),
     });
     let mut side = path.as_os_str().to_owned();

@@ -2,6 +2,7 @@
 //! write the parity fixture. Thin CLI over the library.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -10,7 +11,7 @@ use clap::{Parser, Subcommand};
 use partialbigrasp::model::config::Config;
 use partialbigrasp_train::data::{Dataset, LoadParams};
 use partialbigrasp_train::metrics::evaluate;
-use partialbigrasp_train::train::{run, train_critic_epochs, write_ckpt, State, TrainConfig};
+use partialbigrasp_train::train::{run, train_critic_epochs, write_ckpt, Interrupted, State, TrainConfig};
 use partialbigrasp_train::weights_io::{init_model, load_dir, save_dir};
 use serde_json::json;
 
@@ -257,9 +258,31 @@ fn main() -> Result<()> {
             }
             cfg.validate().map_err(anyhow::Error::msg)?;
             let dev = base_device(&backend)?;
-            train(&data, &out, &cfg, &tc, resume, init.as_deref(), from_stage, to_stage, max_objects, eval_views, &dev)
+            on_stop_signal()?;
+            match train(&data, &out, &cfg, &tc, resume, init.as_deref(), from_stage, to_stage, max_objects, eval_views, &dev) {
+                Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
+                    eprintln!("{e}: {}", out.display());
+                    std::process::exit(130)
+                }
+                r => r,
+            }
         }
     }
+}
+
+/// Set by SIGINT / SIGTERM: the training loops checkpoint at the end of the
+/// step in progress and stop (a second signal exits at once).
+static STOP: AtomicBool = AtomicBool::new(false);
+
+fn on_stop_signal() -> Result<()> {
+    ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            eprintln!("second stop signal: exiting without a checkpoint");
+            std::process::exit(130);
+        }
+        eprintln!("stop requested: checkpointing at the end of this step (signal again to quit at once)");
+    })
+    .context("installing the SIGINT / SIGTERM handler")
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -315,7 +338,7 @@ fn train(
     for stage in st.stage..=to_stage.min(3) {
         if stage == 2 && tc.critic_epochs > 0 {
             std::fs::create_dir_all(out.join("logs"))?;
-            let (m, secs, loss) = train_critic_epochs(model, cfg, tc, &canon, &train_ds, &val_ds, &out.join("logs"), &dev)?;
+            let (m, secs, loss) = train_critic_epochs(model, cfg, tc, &canon, &train_ds, &val_ds, &out.join("logs"), &dev, &STOP)?;
             model = m;
             st.seconds[1] = secs;
             st.final_loss[1] = loss;
@@ -323,7 +346,7 @@ fn train(
             st.step = 0;
             write_ckpt(out, cfg, &model, &st)?;
         } else {
-            let (m, s) = run(out, cfg, tc, &canon, &train_ds, model, st, Some(stage), &dev)?;
+            let (m, s) = run(out, cfg, tc, &canon, &train_ds, model, st, Some(stage), &dev, &STOP)?;
             model = m;
             st = s;
         }

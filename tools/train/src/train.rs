@@ -13,6 +13,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -715,7 +716,8 @@ pub fn bce_logits_weighted(x: Tensor<1>, y: &[f32], w: &[f32]) -> Tensor<1> {
 /// cache; after each epoch the per-view critic AP on `val` decides which
 /// critic is kept and when to stop. Writes `logs/stage2.csv` (per step) and
 /// `logs/stage2_epochs.csv`; returns the best model, wall seconds and the
-/// final running loss.
+/// final running loss. When `stop` becomes true it returns [`Interrupted`]
+/// before the next step (the epochs are not checkpointed).
 #[allow(clippy::too_many_arguments)]
 pub fn train_critic_epochs(
     mut model: Model,
@@ -726,6 +728,7 @@ pub fn train_critic_epochs(
     val: &Dataset,
     logs: &Path,
     dev: &Device,
+    stop: &AtomicBool,
 ) -> Result<(Model, f64, f32)> {
     let t0 = Instant::now();
     let frozen = model.global.valid();
@@ -760,6 +763,9 @@ pub fn train_critic_epochs(
         Rng::new(tc.seed, 2 << 32 | epoch as u64).shuffle(&mut items);
         let mut rng = Rng::new(tc.seed, 3 << 32 | epoch as u64);
         for chunk in items.chunks(tc.critic_batch.max(1)) {
+            if stop.load(Ordering::SeqCst) {
+                return Err(Interrupted { stage: 2, step: 0 }.into());
+            }
             let mut uniq: Vec<usize> = chunk.iter().map(|x| x.0).collect();
             uniq.sort_unstable();
             uniq.dedup();
@@ -810,6 +816,26 @@ pub fn train_critic_epochs(
     Ok((best.1, t0.elapsed().as_secs_f64(), run_loss.unwrap_or(0.0)))
 }
 
+/// A stop was requested (SIGINT / SIGTERM): the run wrote its checkpoint at
+/// the end of the step it was in and returned this error. `--resume` goes on
+/// from `step` of `stage` (stage 2 by epochs restarts its epochs; the stage-1
+/// checkpoint before it is kept).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Interrupted {
+    /// Stage the run was in.
+    pub stage: usize,
+    /// Steps of that stage done and checkpointed.
+    pub step: usize,
+}
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "stopped on request in stage {} after step {} (checkpointed; --resume goes on from there)", self.stage, self.step)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
 /// Writes `dir/checkpoint` (model + `state.json`).
 pub fn write_ckpt(dir: &Path, cfg: &Config, model: &Model, st: &State) -> Result<()> {
     let ck = dir.join("checkpoint");
@@ -819,6 +845,8 @@ pub fn write_ckpt(dir: &Path, cfg: &Config, model: &Model, st: &State) -> Result
 }
 
 /// Runs the stages from `state` on: trains `model` in place, logs, checkpoints.
+/// When `stop` becomes true, the step in progress finishes, the checkpoint is
+/// written and the run returns [`Interrupted`].
 #[allow(clippy::too_many_arguments)]
 pub fn run(
     out: &Path,
@@ -830,6 +858,7 @@ pub fn run(
     mut st: State,
     only: Option<usize>,
     dev: &Device,
+    stop: &AtomicBool,
 ) -> Result<(Model, State)> {
     let logs = out.join("logs");
     std::fs::create_dir_all(&logs)?;
@@ -893,6 +922,11 @@ pub fn run(
             st.step = step + 1;
             st.seconds[stage - 1] = base + t0.elapsed().as_secs_f64();
             st.final_loss[stage - 1] = run_loss.unwrap_or(0.0); // JSON has no NaN: resume must read it back
+            if stop.load(Ordering::SeqCst) {
+                drop(csv);
+                write_ckpt(out, cfg, &model, &st)?;
+                return Err(Interrupted { stage, step: st.step }.into());
+            }
             if (step + 1) % tc.ckpt_every == 0 {
                 write_ckpt(out, cfg, &model, &st)?;
             }
@@ -1060,4 +1094,46 @@ mod tests {
         let scale = b.iter().map(|x| x.abs()).fold(0.0f32, f32::max);
         assert!(scale > 0.0 && err <= 1e-5 * scale, "max |cache − encode| = {err} (scale {scale})");
     }
+
+    /// Stage 1 on two synthetic views of one object with one grasp.
+    fn tiny_dataset(cfg: &Config) -> Dataset {
+        let g = Pose { r: glam::Mat3::IDENTITY, t: Vec3::new(0.0, 0.0, 0.3) };
+        let object = crate::data::Object {
+            id: "tiny".into(),
+            grasps: vec![g],
+            contacts: vec![[Vec3::new(-0.02, 0.0, 0.43), Vec3::new(0.02, 0.0, 0.43)]],
+            pairs: Vec::new(),
+            pair_fc: Vec::new(),
+        };
+        Dataset { root: PathBuf::new(), objects: vec![object], views: vec![view(cfg, 7), view(cfg, 8)] }
+    }
+
+    #[test]
+    fn a_stop_request_checkpoints_the_step_it_ends_and_resume_goes_on_from_it() {
+        let cfg = fixture_config();
+        let dev = Device::flex().autodiff();
+        let ds = tiny_dataset(&cfg);
+        let tc = TrainConfig { steps: [6, 0, 0], batch: 1, ckpt_every: 1000, ..TrainConfig::small() };
+        let out = std::env::temp_dir().join(format!("pbg-stop-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let (model, canon) = init_model(&cfg, 4, &dev);
+        let st = State { stage: 1, step: 0, seconds: [0.0; 3], final_loss: [0.0; 3] };
+        // a stop already requested: the first step runs, is checkpointed, and the run ends
+        let stop = AtomicBool::new(true);
+        let err = run(&out, &cfg, &tc, &canon, &ds, model, st, Some(1), &dev, &stop).err().expect("the run must stop");
+        assert_eq!(err.downcast_ref::<Interrupted>(), Some(&Interrupted { stage: 1, step: 1 }), "{err}");
+        let saved: State = serde_json::from_str(&std::fs::read_to_string(out.join("checkpoint/state.json")).unwrap()).unwrap();
+        assert_eq!((saved.stage, saved.step), (1, 1), "the checkpoint holds the step reached, not the last periodic one");
+        let rows = std::fs::read_to_string(out.join("logs/stage1.csv")).unwrap().lines().count();
+        assert_eq!(rows, 2, "header + one step logged");
+        // resume from the checkpoint: the remaining five steps, appended to the same log
+        let (_, m2, c2) = crate::weights_io::load_dir(&out.join("checkpoint"), &dev).unwrap();
+        let stop = AtomicBool::new(false);
+        let (_, done) = run(&out, &cfg, &tc, &c2, &ds, m2, saved, Some(1), &dev, &stop).unwrap();
+        assert_eq!((done.stage, done.step), (2, 0), "stage 1 completed");
+        let rows = std::fs::read_to_string(out.join("logs/stage1.csv")).unwrap().lines().count();
+        assert_eq!(rows, 7, "header + six steps, none repeated");
+        let _ = std::fs::remove_dir_all(&out);
+    }
+
 }
