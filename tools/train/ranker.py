@@ -225,6 +225,8 @@ def main():
     ap_.add_argument("--weighting", choices=["view", "class"], default="view",
                      help="view: each view's positives and negatives weigh 1 each in total (ranking within a scene); class: balance the classes over all pairs")
     ap_.add_argument("--fixture", help="also write this JSON: a few val pairs with their numpy features and scores under the kept weights (tests/engine's independent check of the Rust twin)")
+    ap_.add_argument("--select", choices=["p100", "ap"], default="p100",
+                     help="the val metric that keeps an epoch and stops training: top-100 FC share or per-view AP (FC)")
     ap_.add_argument("--seed", type=int, default=0)
     args = ap_.parse_args()
     if not 1 <= args.hidden <= 64:
@@ -272,19 +274,22 @@ def main():
         e = {"epoch": ep, "loss": float(np.mean(losses)), "p100_fc": p_at(s, yva, vav), "p100_fc_free": p_at(s, yvf, vav), "ap_fc": ap(s, yva, vav)}
         report["epochs"].append(e)
         print(json.dumps(e), f"({time.time() - t0:.0f} s)", flush=True)
-        if e["p100_fc"] > best:
-            best, best_ep, flat = e["p100_fc"], ep, mlp.flat(mean, std)
+        key = e["p100_fc"] if args.select == "p100" else e["ap_fc"]
+        if key > best:
+            best, best_ep, flat = key, ep, mlp.flat(mean, std)
         elif ep - best_ep >= args.patience:
             break
     if args.fixture:
         write_fixture(args.fixture, flat, args.hidden, va, vac, rng)
     report["kept_epoch"] = best_ep
     report["seconds"] = time.time() - t0
-    meta = {"hidden": str(args.hidden), "features": str(D), "kept_epoch": str(best_ep), "val_p100_fc": f"{best:.4f}"}
+    kept = report["epochs"][best_ep - 1]
+    report["select"] = args.select
+    meta = {"hidden": str(args.hidden), "features": str(D), "kept_epoch": str(best_ep), "val_p100_fc": f"{kept['p100_fc']:.4f}", "val_ap_fc": f"{kept['ap_fc']:.4f}"}
     write_safetensors(f"{args.out}/ranker.safetensors", {"ranker.weights": flat}, meta)
     with open(f"{args.out}/ranker.json", "w") as f:
         json.dump(report, f, indent=1)
-    print(f"kept epoch {best_ep}: val p@100 FC {best:.4f} (physics {report['val_physics']['p100_fc']:.4f}); wrote {args.out}/ranker.safetensors")
+    print(f"kept epoch {best_ep} by {args.select}: val p@100 FC {kept['p100_fc']:.4f}, AP {kept['ap_fc']:.4f} (physics {report['val_physics']['p100_fc']:.4f}); wrote {args.out}/ranker.safetensors")
 
 
 if __name__ == "__main__":
