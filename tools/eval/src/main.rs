@@ -152,6 +152,8 @@ enum Cmd {
         /// Also write every pair with its labels, for training a pair ranker:
         /// `FILE` gets [`DUMP_FLOATS`] little-endian f32 per pair, `FILE.jsonl`
         /// one line per view (object, category, view, pairs, centre-of-mass estimate).
+        /// Ranks by `pairing = physics` whatever the model ships: the score column is
+        /// the physics score the ranker reads.
         #[arg(long)]
         dump: Option<PathBuf>,
     },
@@ -539,7 +541,8 @@ fn main() -> Result<()> {
 
 /// Floats per pair in `ceiling --dump`: pose A (R row-major 9, t 3), pose B
 /// (12), widths (2), graspabilities (2), the ranking's score, FC, FC ∧
-/// collision-free (0/1), candidate indices (2), then the observed points
+/// collision-free (0/1), candidate indices (2) — the score is always the
+/// physics score (`--dump` ranks by `pairing = physics`) — then the observed points
 /// inside grasp A's body and between its fingers, the same for B
 /// (`cloud_hits`, at the candidate poses). Each header line names the count
 /// (`floats`); dumps before the cloud counts had 33.
@@ -599,6 +602,11 @@ fn ceiling(
     let (engine, opts) = load_engine(Method::Model, model, device, RefineArg::None)?;
     let (Some(engine), Some(o)) = (engine, opts) else { bail!("the ceiling needs a model") };
     let mut o = apply_overrides(o, set)?;
+    if dump.is_some() && o.pairing != partialbigrasp::model::config::Pairing::Physics {
+        // the dump's score column is the ranker's input: the physics score, whatever the model ships
+        eprintln!("--dump: ranking by pairing = physics (the ranker reads the physics score), not {:?}", o.pairing);
+        o.pairing = partialbigrasp::model::config::Pairing::Physics;
+    }
     let all = o.n_candidates * (o.n_candidates - 1) / 2;
     o.k_pairs = all;
     o.physics.k_pairs = all;
