@@ -1135,5 +1135,4 @@ mod tests {
         assert_eq!(rows, 7, "header + six steps, none repeated");
         let _ = std::fs::remove_dir_all(&out);
     }
-
 }
