@@ -178,14 +178,24 @@ impl Weights {
     pub fn ranker_from_bytes(&mut self, bytes: &[u8], path: &str) -> Result<(), ModelError> {
         let st = SafeTensors::deserialize(bytes).map_err(|e| ModelError::Format { path: path.into(), reason: e.to_string() })?;
         let name = RANKER.to_string();
-        let view =
-            st.tensor(RANKER).map_err(|_| ModelError::Missing { name: name.clone(), expected: vec![PairRankParams::weights_len(32)] })?;
+        // any hidden width in 1..=MAX_HIDDEN is accepted, so the errors state the rule, not one length
+        let rule = || {
+            format!(
+                "{RANKER} (1-D, PairRankParams::weights_len(h) floats for a hidden width h in 1..={MAX_HIDDEN}: {} … {})",
+                PairRankParams::weights_len(1),
+                PairRankParams::weights_len(MAX_HIDDEN)
+            )
+        };
+        let view = st.tensor(RANKER).map_err(|_| ModelError::Missing { name: rule(), expected: vec![] })?;
         if view.dtype() != Dtype::F32 {
             return Err(ModelError::Dtype { name, found: format!("{:?}", view.dtype()) });
         }
         let shape = view.shape().to_vec();
         if shape.len() != 1 || ranker_hidden(shape[0]).is_none() {
-            return Err(ModelError::Shape { name, found: shape, expected: vec![PairRankParams::weights_len(32)] });
+            // the length of the hidden width nearest to what was found
+            let near = |h: &usize| PairRankParams::weights_len(*h).abs_diff(shape.iter().product());
+            let h = (1..=MAX_HIDDEN).min_by_key(near).unwrap_or(MAX_HIDDEN);
+            return Err(ModelError::Shape { name: rule(), found: shape, expected: vec![PairRankParams::weights_len(h)] });
         }
         let data: Vec<f32> = view.data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
         if data.iter().any(|x| !x.is_finite()) {

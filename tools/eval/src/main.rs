@@ -7,8 +7,8 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use glam::Mat4;
 use partialbigrasp::geometry::se3::from_row_major;
-use partialbigrasp::model::config::InferenceConfig;
 use partialbigrasp::model::config::Refine;
+use partialbigrasp::model::config::{InferenceConfig, Pairing};
 use partialbigrasp::{DeviceChoice, Engine};
 use partialbigrasp_data::force::ForceConfig;
 use partialbigrasp_eval::baseline::{baseline_pairs, BaselineConfig};
@@ -602,10 +602,10 @@ fn ceiling(
     let (engine, opts) = load_engine(Method::Model, model, device, RefineArg::None)?;
     let (Some(engine), Some(o)) = (engine, opts) else { bail!("the ceiling needs a model") };
     let mut o = apply_overrides(o, set)?;
-    if dump.is_some() && o.pairing != partialbigrasp::model::config::Pairing::Physics {
+    if dump.is_some() && o.pairing != Pairing::Physics {
         // the dump's score column is the ranker's input: the physics score, whatever the model ships
         eprintln!("--dump: ranking by pairing = physics (the ranker reads the physics score), not {:?}", o.pairing);
-        o.pairing = partialbigrasp::model::config::Pairing::Physics;
+        o.pairing = Pairing::Physics;
     }
     let all = o.n_candidates * (o.n_candidates - 1) / 2;
     o.k_pairs = all;
