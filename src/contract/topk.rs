@@ -15,9 +15,13 @@ pub struct TopKParams {
     pub k: u32,
     /// Index in `stats` for the count.
     pub slot: u32,
-    /// Padding.
-    pub _pad: u32,
+    /// First selection this launch makes (the launcher sets it; callers pass 0).
+    /// The CPU twin makes all k at once.
+    pub start: u32,
 }
+
+/// Selections per launch of `shaders/topk.wgsl` (its `CHUNK`).
+pub const CHUNK: u32 = 128;
 
 impl Contract for TopKParams {
     const SHADER: Shader = Shader::TopK;

@@ -1,7 +1,9 @@
 //! CPU reference of `shaders/topk.wgsl`.
 pub use crate::contract::topk::TopKParams;
 
-/// The k largest non-negative scores, descending, lowest index on ties.
+/// The k largest non-negative scores, descending, lowest index on ties: all k
+/// selections at once (the device splits them into launches of `CHUNK`; `p.start`
+/// is ignored here).
 pub fn forward(p: &TopKParams, scores: &[f32], sel: &mut [f32], stats: &mut [f32]) {
     let mut work = scores[..p.n as usize].to_vec();
     sel[..p.k as usize].fill(-1.0);

@@ -3,7 +3,11 @@ pub use crate::contract::topk::*;
 use crate::error::GpuError;
 use crate::gpu::{GpuTensor, Stream};
 
-/// Record one launch with `bufs` in binding order (`BINDINGS` of its contract).
+/// Record the selection with `bufs` in binding order (`BINDINGS` of its
+/// contract): ceil(k / [`CHUNK`]) launches, each going on from the last.
 pub fn record(s: &Stream, p: &TopKParams, bufs: &[&GpuTensor]) -> Result<(), GpuError> {
-    s.launch(p, bufs)
+    for start in (0..p.k.max(1)).step_by(CHUNK as usize) {
+        s.launch(&TopKParams { start, ..*p }, bufs)?;
+    }
+    Ok(())
 }

@@ -52,7 +52,7 @@ pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o:
         fscore: &fscore,
     })?;
     let (fsel, work) = (b.alloc(nout)?, b.alloc(kp)?);
-    let p = TopKParams { n: kp as u32, k: nout as u32, slot: stats::FINAL as u32, _pad: 0 };
+    let p = TopKParams { n: kp as u32, k: nout as u32, slot: stats::FINAL as u32, start: 0 };
     b.pipe(PipeOp::TopK { p, scores: &fscore, sel: &fsel, stats: st, work: &work })?;
     let fin = b.alloc(nout * pair::LEN)?;
     let p = GatherRowsParams { rows: nout as u32, width: pair::LEN as u32, ..Default::default() };

@@ -89,7 +89,7 @@ pub fn top_pairs<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o
     };
     let sel = b.alloc(kp)?;
     let work = b.alloc(np)?;
-    let p = TopKParams { n: np as u32, k: kp as u32, slot: stats::TOP_PAIRS as u32, _pad: 0 };
+    let p = TopKParams { n: np as u32, k: kp as u32, slot: stats::TOP_PAIRS as u32, start: 0 };
     b.pipe(PipeOp::TopK { p, scores: &score, sel: &sel, stats: st, work: &work })?;
     let (slots, uniq, map) = (b.alloc(3 * kp)?, b.alloc(k)?, b.alloc(k)?);
     let p = UniqueParams { k: kp as u32, kc: k as u32, ..Default::default() };

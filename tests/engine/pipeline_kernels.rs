@@ -239,10 +239,18 @@ fn topk_on<B: Side>(b: &B, p: TopKParams, scores: &[f32]) -> (Vec<f32>, Vec<f32>
 fn topk_matches_cpu() {
     let mut rng = SplitMix64::new(104);
     let g = gpu_backend();
-    // (n, k, slot, fraction invalid, quantize to sixteenths (many ties, 0.0 included))
-    for &(n, k, slot, bad, ties) in
-        &[(1001usize, 37usize, 2u32, 0.3f32, true), (203, 150, 5, 0.4, false), (37, 37, 2, 0.1, true), (1001, 301, 5, 0.5, false)]
-    {
+    // (n, k, slot, fraction invalid, quantize to sixteenths (many ties, 0.0 included));
+    // k over the kernel's CHUNK runs several launches: (203, 150) runs out of scores
+    // in the first, (1001, 700) in the fourth, and (19900, 1000) is the pipeline's
+    // size (200 candidates, physics.k_pairs) that one long launch got wrong on lavapipe
+    for &(n, k, slot, bad, ties) in &[
+        (1001usize, 37usize, 2u32, 0.3f32, true),
+        (203, 150, 5, 0.4, false),
+        (37, 37, 2, 0.1, true),
+        (1001, 301, 5, 0.5, false),
+        (1001, 700, 5, 0.5, false),
+        (19900, 1000, 5, 0.05, false),
+    ] {
         let scores: Vec<f32> = (0..n)
             .map(|_| {
                 let v = rng.next_f32();
@@ -255,7 +263,7 @@ fn topk_matches_cpu() {
                 }
             })
             .collect();
-        let p = TopKParams { n: n as u32, k: k as u32, slot, _pad: 0 };
+        let p = TopKParams { n: n as u32, k: k as u32, slot, start: 0 };
         let (want_sel, want_st) = topk_on(&CpuBackend, p, &scores);
         let what = format!("topk n {n} k {k}");
         let nonneg = scores.iter().filter(|&&s| s >= 0.0).count();
@@ -272,7 +280,7 @@ fn topk_matches_cpu() {
     }
     // k beyond the non-negative scores: the -1 tail is written too
     let scores: Vec<f32> = (0..203).map(|i| if i % 7 == 0 { rng.next_f32() } else { -1.0 }).collect();
-    let p = TopKParams { n: 203, k: 64, slot: 2, _pad: 0 };
+    let p = TopKParams { n: 203, k: 64, slot: 2, start: 0 };
     let (want_sel, want_st) = topk_on(&CpuBackend, p, &scores);
     assert_eq!(want_st[2], 29.0, "29 non-negative scores");
     assert!(want_sel[29..].iter().all(|&i| i == -1.0));

@@ -28,23 +28,38 @@ RECORD = 33  # floats per dumped pair read here; dumps name theirs ("floats", to
 D = 25
 
 
-def load(path):
+CLOUD = 37  # floats per pair once the dump carries both grasps' cloud counts (columns 33..36: A hits, A between, B hits, B between)
+
+
+def load(path, subset="all"):
+    """A dump's pairs (the first RECORD floats of each), its header lines, each pair's view index and centre estimate.
+
+    subset "cloud_ok" keeps only the pairs whose two grasps have no observed point
+    inside their gripper boxes: the pairs that the shipped `max_cloud_hits = 0`
+    check lets through, i.e. the ones the ranker actually orders in the pipeline.
+    """
     heads = [json.loads(l) for l in open(path + ".jsonl")]
     floats = {h.get("floats", 33) for h in heads}
     if len(floats) != 1 or min(floats) < RECORD:
         sys.exit(f"{path}: header lines name {sorted(floats)} floats per pair; one count of at least {RECORD} is needed")
-    a = np.fromfile(path, dtype="<f4").reshape(-1, floats.pop())[:, :RECORD]
+    width = floats.pop()
+    if subset == "cloud_ok" and width < CLOUD:
+        sys.exit(f"{path}: the cloud_ok subset needs the cloud counts ({CLOUD} floats per pair); this dump has {width}")
+    a = np.fromfile(path, dtype="<f4").reshape(-1, width)
     n = sum(h["pairs"] for h in heads)
     if n > len(a):
         sys.exit(f"{path}: header lines name {n} pairs, the file holds {len(a)}")
     a = a[:n]
     vid = np.repeat(np.arange(len(heads)), [h["pairs"] for h in heads])
     com = np.array([h["com"] if h["com"] is not None else [0.0, 0.0] for h in heads], dtype=np.float32)
-    return a, heads, vid, com[vid]
+    if subset == "cloud_ok":
+        keep = (a[:, 33] == 0) & (a[:, 35] == 0)
+        a, vid = a[keep], vid[keep]
+    return np.ascontiguousarray(a[:, :RECORD]), heads, vid, com[vid]
 
 
-def load_many(paths):
-    parts = [load(p) for p in paths.split(",")]
+def load_many(paths, subset="all"):
+    parts = [load(p, subset) for p in paths.split(",")]
     off = np.cumsum([0] + [len(p[1]) for p in parts])
     return (
         np.concatenate([p[0] for p in parts]),
@@ -225,16 +240,20 @@ def main():
     ap_.add_argument("--weighting", choices=["view", "class"], default="view",
                      help="view: each view's positives and negatives weigh 1 each in total (ranking within a scene); class: balance the classes over all pairs")
     ap_.add_argument("--fixture", help="also write this JSON: a few val pairs with their numpy features and scores under the kept weights (tests/engine's independent check of the Rust twin)")
-    ap_.add_argument("--select", choices=["p100", "ap"], default="p100",
-                     help="the val metric that keeps an epoch and stops training: top-100 FC share or per-view AP (FC)")
+    ap_.add_argument("--select", choices=["p100", "ap", "p100_free"], default="p100",
+                     help="the val metric that keeps an epoch and stops training: top-100 FC share, per-view AP (FC), or top-100 share of FC and collision-free pairs")
+    ap_.add_argument("--train-subset", choices=["all", "cloud_ok"], default="all",
+                     help="cloud_ok: train only on pairs whose grasps hit no observed point (what the shipped max_cloud_hits = 0 lets through); needs 37-float dumps")
+    ap_.add_argument("--val-subset", choices=["all", "cloud_ok"], default="all",
+                     help="the same for the val pairs that choose the epoch (cloud_ok: the pairs the ranker orders in the shipped pipeline)")
     ap_.add_argument("--seed", type=int, default=0)
     args = ap_.parse_args()
     if not 1 <= args.hidden <= 64:
         sys.exit("--hidden must be in 1..=64 (the shader's MAX_HIDDEN)")
     t0 = time.time()
     rng = np.random.default_rng(args.seed)
-    tr, trh, trv, trc = load_many(args.train)
-    va, vah, vav, vac = load(args.val)
+    tr, trh, trv, trc = load_many(args.train, args.train_subset)
+    va, vah, vav, vac = load(args.val, args.val_subset)
     col = 29 if args.target == "fc" else 30
     ytr = tr[:, col]
     yva, yvf = va[:, 29], va[:, 30]
@@ -252,9 +271,10 @@ def main():
     wview *= len(wview) / wview.sum()
     report = {
         "train_views": len(trh), "train_pairs": int(len(tr)), "train_pos_rate": float(ytr.mean()),
-        "val_views": len(vah), "val_pairs": int(len(va)), "target": args.target, "hidden": args.hidden, "weighting": args.weighting, "lr": args.lr, "neg_keep": args.neg_keep,
+        "val_views": len(vah), "val_pairs": int(len(va)), "train_subset": args.train_subset, "val_subset": args.val_subset, "target": args.target, "hidden": args.hidden, "weighting": args.weighting, "lr": args.lr, "neg_keep": args.neg_keep,
         "val_physics": {"p100_fc": p_at(va[:, 28], yva, vav), "p100_fc_free": p_at(va[:, 28], yvf, vav), "ap_fc": ap(va[:, 28], yva, vav)},
         "val_best_possible_p100_fc": p_at(yva + 1e-6 * va[:, 28], yva, vav),
+        "val_best_possible_p100_fc_free": p_at(yvf + 1e-6 * va[:, 28], yvf, vav),
         "epochs": [],
     }
     print(f"train {len(trh)} views / {len(tr)} pairs (FC {ytr.mean():.4f}); val {len(vah)} views; physics p@100 {report['val_physics']['p100_fc']:.4f}", flush=True)
@@ -274,7 +294,7 @@ def main():
         e = {"epoch": ep, "loss": float(np.mean(losses)), "p100_fc": p_at(s, yva, vav), "p100_fc_free": p_at(s, yvf, vav), "ap_fc": ap(s, yva, vav)}
         report["epochs"].append(e)
         print(json.dumps(e), f"({time.time() - t0:.0f} s)", flush=True)
-        key = e["p100_fc"] if args.select == "p100" else e["ap_fc"]
+        key = {"p100": e["p100_fc"], "ap": e["ap_fc"], "p100_free": e["p100_fc_free"]}[args.select]
         if key > best:
             best, best_ep, flat = key, ep, mlp.flat(mean, std)
         elif ep - best_ep >= args.patience:
