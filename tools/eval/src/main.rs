@@ -210,6 +210,11 @@ enum Cmd {
         /// Pairs the engine would output after validation.
         #[arg(long, default_value_t = 100)]
         n_out: usize,
+        /// Also re-apply the cloud check: keep a pair only if each gripper holds at most
+        /// this many observed points (from the counts the runs record; for runs made
+        /// with `--set max_cloud_hits=null`)
+        #[arg(long)]
+        max_cloud_hits: Option<usize>,
         /// Output JSON (the grid and the choice).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -513,12 +518,12 @@ fn main() -> Result<()> {
             print!("{md}");
             Ok(())
         }
-        Cmd::Sweep { runs, n_out, out } => {
+        Cmd::Sweep { runs, n_out, max_cloud_hits, out } => {
             let mut recs = Vec::new();
             for r in &runs {
                 recs.extend(read_records(r)?);
             }
-            let res = sweep::sweep(&recs, &sweep::default_grid(), n_out)?;
+            let res = sweep::sweep(&recs, &sweep::default_grid(), n_out, max_cloud_hits)?;
             print!("{}", sweep::markdown(&res));
             if let Some(o) = out {
                 std::fs::write(&o, serde_json::to_string_pretty(&res)?)?;

@@ -7,6 +7,11 @@
 //! (`PairRecord::occ`), so any threshold pair can be re-applied here exactly,
 //! without running the network again.
 //!
+//! The cloud check (`max_cloud_hits`) can be re-applied the same way from the
+//! counts each pair records (`PairRecord::cloud`): a run made with it off
+//! (`--set max_cloud_hits=null`) swept with `--max-cloud-hits N` keeps what a
+//! run with `max_cloud_hits = N` would have kept before its `n_out` cap.
+//!
 //! The choice: the thresholds that maximise **scene success** — the mean over
 //! views of the share of the view's kept pairs that are force-closed on the
 //! true object and collision-free (FC ∧ ¬PC), a view with no kept pair
@@ -52,6 +57,9 @@ pub struct SweepResult {
     pub views: usize,
     /// Method names of the runs.
     pub methods: Vec<String>,
+    /// The cloud check re-applied to every grid point (at most this many
+    /// observed points inside either gripper), if any.
+    pub max_cloud_hits: Option<usize>,
     /// Every grid point.
     pub grid: Vec<SweepRow>,
     /// Index into `grid` of the choice.
@@ -66,8 +74,9 @@ pub fn default_grid() -> Vec<(f32, f32)> {
 }
 
 /// Re-applies each threshold pair of `grid` to `recs` (pairs best first, each
-/// with `occ`) and keeps at most `n_out` pairs per view.
-pub fn sweep(recs: &[ViewRecord], grid: &[(f32, f32)], n_out: usize) -> Result<SweepResult> {
+/// with `occ`), and with `max_cloud_hits = Some(n)` the cloud check too (each
+/// pair with `cloud`), then keeps at most `n_out` pairs per view.
+pub fn sweep(recs: &[ViewRecord], grid: &[(f32, f32)], n_out: usize, max_cloud_hits: Option<usize>) -> Result<SweepResult> {
     if recs.is_empty() {
         bail!("no views to sweep");
     }
@@ -78,6 +87,14 @@ pub fn sweep(recs: &[ViewRecord], grid: &[(f32, f32)], n_out: usize) -> Result<S
         if r.pairs.iter().any(|p| p.occ.is_none()) {
             bail!(
                 "{} view {} ({}): pairs carry no occupancy values; sweep needs a model run made by this version of `run`",
+                r.object,
+                r.view,
+                r.method
+            );
+        }
+        if max_cloud_hits.is_some() && r.pairs.iter().any(|p| p.cloud.is_none()) {
+            bail!(
+                "{} view {} ({}): pairs carry no cloud counts; --max-cloud-hits needs a model run made by a version of `run` that records them",
                 r.object,
                 r.view,
                 r.method
@@ -99,7 +116,12 @@ pub fn sweep(recs: &[ViewRecord], grid: &[(f32, f32)], n_out: usize) -> Result<S
                     .iter()
                     .filter(|p| {
                         let o = p.occ.unwrap_or([f32::NAN; 4]);
-                        o[0] < max_outer && o[1] > min_inner && o[2] < max_outer && o[3] > min_inner
+                        let seen_ok = match (max_cloud_hits, p.cloud) {
+                            (Some(n), Some(c)) => c[0] <= n && c[2] <= n,
+                            (Some(_), None) => false,
+                            (None, _) => true,
+                        };
+                        seen_ok && o[0] < max_outer && o[1] > min_inner && o[2] < max_outer && o[3] > min_inner
                     })
                     .take(n_out)
                     .collect();
@@ -132,13 +154,14 @@ pub fn sweep(recs: &[ViewRecord], grid: &[(f32, f32)], n_out: usize) -> Result<S
     // strictness: lower max_outer and higher min_inner are stricter
     let key = |r: &SweepRow| (r.scene_success, r.fc_not_pc, -r.max_outer as f64, r.min_inner as f64);
     let best = (0..rows.len()).max_by(|&a, &b| key(&rows[a]).partial_cmp(&key(&rows[b])).unwrap_or(std::cmp::Ordering::Equal)).unwrap_or(0);
-    Ok(SweepResult { views: recs.len(), methods, grid: rows, best })
+    Ok(SweepResult { views: recs.len(), methods, max_cloud_hits, grid: rows, best })
 }
 
 /// The chosen row, the paper's thresholds and validation off, then the grid
 /// as a scene-success matrix.
 pub fn markdown(s: &SweepResult) -> String {
-    let mut m = format!("## Threshold sweep ({} views; {})\n\n", s.views, s.methods.join(", "));
+    let cloud = s.max_cloud_hits.map_or(String::new(), |n| format!("; cloud check re-applied: at most {n} observed points per gripper"));
+    let mut m = format!("## Threshold sweep ({} views; {}{cloud})\n\n", s.views, s.methods.join(", "));
     m += "| max outer < | max inner > | views with pairs | scene success % | top-pair success % | pairs | FC % | PC % | FC∧¬PC % | |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
     let b = &s.grid[s.best];
     let near = |r: &SweepRow, o: f32, i: f32| (r.max_outer - o).abs() < 1e-4 && (r.min_inner - i).abs() < 1e-4;

@@ -50,7 +50,7 @@ fn two_views() -> Vec<ViewRecord> {
 #[test]
 fn thresholds_are_reapplied_as_the_engine_does_and_the_choice_is_hand_counted() {
     let grid = [(0.2, 0.7), (0.35, 0.7), (0.6, 0.4), (1.01, -1.0)];
-    let s = sweep(&two_views(), &grid, 100).unwrap();
+    let s = sweep(&two_views(), &grid, 100, None).unwrap();
     let r: Vec<_> = s.grid.iter().map(|r| (r.views_with_pairs, r.scene_success, r.top_pair_success, r.pairs, r.fc)).collect();
     // paper thresholds: v1 keeps only its non-FC pair, v2 nothing
     assert_eq!(r[0], (1, 0.0, 0.0, 1, 0.0));
@@ -63,7 +63,7 @@ fn thresholds_are_reapplied_as_the_engine_does_and_the_choice_is_hand_counted() 
     assert_eq!(s.best, 2);
     assert_eq!(s.views, 2);
     // the n_out cap applies after the filter
-    let capped = sweep(&two_views(), &grid, 1).unwrap();
+    let capped = sweep(&two_views(), &grid, 1, None).unwrap();
     assert_eq!(capped.grid[2].pairs, 2);
     assert_eq!((capped.grid[2].scene_success, capped.grid[2].top_pair_success), (100.0, 100.0));
 }
@@ -71,12 +71,43 @@ fn thresholds_are_reapplied_as_the_engine_does_and_the_choice_is_hand_counted() 
 #[test]
 fn runs_without_occupancies_or_views_are_errors_and_the_grid_covers_the_paper_point() {
     let old = vec![view("v1", vec![pair(0.9, None, true, false)])];
-    let e = sweep(&old, &default_grid(), 100).unwrap_err().to_string();
+    let e = sweep(&old, &default_grid(), 100, None).unwrap_err().to_string();
     assert!(e.contains("v1") && e.contains("occupancy"), "{e}");
-    assert!(sweep(&[], &default_grid(), 100).is_err());
+    assert!(sweep(&[], &default_grid(), 100, None).is_err());
     let g = default_grid();
     assert!(g.iter().any(|&(o, i)| (o - 0.2).abs() < 1e-6 && (i - 0.7).abs() < 1e-6));
     assert!(g.contains(&(1.01, -1.0)));
+}
+
+#[test]
+fn the_cloud_check_is_reapplied_from_the_recorded_counts() {
+    // v1's good best pair has 2 observed points in grasp B's gripper; its second
+    // pair (not FC) has 1 in grasp A's; v2's good pair has none (B's count between
+    // the fingers, index 3, does not count).
+    let mut recs = two_views();
+    recs[0].pairs[0].cloud = Some([0, 0, 2, 5]);
+    recs[0].pairs[1].cloud = Some([1, 0, 0, 0]);
+    recs[1].pairs[0].cloud = Some([0, 3, 0, 9]);
+    let grid = [(1.01, -1.0)];
+    let r = |s: &partialbigrasp_eval::sweep::SweepResult| (s.grid[0].views_with_pairs, s.grid[0].pairs, s.grid[0].scene_success);
+    // no check: as before, 3 pairs, (0.5 + 1) / 2
+    assert_eq!(r(&sweep(&recs, &grid, 100, None).unwrap()), (2, 3, 75.0));
+    // at most 2 points: nothing removed
+    assert_eq!(r(&sweep(&recs, &grid, 100, Some(2)).unwrap()), (2, 3, 75.0));
+    // at most 1: v1 loses its good pair (B holds 2), keeps the non-FC one
+    assert_eq!(r(&sweep(&recs, &grid, 100, Some(1)).unwrap()), (2, 2, 50.0));
+    // at most 0: v1 keeps nothing, v2 its good pair: (0 + 1) / 2
+    let s0 = sweep(&recs, &grid, 100, Some(0)).unwrap();
+    assert_eq!(r(&s0), (1, 1, 50.0));
+    assert!(partialbigrasp_eval::sweep::markdown(&s0).contains("at most 0 observed points"));
+    // the check applies before the n_out cap: with one pair per view, v1's is its second
+    let s1 = sweep(&recs, &grid, 1, Some(1)).unwrap();
+    assert_eq!((s1.grid[0].pairs, s1.grid[0].fc), (2, 50.0));
+    // runs without counts are an error that names the view, only when the check is asked for
+    recs[1].pairs[0].cloud = None;
+    assert!(sweep(&recs, &grid, 100, None).is_ok());
+    let e = sweep(&recs, &grid, 100, Some(0)).unwrap_err().to_string();
+    assert!(e.contains("v2") && e.contains("cloud counts"), "{e}");
 }
 
 #[test]
