@@ -2,15 +2,13 @@
 // scores, in descending order (lowest index first on ties). sel [k] = indices
 // as f32 (-1 past the count); stats[slot] = count. work [n] scratch copy.
 //
-// One launch makes selections start .. min(start + CHUNK, k) (src/kernels/topk.rs
-// records ceil(k / CHUNK) launches): the launch with start 0 copies the scores
-// into work and fills sel with -1; a later one goes on from work and from the
-// count the previous launch left in stats[slot], and does nothing if that
-// launch ran out of non-negative scores. Lavapipe (Mesa 22.3) stopped one
+// One launch makes selections start .. min(start + TOPK_CHUNK, k) (layout.wgsl;
+// src/kernels/topk.rs records ceil(k / TOPK_CHUNK) launches): the launch with
+// start 0 copies the scores into work and fills sel with -1; a later one goes
+// on from work and from the count the previous launch left in stats[slot], and
+// does nothing if that launch ran out of non-negative scores. Lavapipe (Mesa 22.3) stopped one
 // long-running launch after ~735 of 1000 selections on 19,900 scores, so no
-// launch loops longer than CHUNK.
-
-const CHUNK: u32 = 128u;
+// launch loops longer than TOPK_CHUNK.
 
 struct Params {
     n: u32,
@@ -45,7 +43,7 @@ fn main(@builtin(local_invocation_index) lid: u32) {
         return;
     }
     var count = P.start;
-    for (var c = P.start; c < min(P.k, P.start + CHUNK); c = c + 1u) {
+    for (var c = P.start; c < min(P.k, P.start + TOPK_CHUNK); c = c + 1u) {
         var bv = -1.0;
         var bi = 0xffffffffu;
         for (var i = lid; i < P.n; i = i + 256u) {

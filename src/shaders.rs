@@ -76,7 +76,7 @@ registry! {
     Fps => "fps", [LAYOUT, ARGMAX], ["main"], c::fps::FpsParams::BINDINGS;
     GatherRows => "gather_rows", [], ["main"], c::gather_rows::GatherRowsParams::BINDINGS;
     PairScore => "pair_score", [LAYOUT], ["main"], c::pair_score::PairScoreParams::BINDINGS;
-    TopK => "topk", [ARGMAX], ["main"], c::topk::TopKParams::BINDINGS;
+    TopK => "topk", [LAYOUT, ARGMAX], ["main"], c::topk::TopKParams::BINDINGS;
     Unique => "unique", [LAYOUT], ["main"], c::unique::UniqueParams::BINDINGS;
     MppiSample => "mppi_sample", [LAYOUT, RNG, SE3], ["main"], c::mppi_sample::MppiSampleParams::BINDINGS;
     Crop => "crop", [RNG, SCAN], ["main"], c::crop::BINDINGS;

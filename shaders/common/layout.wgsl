@@ -24,3 +24,5 @@ const MODE_SAMPLE: u32 = 0u;
 const MODE_MEAN: u32 = 1u;
 const MODE_ZERO: u32 = 2u;
 const MODE_SAMPLE_THEN_ZERO: u32 = 3u;
+// Selections per launch of topk.wgsl.
+const TOPK_CHUNK: u32 = 128u;

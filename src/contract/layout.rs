@@ -62,6 +62,10 @@ pub mod sample_mode {
     pub const SAMPLE_THEN_ZERO: u32 = 3;
 }
 
+/// Selections per launch of `shaders/topk.wgsl` (`src/kernels/topk.rs` records
+/// ceil(k / TOPK_CHUNK) launches; one long launch went wrong on lavapipe).
+pub const TOPK_CHUNK: u32 = 128;
+
 /// Every constant above with its WGSL name, for the mirror test.
 pub const WGSL_MIRROR: &[(&str, usize)] = &[
     ("STAT_GRASPABLE", stats::GRASPABLE),
@@ -83,4 +87,5 @@ pub const WGSL_MIRROR: &[(&str, usize)] = &[
     ("MODE_MEAN", sample_mode::MEAN as usize),
     ("MODE_ZERO", sample_mode::ZERO as usize),
     ("MODE_SAMPLE_THEN_ZERO", sample_mode::SAMPLE_THEN_ZERO as usize),
+    ("TOPK_CHUNK", TOPK_CHUNK as usize),
 ];

@@ -20,9 +20,6 @@ pub struct TopKParams {
     pub start: u32,
 }
 
-/// Selections per launch of `shaders/topk.wgsl` (its `CHUNK`).
-pub const CHUNK: u32 = 128;
-
 impl Contract for TopKParams {
     const SHADER: Shader = Shader::TopK;
     const BINDINGS: Bindings = Bindings { read: &["scores"], write: &["sel", "stats", "work"] };

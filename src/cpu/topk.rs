@@ -2,7 +2,7 @@
 pub use crate::contract::topk::TopKParams;
 
 /// The k largest non-negative scores, descending, lowest index on ties: all k
-/// selections at once (the device splits them into launches of `CHUNK`; `p.start`
+/// selections at once (the device splits them into launches of `TOPK_CHUNK`; `p.start`
 /// is ignored here).
 pub fn forward(p: &TopKParams, scores: &[f32], sel: &mut [f32], stats: &mut [f32]) {
     let mut work = scores[..p.n as usize].to_vec();

@@ -240,7 +240,7 @@ fn topk_matches_cpu() {
     let mut rng = SplitMix64::new(104);
     let g = gpu_backend();
     // (n, k, slot, fraction invalid, quantize to sixteenths (many ties, 0.0 included));
-    // k over the kernel's CHUNK runs several launches: (203, 150) runs out of scores
+    // k over TOPK_CHUNK (128) runs several launches: (203, 150) runs out of scores
     // in the first, (1001, 700) in the fourth, and (19900, 1000) is the pipeline's
     // size (200 candidates, physics.k_pairs) that one long launch got wrong on lavapipe
     for &(n, k, slot, bad, ties) in &[
