@@ -23,7 +23,7 @@
 //! kept pairs, then to the stricter thresholds. Calibrate on the val split;
 //! report on test.
 
-use crate::run::ViewRecord;
+use crate::run::{PairRecord, ViewRecord};
 use anyhow::{bail, Result};
 use serde::Serialize;
 
@@ -105,23 +105,22 @@ pub fn sweep(recs: &[ViewRecord], grid: &[(f32, f32)], n_out: usize, max_cloud_h
     methods.sort();
     methods.dedup();
     let pct = |a: usize, b: usize| if b == 0 { 0.0 } else { 100.0 * a as f64 / b as f64 };
+    // the cloud check does not depend on the grid point: applied once per view
+    let seen_ok: Vec<Vec<&PairRecord>> = recs
+        .iter()
+        .map(|r| r.pairs.iter().filter(|p| max_cloud_hits.is_none_or(|n| p.cloud.is_some_and(|c| c[0] <= n && c[2] <= n))).collect())
+        .collect();
     let rows: Vec<SweepRow> = grid
         .iter()
         .map(|&(max_outer, min_inner)| {
             let (mut with, mut top_ok, mut pairs, mut fc, mut pc, mut good) = (0, 0, 0, 0, 0, 0);
             let mut share = 0.0;
-            for r in recs {
-                let kept: Vec<_> = r
-                    .pairs
+            for view in &seen_ok {
+                let kept: Vec<_> = view
                     .iter()
                     .filter(|p| {
                         let o = p.occ.unwrap_or([f32::NAN; 4]);
-                        let seen_ok = match (max_cloud_hits, p.cloud) {
-                            (Some(n), Some(c)) => c[0] <= n && c[2] <= n,
-                            (Some(_), None) => false,
-                            (None, _) => true,
-                        };
-                        seen_ok && o[0] < max_outer && o[1] > min_inner && o[2] < max_outer && o[3] > min_inner
+                        o[0] < max_outer && o[1] > min_inner && o[2] < max_outer && o[3] > min_inner
                     })
                     .take(n_out)
                     .collect();
