@@ -109,6 +109,45 @@ impl Pose {
     }
 }
 
+/// A stage-1 augmentation of the world: `p ↦ m·p + t` with `m` orthogonal, a
+/// yaw about gravity, optionally after a mirror (`det m = −1`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aug {
+    /// Linear part (orthogonal).
+    pub m: Mat3,
+    /// Translation.
+    pub t: Vec3,
+}
+
+impl Aug {
+    /// No augmentation.
+    pub const IDENTITY: Self = Self { m: Mat3::IDENTITY, t: Vec3::ZERO };
+    /// Mirror `x → −x` through `c` (when `mirror`), then a yaw by `angle`
+    /// about the vertical through `c`. Both keep gravity (−z), so occupancy,
+    /// graspability and the force-closure labels are unchanged: the mirror
+    /// image of a force-closed grasp set is force-closed (the wrench test is
+    /// invariant under a reflection that fixes gravity).
+    pub fn yaw_mirror_about(c: Vec3, angle: f32, mirror: bool) -> Self {
+        let f = if mirror { Mat3::from_diagonal(Vec3::new(-1.0, 1.0, 1.0)) } else { Mat3::IDENTITY };
+        let m = Mat3::from_rotation_z(angle) * f;
+        Self { m, t: c - m * c }
+    }
+    /// A point moved.
+    pub fn apply(&self, p: Vec3) -> Vec3 {
+        self.m * p + self.t
+    }
+    /// A parallel-jaw grasp moved. Under a mirror `m·R = [m b, m a, m(b×a)]` is
+    /// left-handed (`m b × m a = −m(b×a)`), so the baseline is reversed after
+    /// it: `R' = m·R·diag(−1, 1, 1)`, a rotation. The gripper is symmetric
+    /// under `b → −b`, so `R'` at the moved palm origin is the mirror image of
+    /// the gripper's body, fingers and closing region.
+    pub fn grasp(&self, g: &Pose) -> Pose {
+        let r = self.m * g.r;
+        let r = if self.m.determinant() < 0.0 { Mat3::from_cols(-r.x_axis, r.y_axis, r.z_axis) } else { r };
+        Pose { r, t: self.m * g.t + self.t }
+    }
+}
+
 /// The pose of SPEC §3.4 from raw head outputs: `b = norm(b^)`,
 /// `a = norm(a^ − (a^·b)b)`, `R = [b, a, b×a]`, `t = c − o·b − d·a`.
 pub fn pose_from_heads(c: Vec3, a_raw: Vec3, b_raw: Vec3, o: f32, depth: f32) -> Pose {

@@ -26,7 +26,7 @@ use partialbigrasp::model::config::Config;
 use serde::{Deserialize, Serialize};
 
 use crate::data::{Dataset, View};
-use crate::geom::{crop_points, Pose};
+use crate::geom::{crop_points, Aug, Pose};
 use burn::module::Module;
 
 use crate::model::{local_encode, pose_tensors, transform_points, Crop, Family, Model, Splat};
@@ -79,6 +79,12 @@ pub struct TrainConfig {
     /// occupancy and graspability move with the object, and the force test's
     /// gravity is along −z.
     pub yaw_aug: bool,
+    /// Stage 1: mirror each view `x → −x` through its centre with
+    /// probability ½ (before the yaw, if any), GT grasps with their baselines
+    /// reversed so they stay right-handed ([`Aug::grasp`]). Without
+    /// `yaw_aug` the mirror maps the triplanes' grid onto itself (an exact
+    /// symmetry of the axis-aligned planes), unlike a continuous yaw.
+    pub mirror_aug: bool,
     /// Stages 2–3 read the frozen global encoder's planes of every training
     /// view from a cache computed once per stage, instead of re-encoding the
     /// batch each step (same values: the encoder is frozen and unaugmented).
@@ -122,6 +128,7 @@ impl TrainConfig {
             warmup: 0.0,
             lr_min: 1.0,
             yaw_aug: false,
+            mirror_aug: false,
             cache_planes: false,
             critic_epochs: 0,
             critic_batch: 256,
@@ -279,15 +286,15 @@ impl PlaneCache {
     }
 }
 
-/// A copy of `v` (without its local crops) rotated by `yaw` about gravity
-/// through its centre, re-centred like the engine would (AABB midpoint of the
-/// rotated cloud), and the rigid transform that moves its GT grasps.
-pub fn yawed(v: &View, yaw: f32) -> (View, Pose) {
-    let t = Pose::yaw_about(v.center, yaw);
-    let cloud: Vec<Vec3> = v.cloud.iter().map(|p| t.apply(*p)).collect();
+/// A copy of `v` (without its local crops) moved by `aug` (a yaw about
+/// gravity through its centre, perhaps after a mirror), re-centred like the
+/// engine would (AABB midpoint of the moved cloud). Its GT grasps move by
+/// [`Aug::grasp`].
+pub fn augmented(v: &View, aug: &Aug) -> View {
+    let cloud: Vec<Vec3> = v.cloud.iter().map(|p| aug.apply(*p)).collect();
     let center = crate::geom::aabb_center(&cloud);
-    let occ_points = v.occ_points.iter().map(|p| t.apply(*p)).collect();
-    let out = View {
+    let occ_points = v.occ_points.iter().map(|p| aug.apply(*p)).collect();
+    View {
         object: v.object,
         cloud,
         center,
@@ -302,8 +309,13 @@ pub fn yawed(v: &View, yaw: f32) -> (View, Pose) {
         pairs_pos: v.pairs_pos.clone(),
         pairs_neg: v.pairs_neg.clone(),
         crops: Vec::new(),
-    };
-    (out, t)
+    }
+}
+
+/// [`augmented`] by a yaw about gravity through the view's centre, and the map.
+pub fn yawed(v: &View, yaw: f32) -> (View, Aug) {
+    let a = Aug::yaw_mirror_about(v.center, yaw, false);
+    (augmented(v, &a), a)
 }
 
 /// Stage-1 global occupancy query indices of a view (`TrainConfig::occ_mix`).
@@ -342,7 +354,7 @@ pub struct Stage1Loss {
 }
 
 /// Stage 1 loss on a batch; `aug[b]` moves view `b`'s GT grasps (the
-/// identity without augmentation, see [`yawed`]).
+/// identity without augmentation, see [`augmented`]).
 #[allow(clippy::too_many_arguments)]
 pub fn stage1_loss(
     model: &Model,
@@ -351,7 +363,7 @@ pub fn stage1_loss(
     canon: &Canon,
     ds: &Dataset,
     views: &[&View],
-    aug: &[Pose],
+    aug: &[Aug],
     rng: &mut Rng,
     dev: &Device,
 ) -> Stage1Loss {
@@ -430,7 +442,7 @@ pub fn stage1_loss(
                     .grasps
                     .iter()
                     .flat_map(|&g| {
-                        let p = aug[b].compose(&obj.grasps[g]);
+                        let p = aug[b].grasp(&obj.grasps[g]);
                         [p, p.jaw_flipped()]
                     })
                     .collect()
@@ -621,12 +633,22 @@ pub fn batch_loss(
     let views: Vec<&View> = vi.iter().map(|&i| &ds.views[i]).collect();
     match stage {
         1 => {
-            let (owned, aug): (Vec<View>, Vec<Pose>) = if tc.yaw_aug {
-                views.iter().map(|v| yawed(v, rng.range(0.0, std::f32::consts::TAU))).unzip()
+            let moved = tc.yaw_aug || tc.mirror_aug;
+            let (owned, aug): (Vec<View>, Vec<Aug>) = if moved {
+                views
+                    .iter()
+                    .map(|v| {
+                        // draws in this order, and none that a switched-off option would make
+                        let yaw = if tc.yaw_aug { rng.range(0.0, std::f32::consts::TAU) } else { 0.0 };
+                        let mirror = tc.mirror_aug && rng.below(2) == 1;
+                        let a = Aug::yaw_mirror_about(v.center, yaw, mirror);
+                        (augmented(v, &a), a)
+                    })
+                    .unzip()
             } else {
-                (Vec::new(), vec![Pose::IDENTITY; views.len()])
+                (Vec::new(), vec![Aug::IDENTITY; views.len()])
             };
-            let views: Vec<&View> = if tc.yaw_aug { owned.iter().collect() } else { views };
+            let views: Vec<&View> = if moved { owned.iter().collect() } else { views };
             let l = stage1_loss(model, cfg, tc, canon, ds, &views, &aug, &mut rng, dev);
             let p = l.parts;
             let v = scalar(&l.total);
@@ -1063,7 +1085,7 @@ mod tests {
         let v = view(&cfg, 2);
         let (y, t) = yawed(&v, 0.7);
         let g = Pose { r: glam::Mat3::from_rotation_x(0.3), t: Vec3::new(0.1, -0.2, 0.4) };
-        let moved = t.compose(&g);
+        let moved = t.grasp(&g);
         for p in [Vec3::ZERO, Vec3::X, Vec3::new(0.02, 0.05, -0.01)] {
             assert!((moved.apply(p) - t.apply(g.apply(p))).length() < 1e-6);
         }
@@ -1076,6 +1098,44 @@ mod tests {
         assert_eq!(y.occ_labels, v.occ_labels);
         assert_eq!(y.center, crate::geom::aabb_center(&y.cloud));
         assert!((moved.r.determinant() - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_mirrored_grasp_is_a_rotation_that_holds_the_mirrored_contacts() {
+        // a grasp closing on two contacts, with the contacts off the
+        // gripper's axes so that a wrong sign would show
+        let g = Pose { r: glam::Mat3::from_euler(glam::EulerRot::ZYX, 0.4, -0.9, 0.25), t: Vec3::new(0.12, -0.3, 0.45) };
+        let local = [Vec3::new(-0.031, 0.128, 0.004), Vec3::new(0.027, 0.131, -0.003)];
+        let contacts = local.map(|q| g.apply(q));
+        let c = Vec3::new(0.05, 0.02, 0.3);
+        for (yaw, mirror) in [(0.0, true), (1.1, true), (2.3, false), (0.0, false)] {
+            let a = Aug::yaw_mirror_about(c, yaw, mirror);
+            let h = a.grasp(&g);
+            assert!((h.r.determinant() - 1.0).abs() < 1e-5, "yaw {yaw} mirror {mirror}: det {}", h.r.determinant());
+            assert!((h.r.transpose() * h.r - glam::Mat3::IDENTITY).abs_diff_eq(glam::Mat3::ZERO, 1e-5));
+            // each moved contact sits where the grasp's frame puts it: the
+            // same depth and height, the jaw side swapped by a mirror
+            let flip = if mirror { Vec3::new(-1.0, 1.0, 1.0) } else { Vec3::ONE };
+            for (q, p) in local.iter().zip(contacts) {
+                let got = h.r.transpose() * (a.apply(p) - h.t);
+                assert!((got - *q * flip).length() < 1e-5, "yaw {yaw} mirror {mirror}: {got} vs {}", *q * flip);
+            }
+            // gravity stays down, the centre stays put
+            assert!((a.m * Vec3::Z - Vec3::Z).length() < 1e-6);
+            assert!((a.apply(c) - c).length() < 1e-6);
+            assert_eq!(a.m.determinant() < 0.0, mirror);
+        }
+        // a mirrored view: distances and labels kept, heights kept, x reflected through the centre
+        let cfg = fixture_config();
+        let v = view(&cfg, 4);
+        let a = Aug::yaw_mirror_about(v.center, 0.0, true);
+        let m = augmented(&v, &a);
+        for i in [0, 11, 57] {
+            assert!((m.cloud[i].x - (2.0 * v.center.x - v.cloud[i].x)).abs() < 1e-5);
+            assert_eq!((m.cloud[i].y, m.cloud[i].z), (v.cloud[i].y, v.cloud[i].z));
+        }
+        assert_eq!(m.occ_labels, v.occ_labels);
+        assert!((m.center - v.center).length() < 1e-5, "the AABB midpoint is mirror-symmetric");
     }
 
     #[test]
