@@ -92,17 +92,6 @@ impl Pose {
     pub fn jaw_flipped(&self) -> Self {
         Self { r: Mat3::from_cols(-self.r.x_axis, self.r.y_axis, -self.r.z_axis), t: self.t }
     }
-    /// `self ∘ g`: the pose `g` moved by this rigid transform.
-    pub fn compose(&self, g: &Pose) -> Self {
-        Self { r: self.r * g.r, t: self.r * g.t + self.t }
-    }
-    /// The identity.
-    pub const IDENTITY: Self = Self { r: Mat3::IDENTITY, t: Vec3::ZERO };
-    /// Rotation by `angle` about the vertical (world z, gravity) axis through `c`.
-    pub fn yaw_about(c: Vec3, angle: f32) -> Self {
-        let r = Mat3::from_rotation_z(angle);
-        Self { r, t: c - r * c }
-    }
     /// Crop centre `t + d_crop·a` (SPEC §1).
     pub fn crop_centre(&self, d_crop: f32) -> Vec3 {
         self.t + d_crop * self.r.y_axis

@@ -312,12 +312,6 @@ pub fn augmented(v: &View, aug: &Aug) -> View {
     }
 }
 
-/// [`augmented`] by a yaw about gravity through the view's centre, and the map.
-pub fn yawed(v: &View, yaw: f32) -> (View, Aug) {
-    let a = Aug::yaw_mirror_about(v.center, yaw, false);
-    (augmented(v, &a), a)
-}
-
 /// Stage-1 global occupancy query indices of a view (`TrainConfig::occ_mix`).
 /// The pools are indices, so they follow a yawed view's points.
 pub fn occ_queries(v: &View, tc: &TrainConfig, rng: &mut Rng) -> Vec<usize> {
@@ -1083,7 +1077,8 @@ mod tests {
     fn a_yawed_view_moves_cloud_queries_and_grasps_rigidly() {
         let cfg = fixture_config();
         let v = view(&cfg, 2);
-        let (y, t) = yawed(&v, 0.7);
+        let t = Aug::yaw_mirror_about(v.center, 0.7, false);
+        let y = augmented(&v, &t);
         let g = Pose { r: glam::Mat3::from_rotation_x(0.3), t: Vec3::new(0.1, -0.2, 0.4) };
         let moved = t.grasp(&g);
         for p in [Vec3::ZERO, Vec3::X, Vec3::new(0.02, 0.05, -0.01)] {
