@@ -55,5 +55,5 @@ pub fn rng_unit(h: u32) -> f32 {
 pub fn rng_normal(seed: u32, a: u32, b: u32, c: u32) -> f32 {
     let u1 = ((rng_u32(seed, a, b, 2 * c) >> 8) as f32 + 1.0) * (1.0 / 16_777_216.0);
     let u2 = rng_unit(rng_u32(seed, a, b, 2 * c + 1));
-    (-2.0 * u1.ln()).sqrt() * (6.283_185_3 * u2).cos()
+    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos() // 6.283185307 in WGSL: the same f32
 }
