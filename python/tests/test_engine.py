@@ -120,8 +120,9 @@ def test_cloud_check_keeps_grasps_without_seen_collisions(engine):
     assert len(r) > 0 and np.all(r.cloud_hits == 0)
     doc = json.loads(r.to_json())
     np.testing.assert_array_equal(np.array([[p["a"]["cloud_hits"], p["b"]["cloud_hits"]] for p in doc["pairs"]], np.float32), r.cloud_hits)
-    # -1 switches the check off: the occupancy check alone keeps a few seen collisions on the demo
-    off = engine.grasp(pts, refine="none", max_cloud_hits=-1)
+    # -1 switches the check off: with the occupancy check loosened to max outer < 0.3 (the
+    # shipped 0.25 alone already keeps no seen collision on the demo), seen collisions come back
+    off = engine.grasp(pts, refine="none", max_cloud_hits=-1, max_outer=0.3)
     assert off.cloud_hits.max() > 0
     # the shipped config checks with max_cloud_hits = 0
     np.testing.assert_array_equal(engine.grasp(pts, refine="none").poses, r.poses)
