@@ -1,11 +1,10 @@
 #!/usr/bin/env bash
 # val, view 0 of the 24 val objects, shipped config and three refinement-cost variants; 2 processes per row
-cd /work/main
+cd "$(dirname "$0")/../../.."
 export XDG_RUNTIME_DIR=/tmp/xdg
 E=target/release/partialbigrasp-eval
-V=/work/runs/val
+V=${RUNS:-/work/runs/val}
 mkdir -p $V
-while pgrep -f "s9/chain2.sh" >/dev/null; do sleep 15; done
 row() { # name refine args...
   local n=$1 r=$2; shift 2
   for k in 0 1; do
