@@ -4,7 +4,8 @@
 // s < S-1 as mode 0 and gives the last sample of each grasp xi = 0 (an MPPI
 // iteration with the unrefined pose folded in). base [U][16]
 // are grasp records (R row-major, t first). The sample
-// pose is G_u exp(xi) (body frame). Writes xi [U*S][6], pose [U*S][12] (R
+// pose is G_u exp(xi) (body frame), then moved back by standoff along its
+// approach (its y axis): G_u exp(xi) T(-standoff y). Writes xi [U*S][6], pose [U*S][12] (R
 // row-major, t) and the crop record [U*S][16] (R, crop centre t + d_crop a,
 // crop size, scene 0, pad, crop key). The crop key seeds the crop's resampling: the
 // sample's index u*S+s in an evaluation of S samples, as if mode 3's zero sample
@@ -19,7 +20,7 @@ struct Params {
     mode: u32,
     d_crop: f32,
     crop_size: f32,
-    _pad: u32,
+    standoff: f32,
 }
 
 @group(0) @binding(0) var<uniform> P: Params;
@@ -93,7 +94,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     }
     let x = se3_exp(vec3<f32>(xi[0], xi[1], xi[2]), vec3<f32>(xi[3], xi[4], xi[5]));
     let r = rg * x.r;
-    let t = rg * x.t + tg;
+    let t = rg * x.t + tg - P.standoff * r[1];
     for (var d = 0u; d < 6u; d = d + 1u) {
         xi_out[6u * e + d] = xi[d];
     }

@@ -23,8 +23,9 @@ pub struct MppiSampleParams {
     pub d_crop: f32,
     /// Crop side (m).
     pub crop_size: f32,
-    /// Padding.
-    pub _pad: u32,
+    /// Back the pose off this far along its approach after `exp` (m): pose
+    /// `G exp(ξ) T(−standoff · y)`; 0 except in the final evaluation.
+    pub standoff: f32,
 }
 
 impl Contract for MppiSampleParams {

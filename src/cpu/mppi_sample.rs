@@ -80,7 +80,7 @@ pub fn forward(
         }
         let (rx, tx) = se3_exp(Vec3::new(xi[0], xi[1], xi[2]), Vec3::new(xi[3], xi[4], xi[5]));
         let r = rg * rx;
-        let t = rg * tx + tg;
+        let t = rg * tx + tg - r.y_axis * p.standoff;
         xi_out[6 * e..6 * e + 6].copy_from_slice(&xi);
         let rm = r.transpose().to_cols_array(); // row-major
         pose_out[12 * e..12 * e + 9].copy_from_slice(&rm);

@@ -276,6 +276,15 @@ pub struct InferenceConfig {
     pub w_collide: f32,
     /// Outer points in the collision term (1 = the max).
     pub k_outer: usize,
+    /// K of the contact term: the K-th most occupied inner point must be
+    /// occupied (0 = `N_i / 4`, SPEC §5's default; the paper leaves K open).
+    pub k_inner: usize,
+    /// Move every final pose back along its approach by this much (m) after
+    /// refinement, before validation (0 = off, the paper). The local field
+    /// cannot tell the palm face from the first inner points 5 mm in front
+    /// of it, and refinement drives the palm into the object
+    /// (docs/eval/standoff_val_v2/).
+    pub standoff: f32,
     /// MPPI temperature λ.
     pub lambda: f32,
     /// Covariance decay per iteration.
@@ -320,6 +329,8 @@ impl Default for InferenceConfig {
             w_reg: 1.0,
             w_collide: 0.0,
             k_outer: 1,
+            k_inner: 0,
+            standoff: 0.0,
             lambda: 0.05,
             sigma_decay: 0.9,
             max_outer_occ: 0.2,

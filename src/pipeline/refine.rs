@@ -70,7 +70,12 @@ impl<B: Backend> Mppi<'_, B> {
     /// Sample `samples` poses per grasp (`mode` from [`sample_mode`]) and score
     /// them, each in its own crop's field (or the global one).
     fn evaluate(&self, mode: u32, samples: usize, iter: u32) -> Result<Eval<B::T>> {
-        let (xi, poses, crops) = self.sample(mode, samples, iter)?;
+        self.evaluate_at(mode, samples, iter, 0.0)
+    }
+
+    /// [`Self::evaluate`] at poses moved back `standoff` along their approach.
+    fn evaluate_at(&self, mode: u32, samples: usize, iter: u32, standoff: f32) -> Result<Eval<B::T>> {
+        let (xi, poses, crops) = self.sample_at(mode, samples, iter, standoff)?;
         let c = self.u * samples;
         let cost = self.net.backend.alloc(c * 4)?;
         if self.field == Refine::Global {
@@ -117,6 +122,11 @@ impl<B: Backend> Mppi<'_, B> {
 
     /// `(xi, poses, crop records)` of `samples` poses per grasp.
     fn sample(&self, mode: u32, samples: usize, iter: u32) -> Result<(B::T, B::T, B::T)> {
+        self.sample_at(mode, samples, iter, 0.0)
+    }
+
+    /// [`Self::sample`] with the poses moved back `standoff` along their approach.
+    fn sample_at(&self, mode: u32, samples: usize, iter: u32, standoff: f32) -> Result<(B::T, B::T, B::T)> {
         let b = &self.net.backend;
         let local = &self.net.cfg.local;
         let c = self.u * samples;
@@ -129,7 +139,7 @@ impl<B: Backend> Mppi<'_, B> {
             mode,
             d_crop: local.d_crop,
             crop_size: local.crop_size,
-            _pad: 0,
+            standoff,
         };
         b.pipe(PipeOp::MppiSample {
             p,
@@ -180,7 +190,7 @@ impl<B: Backend> Mppi<'_, B> {
             first: first as u32,
             n_outer: no as u32,
             n_inner: ni as u32,
-            k_top: (ni / 4).max(1) as u32,
+            k_top: if self.o.k_inner == 0 { (ni / 4).max(1) } else { self.o.k_inner.min(ni) } as u32,
             w_free: self.o.w_free,
             w_contact: self.o.w_contact,
             w_reg: self.o.w_reg,
@@ -262,7 +272,8 @@ fn sigma0(o: &InferenceConfig, u: usize) -> Vec<f32> {
 }
 
 /// Run stage 3 on the `u` unique grasps of `top` (`refine = none` evaluates the
-/// unrefined poses only).
+/// unrefined poses only). The final poses are moved back `o.standoff` along
+/// their approach before their last evaluation, which validation reads.
 pub fn refine<B: Backend>(
     net: &Net<B>,
     fixed: &Fixed<B>,
@@ -301,7 +312,7 @@ pub fn refine<B: Backend>(
         m.evaluate(sample_mode::ZERO, 1, 0)?.cost
     };
     let last = if o.refine == Refine::None { sample_mode::ZERO } else { sample_mode::MEAN };
-    let mut after = m.evaluate(last, 1, 0)?;
+    let mut after = m.evaluate_at(last, 1, 0, o.standoff)?;
     let hits = match after.hits.take() {
         Some(h) => h,
         None => m.cloud(u, &after.poses, &after.cost, 0.0)?,

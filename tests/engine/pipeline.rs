@@ -292,3 +292,96 @@ fn the_cloud_check_counts_observed_points_inside_each_gripper_and_validates_by_t
         }
     }
 }
+
+/// `k_inner` is the K of the contact term: with only that term (`w_free = 0`,
+/// no cloud term, `refine = none` so ξ = 0) and K = 1, each grasp's cost is
+/// `1 − max inner occupancy`, which the output reports on its own; K = 0 is
+/// SPEC §5's `N_i / 4` (15 of the 60 inner points); K = 60 (the least
+/// occupied point) costs at least as much as K = 1. CPU path and GPU.
+#[test]
+fn k_inner_sets_which_inner_point_the_contact_term_reads() {
+    crate::common::gpu();
+    let mut cfg = small();
+    cfg.inference.n_pairs_out = cfg.inference.k_pairs;
+    cfg.inference.max_outer_occ = 1.01;
+    cfg.inference.min_inner_occ = -1.0;
+    cfg.inference.max_cloud_hits = None;
+    let cloud = box_cloud(3);
+    let w = random_weights(&cfg, 7);
+    let mut o = cfg.inference.clone();
+    o.refine = Refine::None;
+    o.w_free = 0.0;
+    o.w_cloud = 0.0;
+    for dev in [DeviceChoice::Cpu, DeviceChoice::Gpu] {
+        let e = Engine::from_parts(cfg.clone(), &w, dev).unwrap();
+        let with = |k: usize| {
+            let mut ok = o.clone();
+            ok.k_inner = k;
+            e.grasp(&cloud, Some(&ok)).unwrap()
+        };
+        let (k1, k0, k15, k60) = (with(1), with(0), with(15), with(60));
+        assert!(k1.pairs.len() >= 10, "{dev:?}: pairs to check");
+        for p in &k1.pairs {
+            for g in [&p.a, &p.b] {
+                let want = 1.0 - g.max_inner_occupancy;
+                assert!((g.cost_before - want).abs() < 1e-5, "{dev:?}: K = 1 cost {} against 1 − max inner {want}", g.cost_before);
+            }
+        }
+        assert_eq!(k0.pairs, k15.pairs, "{dev:?}: k_inner = 0 is N_i / 4 = 15");
+        let mut higher = 0;
+        for (a, b) in k1.pairs.iter().zip(&k60.pairs) {
+            for (x, y) in [(&a.a, &b.a), (&a.b, &b.b)] {
+                assert!(y.cost_before >= x.cost_before - 1e-6, "{dev:?}: the 60th most occupied point is no more occupied than the first");
+                higher += (y.cost_before > x.cost_before + 1e-4) as usize;
+            }
+        }
+        assert!(higher > 0, "{dev:?}: K = 60 changes some costs");
+    }
+    let mut bad = o.clone();
+    bad.k_inner = 61;
+    let e = Engine::from_parts(cfg.clone(), &w, DeviceChoice::Cpu).unwrap();
+    let m = e.grasp(&cloud, Some(&bad)).unwrap_err().to_string();
+    assert!(m.contains("k_inner = 61") && m.contains("60 inner points"), "{m}");
+}
+
+/// `standoff` moves every final pose back along its approach: with
+/// `refine = none` and validation off the same pairs come out, each grasp's
+/// rotation unchanged and its position `standoff · approach` behind the one
+/// without it; out-of-range values are refused. CPU path and GPU.
+#[test]
+fn standoff_backs_every_final_pose_off_along_its_approach() {
+    crate::common::gpu();
+    let mut cfg = small();
+    cfg.inference.n_pairs_out = cfg.inference.k_pairs;
+    cfg.inference.max_outer_occ = 1.01;
+    cfg.inference.min_inner_occ = -1.0;
+    cfg.inference.max_cloud_hits = None;
+    let cloud = box_cloud(4);
+    let w = random_weights(&cfg, 8);
+    let mut o = cfg.inference.clone();
+    o.refine = Refine::None;
+    let d = 0.012f32;
+    for dev in [DeviceChoice::Cpu, DeviceChoice::Gpu] {
+        let e = Engine::from_parts(cfg.clone(), &w, dev).unwrap();
+        let flat = e.grasp(&cloud, Some(&o)).unwrap();
+        let mut ob = o.clone();
+        ob.standoff = d;
+        let back = e.grasp(&cloud, Some(&ob)).unwrap();
+        assert!(flat.pairs.len() >= 10 && flat.pairs.len() == back.pairs.len(), "{dev:?}: the same pairs");
+        for (p, q) in flat.pairs.iter().zip(&back.pairs) {
+            for (x, y) in [(&p.a, &q.a), (&p.b, &q.b)] {
+                assert_eq!(x.contact_index, y.contact_index, "{dev:?}: the same candidates");
+                for i in 0..3 {
+                    assert_eq!(x.pose[i][..3], y.pose[i][..3], "{dev:?}: rotation unchanged");
+                    let want = x.pose[i][3] - d * x.pose[i][1];
+                    assert!((y.pose[i][3] - want).abs() < 1e-5, "{dev:?}: t[{i}] {} against {want}", y.pose[i][3]);
+                }
+            }
+        }
+    }
+    let mut bad = o.clone();
+    bad.standoff = 0.2;
+    let e = Engine::from_parts(cfg.clone(), &w, DeviceChoice::Cpu).unwrap();
+    let m = e.grasp(&cloud, Some(&bad)).unwrap_err().to_string();
+    assert!(m.contains("standoff = 0.2"), "{m}");
+}

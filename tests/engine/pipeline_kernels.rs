@@ -377,7 +377,7 @@ fn mppi_sample_matches_cpu_in_every_mode() {
         let mut stats = stats0();
         stats[3] = used as f32;
         let inp = SampleIn { base, mu, sigma, stats };
-        for mode in 0..4u32 {
+        for (mode, standoff) in (0..4u32).flat_map(|m| [(m, 0.0f32), (m, 0.013)]) {
             let p = MppiSampleParams {
                 grasps: u as u32,
                 samples: s as u32,
@@ -386,10 +386,23 @@ fn mppi_sample_matches_cpu_in_every_mode() {
                 mode,
                 d_crop: 0.07,
                 crop_size: 0.24,
-                _pad: 0,
+                standoff,
             };
             let want = sample_on(&CpuBackend, p, &inp);
-            let what = format!("mppi_sample U {u} S {s} used {used} mode {mode}");
+            let what = format!("mppi_sample U {u} S {s} used {used} mode {mode} standoff {standoff}");
+            if standoff > 0.0 {
+                // the same ξ and rotations; the translation moves back along the approach (R's column 1)
+                let flat = sample_on(&CpuBackend, MppiSampleParams { standoff: 0.0, ..p }, &inp);
+                assert_eq!(want[0], flat[0], "{what}: xi");
+                for e in 0..u * s {
+                    let (q, f) = (&want[1][12 * e..12 * e + 12], &flat[1][12 * e..12 * e + 12]);
+                    assert_eq!(q[..9], f[..9], "{what}: rotation of sample {e}");
+                    for i in 0..3 {
+                        let moved = f[9 + i] - standoff * f[3 * i + 1];
+                        assert!((q[9 + i] - moved).abs() < 1e-6, "{what}: sample {e} t[{i}] {} against {moved}", q[9 + i]);
+                    }
+                }
+            }
             let xi_max = want[0].iter().fold(0f32, |a, &b| a.max(b.abs()));
             match mode {
                 0 => assert!(xi_max > 0.1, "{what}: samples should spread (max |xi| {xi_max})"),

@@ -200,7 +200,7 @@ fn params_structs_match_their_wgsl_mirror() {
     check!(c, Shader::PairScore, pair_score::PairScoreParams { pairs, depth, min_dist, _pad });
     check!(c, Shader::TopK, topk::TopKParams { n, k, slot, start });
     check!(c, Shader::Unique, unique::UniqueParams { k, kc, _p0, _p1 });
-    check!(c, Shader::MppiSample, mppi_sample::MppiSampleParams { grasps, samples, iter, seed, mode, d_crop, crop_size, _pad });
+    check!(c, Shader::MppiSample, mppi_sample::MppiSampleParams { grasps, samples, iter, seed, mode, d_crop, crop_size, standoff });
     check!(c, Shader::Crop, crop::CropParams { n, n_local, first, seed });
     check!(c, Shader::CropMask, crop_mask::CropMaskParams { crops, per, _p0, _p1 });
     check!(

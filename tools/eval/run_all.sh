@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The whole evaluation in one command (docs/eval/README.md):
 #   bash tools/eval/run_all.sh
-# Runs every row on the test split (resuming any partial JSONL in $RUNS, default
+# Runs every row on the test split (or $SPLIT; resuming any partial JSONL in $RUNS, default
 # target-eval/runs/, not committed: ~3 MB per row),
 # then writes docs/eval/tables.{md,json} and the pictures. Environment knobs:
 #   DATA  dataset root                       (/work/data/partialbigrasp-v1)
+#   SPLIT which split: test | val | train    (test; choose settings on val, SPEC §9)
 #   PAIRING  critic | physics | both | learned: override the models' pairing (default: each config.json's)
 #   VPO   views per object for model rows     (4 = every view)
 #   PS_VPO views per object for the per-sample row (1: it costs ~8x a per-iteration row)
@@ -13,7 +14,9 @@
 #   SLICES parallel processes per row, each a contiguous slice of the split's objects (2)
 #   PAIR_REFINE refinement of the pairing rows (none)
 #   ROWS  which rows                          ("ours ourspaper none global persample noresidual
-#         noresidualpaper pair_critic pair_physics pair_both baseline labels diag")
+#         noresidualpaper pair_critic pair_physics pair_both baseline labels diag");
+#         a row `x:NAME` runs weights/default with the arguments in $ROW_NAME, e.g.
+#         ROWS="x:flat" ROW_flat="local --set sigma_t=[0.01,0.0005,0.005]" (refine first)
 #   TVPO  views per object in the tables      (every view run)
 #   TABLE_OUT where tables.{md,json} go       (docs/eval; the pictures always go to docs/eval)
 #   DEVICE engine path for model rows: auto | gpu | cpu   (auto)
@@ -21,6 +24,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 DATA=${DATA:-/work/data/partialbigrasp-v1}
+SPLIT=${SPLIT:-test}
 VPO=${VPO:-4}
 PS_VPO=${PS_VPO:-1}
 BVPO=${BVPO:-4}
@@ -37,7 +41,7 @@ fi
 R=${RUNS:-$CARGO_TARGET_DIR/runs}
 mkdir -p "$R"
 NOTES=()
-N_OBJ=$(python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['splits']['test']))" "$DATA/dataset.json")
+N_OBJ=$(python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['splits'][sys.argv[2]]))" "$DATA/dataset.json" "$SPLIT")
 PER=$(( (N_OBJ + SLICES - 1) / SLICES ))
 # the paper's validation thresholds (SPEC §4 step 6); the shipped config.json
 # has thresholds calibrated on the val split (docs/eval/README.md#thresholds)
@@ -49,7 +53,7 @@ sliced() {
   local name=$1 file=$2 vpo=$3; shift 3
   local pids=() k
   for ((k = 0; k < SLICES; k++)); do
-    "$EVAL" run --data "$DATA" --name "$name" --views-per-object "$vpo" --gs-pairs "$GS" \
+    "$EVAL" run --data "$DATA" --split "$SPLIT" --name "$name" --views-per-object "$vpo" --gs-pairs "$GS" \
       --offset $((k * PER)) --limit "$PER" --out "$R/$file.s$k.jsonl" "$@" > "$R/$file.s$k.log" 2>&1 &
     pids+=($!)
   done
@@ -78,12 +82,19 @@ for row in $ROWS; do
       p=${row#pair_}
       PAIRING= model_row "Pairing: $p (refine $PAIR_REFINE)" weights/default "$PAIR_REFINE" "pairing_${p}_$PAIR_REFINE" "$VPO" --set pairing="$p" ;;
     diag) model_row "No Refinement, no validation (diagnostic)" weights/default none diag_none_novalid "$VPO" "${NOVALID[@]}" ;;
-    labels) "$EVAL" run --data "$DATA" --method labels --name "Dataset labels (scorer check)" --views-per-object "$BVPO" --gs-pairs "$GS" --out "$R/labels.jsonl" ;;
+    labels) "$EVAL" run --data "$DATA" --split "$SPLIT" --method labels --name "Dataset labels (scorer check)" --views-per-object "$BVPO" --gs-pairs "$GS" --out "$R/labels.jsonl" ;;
     baseline) sliced "Analytic baseline" baseline "$BVPO" --method baseline ;;
+    x:*)
+      v="ROW_${row#x:}"
+      [ -n "${!v:-}" ] || { echo "row $row: set $v to '<refine> [--set k=v ...]'" >&2; exit 1; }
+      read -r -a a <<< "${!v}"
+      model_row "${row#x:}" weights/default "${a[0]}" "${row#x:}" "$VPO" "${a[@]:1}" ;;
+    *) echo "unknown row $row" >&2; exit 1 ;;
   esac
 done
 "$EVAL" table --runs "$R"/*.jsonl --out "${TABLE_OUT:-docs/eval}" ${TVPO:+--views-per-object $TVPO} "${NOTES[@]}" \
-  --title "## Results on the test split ($(date -u +%F), $(( $(date +%s) - start )) s for this invocation)"
+  --title "## Results on the $SPLIT split ($(date -u +%F), $(( $(date +%s) - start )) s for this invocation)"
+[ "$SPLIT" = test ] || exit 0 # the pictures are of test views
 for b in ours ours_paper no_refinement baseline; do
   ls "$R/$b".*jsonl > /dev/null 2>&1 || continue
   for ov in obj_00127:0 obj_00020:0 obj_00049:0 obj_00085:0 obj_00151:0; do

@@ -205,7 +205,7 @@ pub fn markdown(rows: &[Row], table1: &[String], table2: &[String], title: &str)
         }
         let _ = writeln!(s);
     };
-    table(&mut s, table1, "Table 1 layout — this project's test split (the paper's column is DG16M)");
+    table(&mut s, table1, "Table 1 layout — this project's rows, on the split the title names (the paper's column is DG16M's test split)");
     let _ = writeln!(
         s,
         "Paper, Table 1 baselines on DG16M (not re-run here): {}\n",
