@@ -40,15 +40,21 @@ pub struct CloudHitsParams {
 impl CloudHitsParams {
     /// The boxes of `g` opened to its maximum width (the evaluator's PC test
     /// uses the same), each grown by `margin` per side (negative shrinks,
-    /// never below zero), then the closing region (`|x| ≤ w/2`, `y` along the
-    /// fingers, `|z| ≤ finger_width/2`) unchanged. Returns `(nb, boxes)`.
-    pub fn boxes(g: &GripperConfig, margin: f32) -> (u32, Vec<f32>) {
+    /// never below zero), the palm's front face (toward the fingers) moved a
+    /// further `palm` forward, then the closing region (`|x| ≤ w/2`, `y` along
+    /// the fingers, `|z| ≤ finger_width/2`) unchanged. Returns `(nb, boxes)`.
+    pub fn boxes(g: &GripperConfig, margin: f32, palm: f32) -> (u32, Vec<f32>) {
         let body = g.collision_boxes(g.max_width);
         let mut out = Vec::with_capacity(BOX * (body.len() + 1));
-        for (pose, c) in &body {
-            let h = c.half_extents;
-            out.extend(pose.translation.to_array());
-            out.extend([h.x, h.y, h.z].map(|v| (v + margin).max(0.0)));
+        for (i, (pose, c)) in body.iter().enumerate() {
+            let mut h = [c.half_extents.x, c.half_extents.y, c.half_extents.z].map(|v| (v + margin).max(0.0));
+            let mut t = pose.translation;
+            if i == GripperConfig::PALM_BOX {
+                h[1] += 0.5 * palm;
+                t.y += 0.5 * palm;
+            }
+            out.extend(t.to_array());
+            out.extend(h);
         }
         let (b, t) = (g.finger_base(), g.finger_tip());
         out.extend([0.0, 0.5 * (b + t), 0.0, 0.5 * g.max_width, 0.5 * (t - b), 0.5 * g.finger_width]);

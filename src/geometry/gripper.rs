@@ -106,6 +106,9 @@ impl GripperConfig {
         Ok(())
     }
 
+    /// Index of the palm in [`Self::collision_boxes`] (the two fingers come first).
+    pub const PALM_BOX: usize = 2;
+
     /// Collision boxes `(pose in the gripper frame, cuboid)` with the fingers
     /// opened to `opening` (inner faces at `x = ±opening/2`): fingers, palm, stem.
     pub fn collision_boxes(&self, opening: f32) -> Vec<(Pose, Cuboid)> {

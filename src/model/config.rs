@@ -303,6 +303,12 @@ pub struct InferenceConfig {
     /// MPPI cost weight per observed point inside the gripper's boxes (0 = off,
     /// the paper's cost).
     pub w_cloud: f32,
+    /// The palm's box in the cloud check and the cloud cost reaches this far
+    /// (m) in front of the palm face, toward the fingers: observed points
+    /// just in front of the palm count as hits (0 = the body only). The
+    /// local field cannot place the palm to the 5 mm between its face and the
+    /// first inner points; the cloud can (docs/eval/palm_val_v2/).
+    pub palm_margin: f32,
     /// Seed of the counter-based RNG.
     pub seed: u64,
 }
@@ -338,6 +344,7 @@ impl Default for InferenceConfig {
             max_cloud_hits: None,
             cloud_margin: 0.0,
             w_cloud: 0.0,
+            palm_margin: 0.0,
             seed: 0,
         }
     }

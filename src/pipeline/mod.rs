@@ -210,6 +210,9 @@ fn validate_opts(o: &InferenceConfig) -> Result<()> {
     if !(o.cloud_margin.is_finite() && (-0.02..=0.05).contains(&o.cloud_margin)) {
         return bad(format!("cloud_margin = {} m must be in [-0.02, 0.05]", o.cloud_margin));
     }
+    if !(o.palm_margin.is_finite() && (0.0..=0.05).contains(&o.palm_margin)) {
+        return bad(format!("palm_margin = {} m must be in [0, 0.05]", o.palm_margin));
+    }
     if !(o.w_cloud >= 0.0 && o.w_cloud.is_finite()) {
         return bad(format!("w_cloud = {} must be a finite number ≥ 0", o.w_cloud));
     }

@@ -298,7 +298,7 @@ pub fn refine<B: Backend>(
         field: if o.refine == Refine::Global { Refine::Global } else { Refine::Local },
         per_iteration: o.refine == Refine::Local && o.local_field == LocalField::PerIteration,
         boxes: {
-            let (nb, boxes) = CloudHitsParams::boxes(&net.cfg.gripper, o.cloud_margin);
+            let (nb, boxes) = CloudHitsParams::boxes(&net.cfg.gripper, o.cloud_margin, o.palm_margin);
             (b.upload(&boxes)?, nb)
         },
     };

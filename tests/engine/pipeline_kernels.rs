@@ -789,7 +789,7 @@ fn cloud_hits_matches_cpu() {
     // (poses, cloud points given, points counted, record stride)
     for &(m, n_all, n, stride) in &[(37usize, 1999usize, 1999usize, 12usize), (3, 70, 41, 16), (131, 517, 517, 12)] {
         let margin = [0.0f32, -0.003, 0.01][m % 3];
-        let (nb, boxes) = CloudHitsParams::boxes(&gripper, margin);
+        let (nb, boxes) = CloudHitsParams::boxes(&gripper, margin, [0.0, 0.01, 0.0][m % 3]);
         // gripper poses whose fingers are near the origin
         let poses: Vec<f32> = (0..m)
             .flat_map(|_| {
@@ -844,17 +844,22 @@ fn cloud_hits_analytic() {
         (0..25).map(|i| [x0, y0 + 0.002 * ((i % 5) as f32 - 2.0), 0.002 * ((i / 5) as f32 - 2.0)]).collect()
     };
     let h = 0.5 * g.max_width;
-    let cases: [(&str, Vec<[f32; 3]>, f32, [f32; 2]); 6] = [
-        ("wall between the fingers", patch(0.0, g.depth), 0.0, [0.0, 25.0]),
-        ("wall on a finger", patch(h + 0.5 * g.finger_thickness, g.depth), 0.0, [25.0, 0.0]),
-        ("wall in the palm", patch(0.0, g.finger_base() - 0.5 * g.palm_depth), 0.0, [25.0, 0.0]),
-        ("wall in the stem", patch(0.0, 0.03), 0.0, [25.0, 0.0]),
-        ("wall 3 mm outside a finger", patch(h + g.finger_thickness + 0.003, g.depth), 0.0, [0.0, 0.0]),
-        ("... inside it with a 5 mm margin", patch(h + g.finger_thickness + 0.003, g.depth), 0.005, [25.0, 0.0]),
+    // a patch 4–12 mm in front of the palm face (y − finger_base in 4, 6, 8, 10, 12 mm)
+    let front = || patch(0.0, g.finger_base() + 0.008);
+    let cases: [(&str, Vec<[f32; 3]>, f32, f32, [f32; 2]); 9] = [
+        ("wall between the fingers", patch(0.0, g.depth), 0.0, 0.0, [0.0, 25.0]),
+        ("wall on a finger", patch(h + 0.5 * g.finger_thickness, g.depth), 0.0, 0.0, [25.0, 0.0]),
+        ("wall in the palm", patch(0.0, g.finger_base() - 0.5 * g.palm_depth), 0.0, 0.0, [25.0, 0.0]),
+        ("wall in the stem", patch(0.0, 0.03), 0.0, 0.0, [25.0, 0.0]),
+        ("wall 3 mm outside a finger", patch(h + g.finger_thickness + 0.003, g.depth), 0.0, 0.0, [0.0, 0.0]),
+        ("... inside it with a 5 mm margin", patch(h + g.finger_thickness + 0.003, g.depth), 0.005, 0.0, [25.0, 0.0]),
+        ("wall 4-12 mm in front of the palm", front(), 0.0, 0.0, [0.0, 25.0]),
+        ("... its 4 and 6 mm rows in a 7 mm palm margin", front(), 0.0, 0.007, [10.0, 25.0]),
+        ("... all of it in a 15 mm palm margin", front(), 0.0, 0.015, [25.0, 25.0]),
     ];
     let gpu = gpu_backend();
-    for (what, pts, margin, want) in cases {
-        let (nb, boxes) = CloudHitsParams::boxes(&g, margin);
+    for (what, pts, margin, palm, want) in cases {
+        let (nb, boxes) = CloudHitsParams::boxes(&g, margin, palm);
         for (pose, map) in [(&identity, false), (&rot, true)] {
             let cloud: Vec<f32> = pts.iter().flat_map(|&q| if map { to_world(q) } else { q }).collect();
             let p = CloudHitsParams { m: 1, n: pts.len() as u32, nb, stride: 12, w: 0.0, ..Default::default() };
