@@ -293,6 +293,23 @@ fn the_cloud_check_counts_observed_points_inside_each_gripper_and_validates_by_t
     }
 }
 
+/// The small config with every top pair returned, validation off, on box cloud
+/// `seed` with random weights: `(cfg, cloud, weights, options with refine none)`.
+fn unrefined_unvalidated(
+    seed: u64,
+) -> (Config, Vec<[f32; 3]>, partialbigrasp::model::weights::Weights, partialbigrasp::model::config::InferenceConfig) {
+    crate::common::gpu();
+    let mut cfg = small();
+    cfg.inference.n_pairs_out = cfg.inference.k_pairs;
+    cfg.inference.max_outer_occ = 1.01;
+    cfg.inference.min_inner_occ = -1.0;
+    cfg.inference.max_cloud_hits = None;
+    let w = random_weights(&cfg, seed + 4);
+    let mut o = cfg.inference.clone();
+    o.refine = Refine::None;
+    (cfg, box_cloud(seed), w, o)
+}
+
 /// `k_inner` is the K of the contact term: with only that term (`w_free = 0`,
 /// no cloud term, `refine = none` so ξ = 0) and K = 1, each grasp's cost is
 /// `1 − max inner occupancy`, which the output reports on its own; K = 0 is
@@ -300,16 +317,7 @@ fn the_cloud_check_counts_observed_points_inside_each_gripper_and_validates_by_t
 /// occupied point) costs at least as much as K = 1. CPU path and GPU.
 #[test]
 fn k_inner_sets_which_inner_point_the_contact_term_reads() {
-    crate::common::gpu();
-    let mut cfg = small();
-    cfg.inference.n_pairs_out = cfg.inference.k_pairs;
-    cfg.inference.max_outer_occ = 1.01;
-    cfg.inference.min_inner_occ = -1.0;
-    cfg.inference.max_cloud_hits = None;
-    let cloud = box_cloud(3);
-    let w = random_weights(&cfg, 7);
-    let mut o = cfg.inference.clone();
-    o.refine = Refine::None;
+    let (cfg, cloud, w, mut o) = unrefined_unvalidated(3);
     o.w_free = 0.0;
     o.w_cloud = 0.0;
     for dev in [DeviceChoice::Cpu, DeviceChoice::Gpu] {
@@ -350,16 +358,7 @@ fn k_inner_sets_which_inner_point_the_contact_term_reads() {
 /// without it; out-of-range values are refused. CPU path and GPU.
 #[test]
 fn standoff_backs_every_final_pose_off_along_its_approach() {
-    crate::common::gpu();
-    let mut cfg = small();
-    cfg.inference.n_pairs_out = cfg.inference.k_pairs;
-    cfg.inference.max_outer_occ = 1.01;
-    cfg.inference.min_inner_occ = -1.0;
-    cfg.inference.max_cloud_hits = None;
-    let cloud = box_cloud(4);
-    let w = random_weights(&cfg, 8);
-    let mut o = cfg.inference.clone();
-    o.refine = Refine::None;
+    let (cfg, cloud, w, o) = unrefined_unvalidated(4);
     let d = 0.012f32;
     for dev in [DeviceChoice::Cpu, DeviceChoice::Gpu] {
         let e = Engine::from_parts(cfg.clone(), &w, dev).unwrap();
