@@ -126,6 +126,10 @@ fn the_cli_exits_non_zero_with_the_reason() {
     let (code, err) = cli(&["grasp", "--cloud", nan.to_str().unwrap(), "--weights", ws, "--device", "cpu"]);
     assert_ne!(code, 0);
     assert!(err.contains("point 3 is not finite"), "{err}");
+    // settings are checked before the cloud
+    let (code, err) = cli(&["grasp", "--cloud", nan.to_str().unwrap(), "--weights", ws, "--device", "cpu", "--palm-margin", "0.2"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("palm_margin = 0.2 m must be in [0, 0.05]"), "{err}");
     let (code, err) = cli(&["grasp", "--cloud", "/nonexistent/cloud.ply", "--weights", ws]);
     assert_ne!(code, 0);
     assert!(err.contains("/nonexistent/cloud.ply"), "{err}");

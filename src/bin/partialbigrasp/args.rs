@@ -91,6 +91,11 @@ pub struct Common {
     /// MPPI cost weight per observed point inside the gripper (0: the paper's cost).
     #[arg(long)]
     pub w_cloud: Option<f32>,
+    /// The palm's box in the cloud cost and check reaches this far (m) in front of the palm face
+    /// (default: the model's config.json, 0). 0.005 lowers collisions and FC together
+    /// (docs/eval/refine_depth_val_v2).
+    #[arg(long)]
+    pub palm_margin: Option<f32>,
     /// Keep every refined pair (skip the occupancy and cloud validation of SPEC §4 step 6).
     #[arg(long, conflicts_with_all = ["max_outer", "min_inner", "max_cloud_hits"])]
     pub no_validation: bool,
@@ -174,6 +179,9 @@ pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
     }
     if let Some(v) = c.w_cloud {
         o.w_cloud = v;
+    }
+    if let Some(v) = c.palm_margin {
+        o.palm_margin = v;
     }
     if c.no_validation {
         o.max_outer_occ = f32::INFINITY;
