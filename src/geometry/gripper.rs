@@ -109,6 +109,9 @@ impl GripperConfig {
     /// Index of the palm in [`Self::collision_boxes`] (the two fingers come first).
     pub const PALM_BOX: usize = 2;
 
+    /// Number of [`Self::inner_points`] (a 5 × 4 × 3 grid, whatever the dimensions).
+    pub const N_INNER: usize = 60;
+
     /// Collision boxes `(pose in the gripper frame, cuboid)` with the fingers
     /// opened to `opening` (inner faces at `x = ±opening/2`): fingers, palm, stem.
     pub fn collision_boxes(&self, opening: f32) -> Vec<(Pose, Cuboid)> {
@@ -182,7 +185,7 @@ impl GripperConfig {
     /// from the finger pads and palm.
     pub fn inner_points(&self) -> Vec<Vec3> {
         let h = 0.5 * self.max_width - 0.005;
-        let mut out = Vec::with_capacity(60);
+        let mut out = Vec::with_capacity(Self::N_INNER);
         for x in lin(-h, h, 5) {
             for y in lin(self.finger_base() + 0.005, self.finger_tip(), 4) {
                 for z in lin(-0.5 * self.finger_width, 0.5 * self.finger_width, 3) {
@@ -221,6 +224,7 @@ mod tests {
         assert_eq!(g.control_points().len(), 5);
         assert_eq!(g.outer_points().len(), 45);
         assert_eq!(g.inner_points().len(), 60);
+        assert_eq!(GripperConfig::N_INNER, 60);
         for p in g.inner_points() {
             assert!(!body.contains_point(&id, p), "inner point {p} inside the body");
             assert!(g.in_closing_region(p, g.max_width));

@@ -280,10 +280,9 @@ pub struct InferenceConfig {
     /// occupied (0 = `N_i / 4`, SPEC §5's default; the paper leaves K open).
     pub k_inner: usize,
     /// Move every final pose back along its approach by this much (m) after
-    /// refinement, before validation (0 = off, the paper). The local field
-    /// cannot tell the palm face from the first inner points 5 mm in front
-    /// of it, and refinement drives the palm into the object
-    /// (docs/eval/standoff_val_v2/).
+    /// refinement, before validation (0 = off, the paper). Refinement drives
+    /// the palm into the object, but a uniform standoff loses more FC than it
+    /// saves in collisions (1 cm halves FC on val: docs/eval/refine_depth_val_v2/).
     pub standoff: f32,
     /// MPPI temperature λ.
     pub lambda: f32,
@@ -307,7 +306,7 @@ pub struct InferenceConfig {
     /// (m) in front of the palm face, toward the fingers: observed points
     /// just in front of the palm count as hits (0 = the body only). The
     /// local field cannot place the palm to the 5 mm between its face and the
-    /// first inner points; the cloud can (docs/eval/palm_val_v2/).
+    /// first inner points; the cloud can (docs/eval/refine_depth_val_v2/).
     pub palm_margin: f32,
     /// Seed of the counter-based RNG.
     pub seed: u64,

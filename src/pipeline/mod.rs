@@ -197,7 +197,7 @@ fn validate_opts(o: &InferenceConfig) -> Result<()> {
     if o.k_pairs == 0 || o.n_pairs_out == 0 || o.mppi_samples == 0 {
         return bad("k_pairs, n_pairs_out and mppi_samples must be ≥ 1".into());
     }
-    let ni = crate::geometry::gripper::GripperConfig::default().inner_points().len();
+    let ni = crate::geometry::gripper::GripperConfig::N_INNER;
     if o.k_inner > ni {
         return bad(format!("k_inner = {} must be ≤ the gripper's {ni} inner points (0 = {})", o.k_inner, ni / 4));
     }

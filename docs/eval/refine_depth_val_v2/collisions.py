@@ -11,12 +11,16 @@ the true mesh of the dataset (sampled surface, 200k points; numpy only):
 A surface sample test: a box wholly inside a thick wall is missed (rare with
 1 cm fingers on 0.5-4 cm walls). Usage: collisions.py RUNS_DIR ROW [DATA]
 """
-import glob, gzip, json, struct, sys
+import glob, gzip, json, os, struct, sys
 import numpy as np
 
 runs, row = sys.argv[1], sys.argv[2]
 D = (sys.argv[3] if len(sys.argv) > 3 else '/work/data/partialbigrasp-v1') + '/objects'
-G = dict(depth=0.13, L=0.04, t=0.01, w=0.02, W=0.085, pd=0.02, ph=0.04, sw=0.05)  # weights/default's gripper
+# the gripper of the model that made the run (GripperConfig in config.json)
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..')
+g = json.load(open(os.path.join(ROOT, 'weights', 'default', 'config.json')))['gripper']
+G = dict(depth=g['depth'], L=g['finger_length'], t=g['finger_thickness'], w=g['finger_width'], W=g['max_width'],
+         pd=g['palm_depth'], ph=g['palm_height'], sw=g['stem_width'])
 fb, ft, h, t = G['depth'] - G['L'] / 2, G['depth'] + G['L'] / 2, G['W'] / 2, G['t']
 BOXES = [('fingerL', (-(h + t / 2), G['depth'], 0), (t / 2, G['L'] / 2, G['w'] / 2)),
          ('fingerR', ((h + t / 2), G['depth'], 0), (t / 2, G['L'] / 2, G['w'] / 2)),
