@@ -119,65 +119,80 @@ fn choice<T: serde::de::DeserializeOwned>(what: &str, v: &str, allowed: &str) ->
         .map_err(|_| PyValueError::new_err(format!("{what} must be {allowed}, got {v:?}")))
 }
 
-/// One call's settings: the model's `config.json` defaults, overridden by the keywords.
-#[allow(clippy::too_many_arguments)]
-fn options(
-    base: &InferenceConfig,
-    refine: Option<&str>,
+/// The keywords of one `grasp` / `grasp_rgbd` call (None = the model's setting).
+struct Keywords<'a> {
+    refine: Option<&'a str>,
     seed: Option<u64>,
     n_pairs: Option<usize>,
     max_outer: Option<f32>,
     min_inner: Option<f32>,
     validation: bool,
-    pairing: Option<&str>,
+    pairing: Option<&'a str>,
     mass: Option<f32>,
-    local_field: Option<&str>,
+    local_field: Option<&'a str>,
     max_cloud_hits: Option<i64>,
-) -> PyResult<InferenceConfig> {
+    palm_margin: Option<f32>,
+    k_inner: Option<usize>,
+    standoff: Option<f32>,
+}
+
+/// One call's settings: the model's `config.json` defaults, overridden by the
+/// keywords. Ranges are the engine's to check (`validate_opts`), so its
+/// messages, which name the setting, reach Python unchanged.
+fn options(base: &InferenceConfig, k: &Keywords<'_>) -> PyResult<InferenceConfig> {
     let mut o = base.clone();
-    if let Some(r) = refine {
+    if let Some(r) = k.refine {
         o.refine = choice::<Refine>("refine", r, "'local', 'global' or 'none'")?;
     }
-    if let Some(p) = pairing {
+    if let Some(p) = k.pairing {
         o.pairing = choice::<Pairing>("pairing", p, "'critic', 'physics', 'both' or 'learned'")?;
     }
-    if let Some(f) = local_field {
+    if let Some(f) = k.local_field {
         o.local_field = choice::<LocalField>("local_field", f, "'per_sample' or 'per_iteration'")?;
     }
-    if let Some(s) = seed {
+    if let Some(s) = k.seed {
         o.seed = s;
     }
-    if let Some(n) = n_pairs {
+    if let Some(n) = k.n_pairs {
         if n == 0 {
             return Err(PyValueError::new_err("n_pairs must be at least 1"));
         }
         o.n_pairs_out = n;
     }
-    if let Some(m) = mass {
+    if let Some(m) = k.mass {
         if !(m > 0.0 && m.is_finite()) {
             return Err(PyValueError::new_err(format!("mass must be a positive number of kg, got {m}")));
         }
         o.physics.mass = m;
     }
-    for (name, v) in [("max_outer", max_outer), ("min_inner", min_inner)] {
+    for (name, v) in [("max_outer", k.max_outer), ("min_inner", k.min_inner)] {
         if v.is_some_and(|v| v.is_nan()) {
             return Err(PyValueError::new_err(format!("{name} is NaN")));
         }
     }
-    if let Some(v) = max_outer {
+    if let Some(v) = k.max_outer {
         o.max_outer_occ = v;
     }
-    if let Some(v) = min_inner {
+    if let Some(v) = k.min_inner {
         o.min_inner_occ = v;
     }
-    match max_cloud_hits {
+    match k.max_cloud_hits {
         None => {}
         Some(v) if v < 0 => o.max_cloud_hits = None,
         Some(v) => {
             o.max_cloud_hits = Some(u32::try_from(v).map_err(|_| PyValueError::new_err(format!("max_cloud_hits = {v} is too large")))?)
         }
     }
-    if !validation {
+    if let Some(v) = k.palm_margin {
+        o.palm_margin = v;
+    }
+    if let Some(v) = k.k_inner {
+        o.k_inner = v;
+    }
+    if let Some(v) = k.standoff {
+        o.standoff = v;
+    }
+    if !k.validation {
         o.max_outer_occ = f32::INFINITY;
         o.min_inner_occ = f32::NEG_INFINITY;
         o.max_cloud_hits = None;
@@ -261,8 +276,11 @@ impl Engine {
     /// `validation=False` (keep every refined pair), `pairing` ('critic' |
     /// 'physics' | 'both' | 'learned'), `mass` (kg, for the physics score), `local_field`,
     /// `max_cloud_hits` (keep a grasp only if at most this many observed points
-    /// lie inside its open gripper; -1 = no cloud check).
-    #[pyo3(signature = (points, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, local_field = None, max_cloud_hits = None))]
+    /// lie inside its open gripper; -1 = no cloud check), `palm_margin` (m: the
+    /// palm's box in the cloud check and cost reaches this far in front of the
+    /// palm face), `k_inner` (the contact term's K; 0 = N_inner / 4) and
+    /// `standoff` (m: final poses backed off along their approach).
+    #[pyo3(signature = (points, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None))]
     #[allow(clippy::too_many_arguments)]
     fn grasp(
         &self,
@@ -278,9 +296,26 @@ impl Engine {
         mass: Option<f32>,
         local_field: Option<&str>,
         max_cloud_hits: Option<i64>,
+        palm_margin: Option<f32>,
+        k_inner: Option<usize>,
+        standoff: Option<f32>,
     ) -> PyResult<GraspResult> {
-        let o =
-            options(&self.defaults, refine, seed, n_pairs, max_outer, min_inner, validation, pairing, mass, local_field, max_cloud_hits)?;
+        let k = Keywords {
+            refine,
+            seed,
+            n_pairs,
+            max_outer,
+            min_inner,
+            validation,
+            pairing,
+            mass,
+            local_field,
+            max_cloud_hits,
+            palm_margin,
+            k_inner,
+            standoff,
+        };
+        let o = options(&self.defaults, &k)?;
         let cloud = points_of(points)?;
         self.run(py, cloud, o, format!("numpy array ({} points)", points.len().unwrap_or(0)))
     }
@@ -290,7 +325,7 @@ impl Engine {
     /// (non-zero = the object) or None, `intrinsics` the 3×3 K matrix,
     /// `cam_to_world` the 4×4 camera-to-world transform (the world must be
     /// gravity-aligned, +z up). Keywords as for `grasp`.
-    #[pyo3(signature = (depth, mask, intrinsics, cam_to_world, depth_scale = 0.001, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, local_field = None, max_cloud_hits = None))]
+    #[pyo3(signature = (depth, mask, intrinsics, cam_to_world, depth_scale = 0.001, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None))]
     #[allow(clippy::too_many_arguments)]
     fn grasp_rgbd(
         &self,
@@ -310,9 +345,26 @@ impl Engine {
         mass: Option<f32>,
         local_field: Option<&str>,
         max_cloud_hits: Option<i64>,
+        palm_margin: Option<f32>,
+        k_inner: Option<usize>,
+        standoff: Option<f32>,
     ) -> PyResult<GraspResult> {
-        let o =
-            options(&self.defaults, refine, seed, n_pairs, max_outer, min_inner, validation, pairing, mass, local_field, max_cloud_hits)?;
+        let k = Keywords {
+            refine,
+            seed,
+            n_pairs,
+            max_outer,
+            min_inner,
+            validation,
+            pairing,
+            mass,
+            local_field,
+            max_cloud_hits,
+            palm_margin,
+            k_inner,
+            standoff,
+        };
+        let o = options(&self.defaults, &k)?;
         let cloud = rgbd_cloud(depth, mask, intrinsics, cam_to_world, depth_scale)?;
         let n = cloud.len();
         self.run(py, cloud, o, format!("depth image ({n} masked points)"))

@@ -128,6 +128,24 @@ def test_cloud_check_keeps_grasps_without_seen_collisions(engine):
     np.testing.assert_array_equal(engine.grasp(pts, refine="none").poses, r.poses)
 
 
+def test_standoff_palm_margin_and_k_inner_reach_the_engine(engine):
+    pts = pbg.demo_cloud()
+    base = engine.grasp(pts, refine="none", validation=False)
+    assert len(base) > 0
+    # standoff: the same pairs, every pose moved back 1 cm along its approach (column 1 of R)
+    back = engine.grasp(pts, refine="none", validation=False, standoff=0.01)
+    np.testing.assert_array_equal(back.poses[..., :3, :3], base.poses[..., :3, :3])
+    np.testing.assert_allclose(back.poses[..., :3, 3], base.poses[..., :3, 3] - 0.01 * base.poses[..., :3, 1], atol=2e-6)
+    # palm_margin: the palm's box grows in front of the palm face, so it counts at least the same seen points
+    wide = engine.grasp(pts, refine="none", validation=False, palm_margin=0.03)
+    np.testing.assert_array_equal(wide.poses, base.poses)
+    assert np.all(wide.cloud_hits >= base.cloud_hits) and np.any(wide.cloud_hits > base.cloud_hits)
+    # k_inner: the contact term reads another inner point, so the costs change and the poses do not
+    k1 = engine.grasp(pts, refine="none", validation=False, k_inner=1)
+    np.testing.assert_array_equal(k1.poses, base.poses)
+    assert np.any(k1.cost_after != base.cost_after)
+
+
 def test_fewer_pairs_come_with_a_reason(engine):
     r = engine.grasp(pbg.demo_cloud(), refine="none", max_outer=0.0)
     assert len(r) == 0 and r.reason and "validation" in r.reason
@@ -158,7 +176,8 @@ def test_bad_clouds_raise_with_the_engines_message(engine, points, exc, match):
 def test_bad_options_raise(engine):
     pts = box_cloud(5)
     for kw, match in [(dict(refine="fast"), "refine"), (dict(pairing="random"), "pairing"), (dict(n_pairs=0), "n_pairs"),
-                      (dict(mass=-1.0), "mass"), (dict(local_field="x"), "local_field"), (dict(max_outer=float("nan")), "NaN")]:
+                      (dict(mass=-1.0), "mass"), (dict(local_field="x"), "local_field"), (dict(max_outer=float("nan")), "NaN"),
+                      (dict(palm_margin=0.1), "palm_margin"), (dict(k_inner=61), "k_inner"), (dict(standoff=-0.01), "standoff")]:
         with pytest.raises(ValueError, match=match):
             engine.grasp(pts, **kw)
     with pytest.raises(ValueError, match="device"):

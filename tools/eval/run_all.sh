@@ -16,7 +16,8 @@
 #   ROWS  which rows                          ("ours ourspaper none global persample noresidual
 #         noresidualpaper pair_critic pair_physics pair_both baseline labels diag");
 #         a row `x:NAME` runs weights/default with the arguments in $ROW_NAME, e.g.
-#         ROWS="x:flat" ROW_flat="local --set sigma_t=[0.01,0.0005,0.005]" (refine first)
+#         ROWS="x:flat" ROW_flat="local --set sigma_t=[0.01,0.0005,0.005]" (refine first);
+#         MODEL_NAME=DIR runs that row with the model directory DIR instead
 #   TVPO  views per object in the tables      (every view run)
 #   TABLE_OUT where tables.{md,json} go       (docs/eval; the pictures always go to docs/eval)
 #   DEVICE engine path for model rows: auto | gpu | cpu   (auto)
@@ -87,8 +88,9 @@ for row in $ROWS; do
     x:*)
       v="ROW_${row#x:}"
       [ -n "${!v:-}" ] || { echo "row $row: set $v to '<refine> [--set k=v ...]'" >&2; exit 1; }
+      m="MODEL_${row#x:}"
       read -r -a a <<< "${!v}"
-      model_row "${row#x:}" weights/default "${a[0]}" "${row#x:}" "$VPO" "${a[@]:1}" ;;
+      model_row "${row#x:}" "${!m:-weights/default}" "${a[0]}" "${row#x:}" "$VPO" "${a[@]:1}" ;;
     *) echo "unknown row $row" >&2; exit 1 ;;
   esac
 done

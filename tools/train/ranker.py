@@ -178,6 +178,42 @@ def score_pairs(mlp, a, com, mean, std):
     return s
 
 
+def unflat(flat, hidden):
+    """(mean, std, W1, b1, W2, b2, w3, b3) from the flat layout that Mlp.flat writes."""
+    mean, std = flat[:D], flat[D : 2 * D]
+    o = 2 * D
+    W1 = flat[o : o + hidden * D].reshape(hidden, D); o += hidden * D
+    b1 = flat[o : o + hidden]; o += hidden
+    W2 = flat[o : o + hidden * hidden].reshape(hidden, hidden); o += hidden * hidden
+    b2 = flat[o : o + hidden]; o += hidden
+    w3 = flat[o : o + hidden]; b3 = flat[o + hidden]
+    if o + hidden + 1 != len(flat):
+        sys.exit(f"a ranker with hidden {hidden} has {o + hidden + 1} weights, this one {len(flat)}")
+    return mean, std, W1, b1, W2, b2, w3, b3
+
+
+def read_ranker(path):
+    """(flat weights, hidden) of a ranker.safetensors written by write_safetensors."""
+    with open(path, "rb") as f:
+        n = struct.unpack("<Q", f.read(8))[0]
+        header = json.loads(f.read(n))
+        body = f.read()
+    t = header["ranker.weights"]
+    lo, hi = t["data_offsets"]
+    return np.frombuffer(body[lo:hi], dtype="<f4").copy(), int(header["__metadata__"]["hidden"])
+
+
+def score_flat(flat, hidden, a, com):
+    """score_pairs for a stored ranker."""
+    mean, std, W1, b1, W2, b2, w3, b3 = unflat(flat, hidden)
+    s = 0
+    for order in (0, 1):
+        x = (features(a, com, order) - mean) / std
+        z = np.maximum(np.maximum(x @ W1.T + b1, 0) @ W2.T + b2, 0) @ w3 + b3
+        s = s + 0.5 / (1 + np.exp(-z))
+    return s
+
+
 def write_fixture(path, flat, hidden, va, vac, rng, n=24):
     """n val pairs (some force-closed) with numpy's features for both orders and its score."""
     pos = np.nonzero(va[:, 29] > 0)[0]
@@ -228,7 +264,8 @@ def write_safetensors(path, tensors, meta):
 def main():
     ap_ = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap_.add_argument("--train", required=True, help="comma-separated dump files of the train split")
-    ap_.add_argument("--val", required=True, help="dump file of the val split (early stopping)")
+    ap_.add_argument("--val", required=True, help="comma-separated dump files of the val split (early stopping)")
+    ap_.add_argument("--baseline", help="a model directory whose ranker.safetensors is scored on the same val pairs, for the report (e.g. the ranker being replaced)")
     ap_.add_argument("--out", required=True, help="model directory: writes ranker.safetensors, ranker.json")
     ap_.add_argument("--hidden", type=int, default=32)
     ap_.add_argument("--epochs", type=int, default=12)
@@ -253,7 +290,7 @@ def main():
     t0 = time.time()
     rng = np.random.default_rng(args.seed)
     tr, trh, trv, trc = load_many(args.train, args.train_subset)
-    va, vah, vav, vac = load(args.val, args.val_subset)
+    va, vah, vav, vac = load_many(args.val, args.val_subset)
     col = 29 if args.target == "fc" else 30
     ytr = tr[:, col]
     yva, yvf = va[:, 29], va[:, 30]
@@ -277,6 +314,11 @@ def main():
         "val_best_possible_p100_fc_free": p_at(yvf + 1e-6 * va[:, 28], yvf, vav),
         "epochs": [],
     }
+    if args.baseline:
+        bflat, bhidden = read_ranker(f"{args.baseline}/ranker.safetensors")
+        s = score_flat(bflat, bhidden, va, vac)
+        report["val_baseline"] = {"model": args.baseline, "hidden": bhidden, "p100_fc": p_at(s, yva, vav), "p100_fc_free": p_at(s, yvf, vav), "ap_fc": ap(s, yva, vav)}
+        print(f"baseline {args.baseline}: {json.dumps(report['val_baseline'])}", flush=True)
     print(f"train {len(trh)} views / {len(tr)} pairs (FC {ytr.mean():.4f}); val {len(vah)} views; physics p@100 {report['val_physics']['p100_fc']:.4f}", flush=True)
     mlp = Mlp(args.hidden, rng)
     best, best_ep, flat = -1.0, -1, None
