@@ -220,13 +220,7 @@ def write_fixture(path, flat, hidden, va, vac, rng, n=24):
     neg = np.nonzero(va[:, 29] == 0)[0]
     idx = np.concatenate([rng.choice(pos, n // 3, replace=False), rng.choice(neg, n - n // 3, replace=False)])
     a, com = va[idx], vac[idx]
-    mean, std = flat[:D], flat[D : 2 * D]
-    o = 2 * D
-    W1 = flat[o : o + hidden * D].reshape(hidden, D); o += hidden * D
-    b1 = flat[o : o + hidden]; o += hidden
-    W2 = flat[o : o + hidden * hidden].reshape(hidden, hidden); o += hidden * hidden
-    b2 = flat[o : o + hidden]; o += hidden
-    w3 = flat[o : o + hidden]; b3 = flat[o + hidden]
+    mean, std, W1, b1, W2, b2, w3, b3 = unflat(flat, hidden)
 
     def logit(x):
         h1 = np.maximum(W1 @ ((x - mean) / std) + b1, 0)
