@@ -165,6 +165,14 @@ class Mlp:
         y_ = np.clip(p, 1e-7, 1 - 1e-7)
         return float(-(w * (y * np.log(y_) + (1 - y) * np.log(1 - y_))).sum() / w.sum())
 
+    @classmethod
+    def from_flat(cls, flat, hidden):
+        """(network, mean, std) from the layout that flat() writes; for scoring only (no optimiser state)."""
+        mean, std, W1, b1, W2, b2, w3, b3 = unflat(flat, hidden)
+        m = cls.__new__(cls)
+        m.p = [W1, b1, W2, b2, w3[None, :], np.array([b3], np.float32)]
+        return m, mean, std
+
     def flat(self, mean, std):
         W1, b1, W2, b2, W3, b3 = self.p
         return np.concatenate([mean, std, W1.ravel(), b1, W2.ravel(), b2, W3.ravel(), b3]).astype(np.float32)
@@ -205,13 +213,8 @@ def read_ranker(path):
 
 def score_flat(flat, hidden, a, com):
     """score_pairs for a stored ranker."""
-    mean, std, W1, b1, W2, b2, w3, b3 = unflat(flat, hidden)
-    s = 0
-    for order in (0, 1):
-        x = (features(a, com, order) - mean) / std
-        z = np.maximum(np.maximum(x @ W1.T + b1, 0) @ W2.T + b2, 0) @ w3 + b3
-        s = s + 0.5 / (1 + np.exp(-z))
-    return s
+    mlp, mean, std = Mlp.from_flat(flat, hidden)
+    return score_pairs(mlp, a, com, mean, std)
 
 
 def write_fixture(path, flat, hidden, va, vac, rng, n=24):
