@@ -68,7 +68,10 @@ def test_demo_with_local_refinement_equals_the_cli(engine, tmp_path):
 
 
 def test_random_cloud_same_seed_equals_the_cli_and_another_seed_differs(engine, tmp_path):
-    pts = box_cloud(3)
+    # More points than the model's 2048, so the seed picks the subsample (with
+    # refine="none" that is the only place it acts; a smaller cloud is repeated
+    # cyclically and every seed gives the same pairs).
+    pts = box_cloud(3, n=3000)
     np.save(tmp_path / "box.npy", pts)
     c = cli(tmp_path, "--cloud", str(tmp_path / "box.npy"), "--refine", "none", "--seed", "7", "--no-validation")
     same_pairs(json.loads(engine.grasp(pts, seed=7, validation=False, **FAST).to_json()), c)
