@@ -1,6 +1,8 @@
-// Centre-of-mass estimate from the decoded global occupancy (issue 10): the
-// mean of the grid points with logit > thr, mapped to the world by the scene's
-// normalization, or the cloud's mean when none is occupied; then the centres
+// Centre-of-mass estimate (issue 10). mode 0: from the decoded global
+// occupancy, the mean of the grid points with logit > thr, mapped to the world
+// by the scene's normalization, or the cloud's mean when none is occupied.
+// mode 1: the scene's centre (the cloud's bounding-box centre; stats occupied
+// and fallback 0), reading no logits, points or cloud. Then the centres
 // the physics pair score tests: the estimate (weight P.weight) and, with
 // ncom = 5, the estimate +x, -x, +y, -y by P.offset (weight (1 - weight)/4).
 //   logits [Q], pts [Q][3] (global normalized), cloud [N][3] (world),
@@ -11,7 +13,7 @@ struct Params {
     q: u32,
     n: u32,
     ncom: u32,
-    _p0: u32,
+    mode: u32,
     offset: f32,
     weight: f32,
     thr: f32,
@@ -32,13 +34,14 @@ var<workgroup> cpart: array<vec3<f32>, 256>;
 @compute @workgroup_size(256)
 fn main(@builtin(local_invocation_index) t: u32) {
     var acc = vec4<f32>(0.0);
-    for (var i = t; i < P.q; i += 256u) {
+    let occ = P.mode == 0u;
+    for (var i = t; occ && i < P.q; i += 256u) {
         if (logits[i] > P.thr) {
             acc += vec4<f32>(pts[3u * i], pts[3u * i + 1u], pts[3u * i + 2u], 1.0);
         }
     }
     var cacc = vec3<f32>(0.0);
-    for (var i = t; i < P.n; i += 256u) {
+    for (var i = t; occ && i < P.n; i += 256u) {
         cacc += vec3<f32>(cloud[3u * i], cloud[3u * i + 1u], cloud[3u * i + 2u]);
     }
     part[t] = acc;
@@ -56,7 +59,9 @@ fn main(@builtin(local_invocation_index) t: u32) {
     }
     let cnt = part[0].w;
     var est = cpart[0] / f32(max(P.n, 1u));
-    if (cnt > 0.0) {
+    if (!occ) {
+        est = vec3<f32>(scene[0], scene[1], scene[2]);
+    } else if (cnt > 0.0) {
         est = vec3<f32>(scene[0], scene[1], scene[2]) + scene[3] * part[0].xyz / cnt;
     }
     var w0 = 1.0;
@@ -81,7 +86,7 @@ fn main(@builtin(local_invocation_index) t: u32) {
         coms[4u * k + 3u] = rest;
     }
     stats[STAT_COM] = cnt;
-    stats[STAT_COM + 1u] = select(0.0, 1.0, cnt == 0.0);
+    stats[STAT_COM + 1u] = select(0.0, 1.0, occ && cnt == 0.0);
     stats[STAT_COM + 2u] = est.x;
     stats[STAT_COM + 3u] = est.y;
 }

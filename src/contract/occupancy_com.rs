@@ -9,8 +9,18 @@ use crate::shaders::Shader;
 /// Threads of the one workgroup.
 pub const WG: u32 = 256;
 
+/// Where the estimate comes from (`OccupancyComParams::mode`).
+pub mod mode {
+    /// The mean of the occupied grid points (the cloud's mean when none is).
+    pub const OCCUPANCY: u32 = 0;
+    /// The centre of the cloud's bounding box (the scene's centre, `scene[0..3]`).
+    pub const BOX: u32 = 1;
+}
+
 /// `logits [Q]` occupancy at `pts [Q][3]` (global normalized), `cloud [N][3]`
 /// (world, the fallback when nothing is occupied), `scene [4]` → `coms [C][4]`
+/// — or, with [`mode::BOX`], the scene's centre (the cloud's bounding-box
+/// centre) as the estimate, reading neither logits nor points —
 /// (x, y, z, weight; C = 5 with an offset, else 1) and the stats slots from
 /// [`super::layout::stats::COM`]: occupied points, fallback (0/1), estimate x, y.
 #[repr(C)]
@@ -22,8 +32,8 @@ pub struct OccupancyComParams {
     pub n: u32,
     /// Centres written (1 or 5).
     pub ncom: u32,
-    /// Padding.
-    pub _pad: u32,
+    /// [`mode::OCCUPANCY`] or [`mode::BOX`].
+    pub mode: u32,
     /// Horizontal offset of the extra centres (m).
     pub offset: f32,
     /// Weight of the estimate (the others share the rest).
@@ -71,6 +81,9 @@ impl Contract for OccupancyComParams {
         [1, 1, 1]
     }
     fn work(&self) -> Work {
+        if self.mode == mode::BOX {
+            return Work::new(4.0 * f(self.ncom), 4.0 * f(self.ncom) + 8.0);
+        }
         Work::new(5.0 * f(self.q) + 4.0 * f(self.n), 4.0 * f(self.q) + 3.0 * f(self.n) + 4.0 * f(self.ncom) + 8.0)
     }
 }

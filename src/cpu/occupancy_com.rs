@@ -1,12 +1,20 @@
 //! CPU reference of `shaders/occupancy_com.wgsl`.
 use crate::contract::layout::stats as slot;
-pub use crate::contract::occupancy_com::{centres, OccupancyComParams, WG};
+pub use crate::contract::occupancy_com::{centres, mode, OccupancyComParams, WG};
 
 /// The mean of the occupied grid points (logit > `thr`) in world coordinates, or
 /// the cloud's mean when none is occupied; then the centres around it ([`centres`]). `stats[COM..COM + 4]` = (occupied, fallback, x, y).
 /// Sums run in the shader's order (per-thread strided partial sums, then a
-/// tree), so the two agree to rounding.
+/// tree), so the two agree to rounding. With [`mode::BOX`] the estimate is the
+/// scene's centre and the stats read (0, 0, x, y).
 pub fn forward(p: &OccupancyComParams, logits: &[f32], pts: &[f32], cloud: &[f32], scene: &[f32], coms: &mut [f32], stats: &mut [f32]) {
+    if p.mode == mode::BOX {
+        let est = [scene[0], scene[1], scene[2]];
+        let c = centres(est, p.ncom as usize, p.offset, p.weight);
+        coms[..c.len()].copy_from_slice(&c);
+        stats[slot::COM..slot::COM + 4].copy_from_slice(&[0.0, 0.0, est[0], est[1]]);
+        return;
+    }
     let wg = WG as usize;
     let mut part = vec![[0.0f32; 4]; wg];
     let mut cpart = vec![[0.0f32; 3]; wg];

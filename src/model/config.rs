@@ -158,7 +158,11 @@ pub struct PhysicsConfig {
     /// centre by `exp(−‖r‖ / (0.02 m g))`: chosen on val, it ranks better than the
     /// hard share (top-100 FC 15.2 % against 13.7 %).
     pub soft: f32,
-    /// Occupancy grid per axis over the scene cube for the centre of mass.
+    /// Where the centre-of-mass estimate comes from: the centre of the
+    /// cloud's bounding box (`box`) or the mean of the occupied points of the
+    /// decoded global occupancy on a grid (`occupancy`).
+    pub com_estimate: ComEstimateSource,
+    /// Occupancy grid per axis over the scene cube for the centre of mass (`com_estimate = occupancy`).
     pub com_grid: usize,
     /// Horizontal offset (m) of the four extra centres of mass (±x, ±y) around
     /// the estimate (0 = the estimate only). Vertical offsets cannot change the
@@ -182,6 +186,19 @@ pub struct PhysicsConfig {
     /// A known centre of mass (world, m): used instead of the estimate (the
     /// offsets still apply). The evaluator's `--oracle-com` sets the true one.
     pub com: Option<[f32; 3]>,
+}
+
+/// Where the physics pair score's centre-of-mass estimate comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ComEstimateSource {
+    /// The horizontal centre of the observed cloud's bounding box (the scene
+    /// centre): no decoding.
+    Box,
+    /// The mean of the grid points the global occupancy marks occupied
+    /// (logit > `occ_logit`); the cloud's mean when none is.
+    #[default]
+    Occupancy,
 }
 
 /// Contacts of the physics pair score.
@@ -209,6 +226,7 @@ impl Default for PhysicsConfig {
             iters: 64,
             tau: 0.0,
             soft: 0.02,
+            com_estimate: ComEstimateSource::Occupancy,
             com_grid: 32,
             com_offset: 0.03,
             com_weight: 0.2,

@@ -154,10 +154,43 @@ impl Engine {
         Ok(r)
     }
 
+    /// The global occupancy logits (SPEC §3.4, the completed shape: > 0 is
+    /// occupied) at world points `query` (`[Q][3]`, metres) for the scene of
+    /// `cloud`, with the cloud resampled as [`Engine::grasp`] does. Points
+    /// outside the scene cube (`scene_size` around the cloud's bounding-box
+    /// centre) are answered from the planes' edges, as the model does everywhere.
+    pub fn occupancy(&self, cloud: &[[f32; 3]], query: &[[f32; 3]], opts: Option<&InferenceConfig>) -> Result<Vec<f32>> {
+        let o = opts.unwrap_or(&self.cfg.inference);
+        validate_opts(o)?;
+        validate_cloud(cloud)?;
+        if query.is_empty() {
+            return Ok(Vec::new());
+        }
+        if let Some((i, q)) = query.iter().enumerate().find(|(_, q)| !q.iter().all(|v| v.is_finite())) {
+            return Err(Error::Input(format!("query point {i} = {q:?} is not finite")));
+        }
+        let pts = resample(cloud, o.n_points, o.seed);
+        match &self.dev {
+            Dev::Gpu(net, _) => occupancy(net, &pts, query),
+            Dev::Cpu(net, _) => occupancy(net, &pts, query),
+        }
+    }
+
     /// Several scenes, one after another on the same device buffers and pipelines.
     pub fn grasp_batch(&self, clouds: &[Vec<[f32; 3]>], opts: Option<&InferenceConfig>) -> Result<Vec<GraspResult>> {
         clouds.iter().map(|c| self.grasp(c, opts)).collect()
     }
+}
+
+/// [`Engine::occupancy`] on a backend: encode, normalize the queries into the scene cube, decode.
+fn occupancy<B: crate::backend::Backend>(net: &Net<B>, pts: &[[f32; 3]], query: &[[f32; 3]]) -> Result<Vec<f32>> {
+    let enc = encode::encode(net, pts, pts.len())?;
+    let b = &net.backend;
+    let s = b.read(&enc.scene)?;
+    let s: [f32; 4] = std::array::from_fn(|i| s[i]);
+    let norm: Vec<f32> = query.iter().flat_map(|p| (0..3).map(move |a| (p[a] - s[a]) / s[3])).collect();
+    let logits = net.decode(crate::model::Family::Global, &enc.planes, &b.upload(&norm)?, 1, query.len())?;
+    b.read(&logits)
 }
 
 /// How much an engine waits for the device to time itself.

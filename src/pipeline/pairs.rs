@@ -5,7 +5,7 @@ use super::encode::Encoded;
 use super::fixed::{pair_lists, Fixed};
 use crate::backend::{Backend, PipeOp};
 use crate::contract::layout::stats;
-use crate::contract::occupancy_com::centres;
+use crate::contract::occupancy_com::{centres, mode as com_mode};
 use crate::contract::pair_rank::PairRankParams;
 use crate::contract::pose_points::{PosePointsParams, MODE_POSE};
 use crate::contract::{fps::FpsParams, gather_rows::GatherRowsParams, pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams};
@@ -13,7 +13,7 @@ use crate::contract::{
     grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::mode, pair_physics::PairPhysicsParams,
 };
 use crate::error::{Error, Result};
-use crate::model::config::{InferenceConfig, Pairing, PhysicsContacts};
+use crate::model::config::{ComEstimateSource, InferenceConfig, Pairing, PhysicsContacts};
 use crate::model::net::GRASP_RECORD;
 use crate::model::Family;
 use crate::model::Net;
@@ -141,6 +141,22 @@ fn physics_scores<B: Backend>(
     let ncom = if ph.com_offset > 0.0 { 5 } else { 1 };
     let coms = match ph.com {
         Some(c) => b.upload(&centres(c, ncom, ph.com_offset, ph.com_weight))?,
+        None if ph.com_estimate == ComEstimateSource::Box => {
+            // the scene's centre: no grid, no decode; `logits`/`pts`/`cloud` are not read
+            let coms = b.alloc(4 * ncom)?;
+            let (offset, weight) = (ph.com_offset, ph.com_weight);
+            let p = OccupancyComParams { q: 0, n: 0, ncom: ncom as u32, mode: com_mode::BOX, offset, weight, ..Default::default() };
+            b.pipe(PipeOp::OccupancyCom {
+                p,
+                logits: &enc.scene,
+                pts: &enc.scene,
+                cloud: &enc.scene,
+                scene: &enc.scene,
+                coms: &coms,
+                stats: st,
+            })?;
+            coms
+        }
         None => {
             let gq = ph.com_grid.max(1);
             let own;

@@ -30,10 +30,12 @@ pub struct Grasp {
 /// The physics pair score's centre-of-mass estimate (`pairing = physics | both`).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct ComEstimate {
-    /// Horizontal position (world x, y; m): the mean of the occupied grid points
-    /// of the decoded global field (its height does not matter to the force test).
+    /// Horizontal position (world x, y; m; its height does not matter to the force test).
     pub xy: [f32; 2],
-    /// Grid points the decoder called occupied.
+    /// Where it comes from: `box` (the observed cloud's bounding-box centre) or
+    /// `occupancy` (the mean of the occupied grid points of the decoded global field).
+    pub source: String,
+    /// Grid points the decoder called occupied (0 for `box`).
     pub occupied_points: usize,
     /// Nothing was occupied: the cloud's mean was used instead.
     pub fallback: bool,

@@ -384,3 +384,63 @@ fn standoff_backs_every_final_pose_off_along_its_approach() {
     let m = e.grasp(&cloud, Some(&bad)).unwrap_err().to_string();
     assert!(m.contains("standoff = 0.2"), "{m}");
 }
+
+/// `physics.com_estimate = box`: the estimate is the centre of the resampled
+/// cloud's bounding box, computed here independently, on both paths; the
+/// occupancy estimate gives another centre and stats.
+#[test]
+fn the_box_centre_of_mass_estimate_is_the_resampled_clouds_bounding_box_centre() {
+    use partialbigrasp::model::config::{ComEstimateSource, Pairing};
+    crate::common::gpu();
+    let cfg = small();
+    let demo = demo_cloud();
+    let w = random_weights(&cfg, 5);
+    let mut o = cfg.inference.clone();
+    o.refine = Refine::None;
+    o.pairing = Pairing::Physics;
+    let pts = partialbigrasp::pipeline::resample(&demo, o.n_points, o.seed);
+    let (mut lo, mut hi) = ([f32::MAX; 2], [f32::MIN; 2]);
+    for p in &pts {
+        for a in 0..2 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    let want = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+    for dev in [DeviceChoice::Cpu, DeviceChoice::Gpu] {
+        let e = Engine::from_parts(cfg.clone(), &w, dev).unwrap();
+        o.physics.com_estimate = ComEstimateSource::Box;
+        let b = e.grasp(&demo, Some(&o)).unwrap();
+        let c = b.com.clone().unwrap();
+        assert_eq!((c.source.as_str(), c.occupied_points, c.fallback), ("box", 0, false), "{dev:?}");
+        assert!((c.xy[0] - want[0]).abs() < 1e-6 && (c.xy[1] - want[1]).abs() < 1e-6, "{dev:?}: {:?} vs the box centre {want:?}", c.xy);
+        assert!(!b.pairs.is_empty(), "{dev:?}: no pairs");
+        o.physics.com_estimate = ComEstimateSource::Occupancy;
+        let occ = e.grasp(&demo, Some(&o)).unwrap().com.unwrap();
+        assert_eq!(occ.source, "occupancy");
+        assert!((occ.xy[0] - c.xy[0]).hypot(occ.xy[1] - c.xy[1]) > 1e-4, "{dev:?}: the two estimates coincide, {:?}", occ.xy);
+    }
+}
+
+/// `Engine::occupancy`: the global field at world points, the same on both
+/// paths; empty queries give nothing, non-finite ones an error naming the point.
+#[test]
+fn engine_occupancy_agrees_between_gpu_and_cpu_and_rejects_non_finite_queries() {
+    crate::common::gpu();
+    let cfg = small();
+    let w = random_weights(&cfg, 7);
+    let cloud = box_cloud(3);
+    let mut rng = SplitMix64::new(11);
+    let q: Vec<[f32; 3]> = (0..301).map(|_| [rng.next_f32() - 0.5, rng.next_f32() * 0.4 - 0.2, rng.next_f32() * 0.5]).collect();
+    let (g, c) = (Engine::from_parts(cfg.clone(), &w, DeviceChoice::Gpu).unwrap(), Engine::from_parts(cfg.clone(), &w, DeviceChoice::Cpu).unwrap());
+    let (lg, lc) = (g.occupancy(&cloud, &q, None).unwrap(), c.occupancy(&cloud, &q, None).unwrap());
+    assert_eq!(lg.len(), q.len());
+    crate::common::assert_close("occupancy logits, GPU vs CPU", &lg, &lc, 1e-3, 1e-3);
+    assert!(lc.iter().any(|&v| v != lc[0]), "every query got the same logit");
+    assert!(c.occupancy(&cloud, &[], None).unwrap().is_empty());
+    let mut bad = q.clone();
+    bad[17][1] = f32::NAN;
+    let e = c.occupancy(&cloud, &bad, None).unwrap_err().to_string();
+    assert!(e.contains("query point 17"), "{e}");
+    assert!(c.occupancy(&[], &q, None).is_err(), "an empty cloud is an error");
+}

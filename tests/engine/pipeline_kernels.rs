@@ -12,6 +12,7 @@
 //! Each test also asserts that its input reaches the interesting paths (some
 //! contacts valid and some not, some pairs rejected, empty crops, ...).
 use partialbigrasp::backend::{Backend, CpuBackend, GpuBackend, PipeOp};
+use partialbigrasp::contract::occupancy_com::{centres, mode as com_mode};
 use partialbigrasp::kernels::{
     crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, frame_points::FramePointsParams,
     gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
@@ -1099,7 +1100,16 @@ fn occupancy_com_matches_cpu_and_falls_back_to_the_cloud_mean() {
             (0..q).map(|_| if rng.next_f32() < occupied { 0.1 + rng.next_f32() } else { -0.1 - rng.next_f32() }).collect();
         let cloud = rand_vec(&mut rng, 3 * n);
         let scene = [0.3, -0.2, 0.5, 1.6];
-        let p = OccupancyComParams { q: q as u32, n: n as u32, ncom, _pad: 0, offset: 0.03, weight: 0.2, thr: 0.0, _pad2: 0.0 };
+        let p = OccupancyComParams {
+            q: q as u32,
+            n: n as u32,
+            ncom,
+            mode: com_mode::OCCUPANCY,
+            offset: 0.03,
+            weight: 0.2,
+            thr: 0.0,
+            _pad2: 0.0,
+        };
         let (want, wst) = occupancy_com_on(&CpuBackend, p, &logits, &pts, &cloud, &scene);
         let (got, gst) = occupancy_com_on(&g, p, &logits, &pts, &cloud, &scene);
         let what = format!("occupancy_com q {q} n {n} ncom {ncom}");
@@ -1115,6 +1125,30 @@ fn occupancy_com_matches_cpu_and_falls_back_to_the_cloud_mean() {
         exact(&format!("{what} stats"), &gst[..slot::COM], &wst[..slot::COM]);
         close(&format!("{what} stats"), &gst[slot::COM..], &wst[slot::COM..]);
         close(&what, &got, &want);
+    }
+}
+
+#[test]
+fn occupancy_com_box_mode_is_the_scene_centre_on_both_paths() {
+    use partialbigrasp::contract::layout::stats as slot;
+    let g = gpu_backend();
+    let scene = [0.3, -0.2, 0.5, 1.6];
+    // poisoned inputs the box mode must not read: every logit occupied, a far cloud
+    let (q, n) = (343usize, 129usize);
+    let logits = vec![5.0f32; q];
+    let pts = vec![0.4f32; 3 * q];
+    let cloud = vec![9.0f32; 3 * n];
+    for ncom in [1u32, 5] {
+        let p = OccupancyComParams { q: q as u32, n: n as u32, ncom, mode: com_mode::BOX, offset: 0.03, weight: 0.2, thr: 0.0, _pad2: 0.0 };
+        let want = centres([0.3, -0.2, 0.5], ncom as usize, 0.03, 0.2);
+        for (side, (got, st)) in [
+            ("cpu", occupancy_com_on(&CpuBackend, p, &logits, &pts, &cloud, &scene)),
+            ("gpu", occupancy_com_on(&g, p, &logits, &pts, &cloud, &scene)),
+        ] {
+            let what = format!("occupancy_com box ncom {ncom} ({side})");
+            assert_close(&what, &got, &want, 1e-6, 1e-6);
+            assert_eq!(&st[slot::COM..slot::COM + 4], &[0.0, 0.0, 0.3, -0.2], "{what}: stats (occupied, fallback, x, y)");
+        }
     }
 }
 

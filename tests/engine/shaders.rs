@@ -216,7 +216,7 @@ fn params_structs_match_their_wgsl_mirror() {
     check!(c, Shader::PairPhysics, pair_physics::PairPhysicsParams { pairs, ncom, iters, mode, mu, fmax, weight, tau, soft, _p0 = _pad[0], _p1 = _pad[1], _p2 = _pad[2] });
     check!(c, Shader::GraspContacts, grasp_contacts::GraspContactsParams { k, samples, fallback, _p1 = _pad, depth, half, thr, _p3 = _pad2 });
     check!(c, Shader::PairRank, pair_rank::PairRankParams { pairs, hidden, depth, max_width });
-    check!(c, Shader::OccupancyCom, occupancy_com::OccupancyComParams { q, n, ncom, _p0 = _pad, offset, weight, thr, _p2 = _pad2 });
+    check!(c, Shader::OccupancyCom, occupancy_com::OccupancyComParams { q, n, ncom, mode, offset, weight, thr, _p2 = _pad2 });
 
     // Every shader with a uniform Params struct has a check above.
     for s in Shader::ALL {

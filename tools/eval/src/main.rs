@@ -157,6 +157,27 @@ enum Cmd {
         #[arg(long)]
         dump: Option<PathBuf>,
     },
+    /// The global occupancy on a grid over each view's scene cube, for studying
+    /// centre-of-mass estimates: `FILE` gets `grid³` little-endian f32 logits per
+    /// view (x fastest), `FILE.jsonl` one line per view (object, category, view,
+    /// true centre of mass, the grid's centre and size, the cloud's mean and bounds).
+    Occupancy {
+        #[arg(long, default_value = "/work/data/partialbigrasp-v1")]
+        data: PathBuf,
+        #[arg(long, default_value = "val")]
+        split: String,
+        #[arg(long, default_value = "weights/default")]
+        model: PathBuf,
+        #[arg(long, value_enum, default_value = "cpu")]
+        device: DeviceArg,
+        #[command(flatten)]
+        sel: Selection,
+        /// Grid points per axis.
+        #[arg(long, default_value_t = 32)]
+        grid: usize,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Aggregate JSONL runs into tables (markdown + JSON).
     Table {
         /// JSONL files.
@@ -481,6 +502,7 @@ fn main() -> Result<()> {
             print!("{}", ceiling::table(&views));
             Ok(())
         }
+        Cmd::Occupancy { data, split, model, device, sel, grid, out } => occupancy_grid(&data, &split, &model, device, sel, grid, &out),
         Cmd::Table { runs, out, note, title, views_per_object, common } => {
             let mut recs = Vec::new();
             for r in &runs {
@@ -587,6 +609,69 @@ fn dump_pairs(
     side.push(".jsonl");
     let mut f = std::fs::OpenOptions::new().create(true).append(true).open(std::path::PathBuf::from(side))?;
     writeln!(f, "{head}")?;
+    Ok(())
+}
+
+/// `occupancy`: the decoded global occupancy on a `g³` grid over each view's scene cube.
+fn occupancy_grid(
+    data: &std::path::Path,
+    split: &str,
+    model: &std::path::Path,
+    device: DeviceArg,
+    sel: Selection,
+    g: usize,
+    out: &std::path::Path,
+) -> Result<()> {
+    use std::io::Write;
+    if g == 0 {
+        bail!("--grid must be ≥ 1");
+    }
+    let ds = Dataset::open(data)?;
+    let (ids, nv) = sel.apply(&ds, split)?;
+    let (engine, _) = load_engine(Method::Model, model, device, RefineArg::None)?;
+    let Some(engine) = engine else { bail!("the occupancy grid needs a model") };
+    let size = engine.config().scene_size;
+    let mut side = out.as_os_str().to_owned();
+    side.push(".jsonl");
+    let (mut bin, mut head) = (std::fs::File::create(out)?, std::fs::File::create(std::path::PathBuf::from(side))?);
+    let t0 = Instant::now();
+    for id in &ids {
+        let obj = ds.object(id)?;
+        for v in 0..nv {
+            let view = View::load(&ds.root.join("objects").join(id), v)?;
+            let (mut lo, mut hi, mut mean) = ([f32::MAX; 3], [f32::MIN; 3], [0.0f64; 3]);
+            for p in &view.cloud {
+                for a in 0..3 {
+                    lo[a] = lo[a].min(p[a]);
+                    hi[a] = hi[a].max(p[a]);
+                    mean[a] += p[a] as f64 / view.cloud.len() as f64;
+                }
+            }
+            let centre: [f32; 3] = std::array::from_fn(|a| 0.5 * (lo[a] + hi[a]));
+            let c = |i: usize| ((i as f32 + 0.5) / g as f32 - 0.5) * size;
+            let mut q = Vec::with_capacity(g * g * g);
+            for z in 0..g {
+                for y in 0..g {
+                    for x in 0..g {
+                        q.push([centre[0] + c(x), centre[1] + c(y), centre[2] + c(z)]);
+                    }
+                }
+            }
+            let logits = engine.occupancy(&view.cloud, &q, None)?;
+            bin.write_all(&logits.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>())?;
+            let rec = serde_json::json!({
+                "object": obj.id, "category": obj.category, "view": v, "grid": g, "centre": centre, "size": size,
+                "true_com": obj.com.to_array(), "cloud_mean": mean, "cloud_lo": lo, "cloud_hi": hi, "points": view.cloud.len(),
+            });
+            writeln!(head, "{rec}")?;
+            eprintln!(
+                "{id} view {v}: {} occupied of {} ({:.0} s)",
+                logits.iter().filter(|&&l| l > 0.0).count(),
+                logits.len(),
+                t0.elapsed().as_secs_f64()
+            );
+        }
+    }
     Ok(())
 }
 
