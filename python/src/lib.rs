@@ -62,14 +62,14 @@ fn default_engine(device: DeviceChoice) -> engine::Result<engine::Engine> {
 }
 
 /// A `(N, 3)` float32/float64 numpy array (any memory order) as points.
-fn points_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f32; 3]>> {
+fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f32; 3]>> {
     let Ok(arr) = obj.cast::<PyUntypedArray>() else {
         let t = obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
-        return Err(PyTypeError::new_err(format!("points must be a numpy array of shape (N, 3), float32 or float64; got a {t}")));
+        return Err(PyTypeError::new_err(format!("{what} must be a numpy array of shape (N, 3), float32 or float64; got a {t}")));
     };
     let shape = arr.shape().to_vec();
     if shape.len() != 2 || shape[1] != 3 {
-        return Err(PyValueError::new_err(format!("points must have shape (N, 3); got shape {:?}", shape)));
+        return Err(PyValueError::new_err(format!("{what} must have shape (N, 3); got shape {:?}", shape)));
     }
     fn rows<T: Copy + Into<f64>>(a: ArrayViewD<'_, T>) -> Vec<[f32; 3]> {
         (0..a.shape()[0]).map(|i| [0, 1, 2].map(|k| a[[i, k]].into() as f32)).collect()
@@ -79,7 +79,7 @@ fn points_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f32; 3]>> {
     } else if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
         Ok(rows(a.readonly().as_array()))
     } else {
-        Err(PyValueError::new_err(format!("points must be float32 or float64; got dtype {}", arr.dtype())))
+        Err(PyValueError::new_err(format!("{what} must be float32 or float64; got dtype {}", arr.dtype())))
     }
 }
 
@@ -316,8 +316,29 @@ impl Engine {
             standoff,
         };
         let o = options(&self.defaults, &k)?;
-        let cloud = points_of(points)?;
+        let cloud = points_of(points, "points")?;
         self.run(py, cloud, o, format!("numpy array ({} points)", points.len().unwrap_or(0)))
+    }
+
+    /// The completed shape: global occupancy logits `(Q,)` float32 (> 0 is
+    /// occupied) at world points `query` `(Q, 3)`, for the scene of the partial
+    /// cloud `points` `(N, 3)` (same frame, metres; resampled with `seed` as `grasp` does).
+    #[pyo3(signature = (points, query, *, seed = None))]
+    fn occupancy<'py>(
+        &self,
+        py: Python<'py>,
+        points: &Bound<'py, PyAny>,
+        query: &Bound<'py, PyAny>,
+        seed: Option<u64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (cloud, q) = (points_of(points, "points")?, points_of(query, "query")?);
+        let mut o = self.defaults.clone();
+        if let Some(s) = seed {
+            o.seed = s;
+        }
+        let engine = &self.inner;
+        let l = py.detach(move || engine.lock().unwrap_or_else(|p| p.into_inner()).occupancy(&cloud, &q, Some(&o))).map_err(engine_err)?;
+        Ok(l.into_pyarray(py).into_any())
     }
 
     /// Grasp pairs from a depth image: `depth` `(H, W)` in depth units (uint16

@@ -187,6 +187,24 @@ def test_bad_options_raise(engine):
         pbg.Engine(device="tpu")
 
 
+def test_occupancy_is_the_completed_shape_at_the_query_points(engine):
+    pts = box_cloud(6)
+    rng = np.random.default_rng(1)
+    on = pts[rng.choice(len(pts), 300, replace=False)]
+    air = on + np.array([0.0, 0.0, 0.45], np.float32)  # 5 cm to 45 cm above the box's top: empty space
+    q = np.concatenate([on, air])
+    logits = engine.occupancy(pts, q)
+    assert logits.shape == (600,) and logits.dtype == np.float32
+    np.testing.assert_array_equal(logits, engine.occupancy(pts, q.astype(np.float64)))
+    assert np.median(logits[:300]) > np.median(logits[300:]) + 1.0, (np.median(logits[:300]), np.median(logits[300:]))
+    with pytest.raises(ValueError, match="query must have shape"):
+        engine.occupancy(pts, q[:, :2])
+    with pytest.raises(ValueError, match="query point 3"):
+        bad = q.copy()
+        bad[3, 0] = np.nan
+        engine.occupancy(pts, bad)
+
+
 def test_bad_weights_name_the_problem(tmp_path):
     with pytest.raises(pbg.EngineError, match="config.json"):
         pbg.Engine(weights=str(tmp_path))

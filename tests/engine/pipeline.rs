@@ -432,7 +432,8 @@ fn engine_occupancy_agrees_between_gpu_and_cpu_and_rejects_non_finite_queries() 
     let cloud = box_cloud(3);
     let mut rng = SplitMix64::new(11);
     let q: Vec<[f32; 3]> = (0..301).map(|_| [rng.next_f32() - 0.5, rng.next_f32() * 0.4 - 0.2, rng.next_f32() * 0.5]).collect();
-    let (g, c) = (Engine::from_parts(cfg.clone(), &w, DeviceChoice::Gpu).unwrap(), Engine::from_parts(cfg.clone(), &w, DeviceChoice::Cpu).unwrap());
+    let (g, c) =
+        (Engine::from_parts(cfg.clone(), &w, DeviceChoice::Gpu).unwrap(), Engine::from_parts(cfg.clone(), &w, DeviceChoice::Cpu).unwrap());
     let (lg, lc) = (g.occupancy(&cloud, &q, None).unwrap(), c.occupancy(&cloud, &q, None).unwrap());
     assert_eq!(lg.len(), q.len());
     crate::common::assert_close("occupancy logits, GPU vs CPU", &lg, &lc, 1e-3, 1e-3);
