@@ -17,6 +17,7 @@ Only numpy is needed. Deterministic for a given --seed.
 """
 import argparse
 import json
+import os
 import struct
 import sys
 import time
@@ -282,6 +283,10 @@ def main():
                      help="the same for the val pairs that choose the epoch (cloud_ok: the pairs the ranker orders in the shipped pipeline)")
     ap_.add_argument("--seed", type=int, default=0)
     args = ap_.parse_args()
+    # the output directories exist before training, not after it
+    os.makedirs(args.out, exist_ok=True)
+    if args.fixture:
+        os.makedirs(os.path.dirname(os.path.abspath(args.fixture)), exist_ok=True)
     if not 1 <= args.hidden <= 64:
         sys.exit("--hidden must be in 1..=64 (the shader's MAX_HIDDEN)")
     t0 = time.time()
