@@ -17,7 +17,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use engine::io::rgbd::{cloud_from_depth, Camera};
-use engine::model::config::{InferenceConfig, LocalField, Pairing, Refine};
+use engine::model::config::{ComEstimateSource, InferenceConfig, LocalField, Pairing, Refine};
 use engine::model::Weights;
 use engine::{Config, DeviceChoice};
 
@@ -129,6 +129,7 @@ struct Keywords<'a> {
     validation: bool,
     pairing: Option<&'a str>,
     mass: Option<f32>,
+    com_estimate: Option<&'a str>,
     local_field: Option<&'a str>,
     max_cloud_hits: Option<i64>,
     palm_margin: Option<f32>,
@@ -146,6 +147,9 @@ fn options(base: &InferenceConfig, k: &Keywords<'_>) -> PyResult<InferenceConfig
     }
     if let Some(p) = k.pairing {
         o.pairing = choice::<Pairing>("pairing", p, "'critic', 'physics', 'both' or 'learned'")?;
+    }
+    if let Some(c) = k.com_estimate {
+        o.physics.com_estimate = choice::<ComEstimateSource>("com_estimate", c, "'box' or 'occupancy'")?;
     }
     if let Some(f) = k.local_field {
         o.local_field = choice::<LocalField>("local_field", f, "'per_sample' or 'per_iteration'")?;
@@ -274,13 +278,14 @@ impl Engine {
     /// model's settings for this call: `refine` ('local' | 'global' | 'none'),
     /// `seed`, `n_pairs`, `max_outer` / `min_inner` (validation thresholds),
     /// `validation=False` (keep every refined pair), `pairing` ('critic' |
-    /// 'physics' | 'both' | 'learned'), `mass` (kg, for the physics score), `local_field`,
+    /// 'physics' | 'both' | 'learned'), `mass` (kg, for the physics score),
+    /// `com_estimate` ('box' | 'occupancy': the centre of mass it assumes), `local_field`,
     /// `max_cloud_hits` (keep a grasp only if at most this many observed points
     /// lie inside its open gripper; -1 = no cloud check), `palm_margin` (m: the
     /// palm's box in the cloud check and cost reaches this far in front of the
     /// palm face), `k_inner` (the contact term's K; 0 = N_inner / 4) and
     /// `standoff` (m: final poses backed off along their approach).
-    #[pyo3(signature = (points, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None))]
+    #[pyo3(signature = (points, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, com_estimate = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None))]
     #[allow(clippy::too_many_arguments)]
     fn grasp(
         &self,
@@ -294,6 +299,7 @@ impl Engine {
         validation: bool,
         pairing: Option<&str>,
         mass: Option<f32>,
+        com_estimate: Option<&str>,
         local_field: Option<&str>,
         max_cloud_hits: Option<i64>,
         palm_margin: Option<f32>,
@@ -309,6 +315,7 @@ impl Engine {
             validation,
             pairing,
             mass,
+            com_estimate,
             local_field,
             max_cloud_hits,
             palm_margin,
@@ -346,7 +353,7 @@ impl Engine {
     /// (non-zero = the object) or None, `intrinsics` the 3×3 K matrix,
     /// `cam_to_world` the 4×4 camera-to-world transform (the world must be
     /// gravity-aligned, +z up). Keywords as for `grasp`.
-    #[pyo3(signature = (depth, mask, intrinsics, cam_to_world, depth_scale = 0.001, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None))]
+    #[pyo3(signature = (depth, mask, intrinsics, cam_to_world, depth_scale = 0.001, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, com_estimate = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None))]
     #[allow(clippy::too_many_arguments)]
     fn grasp_rgbd(
         &self,
@@ -364,6 +371,7 @@ impl Engine {
         validation: bool,
         pairing: Option<&str>,
         mass: Option<f32>,
+        com_estimate: Option<&str>,
         local_field: Option<&str>,
         max_cloud_hits: Option<i64>,
         palm_margin: Option<f32>,
@@ -379,6 +387,7 @@ impl Engine {
             validation,
             pairing,
             mass,
+            com_estimate,
             local_field,
             max_cloud_hits,
             palm_margin,

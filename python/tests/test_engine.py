@@ -205,6 +205,20 @@ def test_occupancy_is_the_completed_shape_at_the_query_points(engine):
         engine.occupancy(pts, bad)
 
 
+def test_com_estimate_reaches_the_engine_and_equals_the_cli(engine, tmp_path):
+    pts = box_cloud(7)
+    np.save(tmp_path / "box.npy", pts)
+    occ = json.loads(engine.grasp(pts, com_estimate="occupancy", **FAST).to_json())
+    same_pairs(occ, cli(tmp_path, "--cloud", str(tmp_path / "box.npy"), "--refine", "none", "--com-estimate", "occupancy"))
+    box = json.loads(engine.grasp(pts, **FAST).to_json())
+    assert box["com"]["source"] == "box" and occ["com"]["source"] == "occupancy"
+    # the box estimate is the cloud's bounding-box centre (1500 points: no resampling)
+    np.testing.assert_allclose(box["com"]["xy"], 0.5 * (pts.min(0) + pts.max(0))[:2], atol=1e-6)
+    assert box["pairs"] != occ["pairs"]
+    with pytest.raises(ValueError, match="com_estimate"):
+        engine.grasp(pts, com_estimate="centroid")
+
+
 def test_bad_weights_name_the_problem(tmp_path):
     with pytest.raises(pbg.EngineError, match="config.json"):
         pbg.Engine(weights=str(tmp_path))

@@ -159,8 +159,10 @@ pub struct PhysicsConfig {
     /// hard share (top-100 FC 15.2 % against 13.7 %).
     pub soft: f32,
     /// Where the centre-of-mass estimate comes from: the centre of the
-    /// cloud's bounding box (`box`) or the mean of the occupied points of the
-    /// decoded global occupancy on a grid (`occupancy`).
+    /// cloud's bounding box (`box`, the default: median error 0.5 cm on val
+    /// against 2.8 cm) or the mean of the occupied points of the decoded
+    /// global occupancy on a grid (`occupancy`, the estimate before
+    /// 2026-12-21, which `weights/v1*`'s rankers were trained with).
     pub com_estimate: ComEstimateSource,
     /// Occupancy grid per axis over the scene cube for the centre of mass (`com_estimate = occupancy`).
     pub com_grid: usize,
@@ -194,10 +196,10 @@ pub struct PhysicsConfig {
 pub enum ComEstimateSource {
     /// The horizontal centre of the observed cloud's bounding box (the scene
     /// centre): no decoding.
+    #[default]
     Box,
     /// The mean of the grid points the global occupancy marks occupied
     /// (logit > `occ_logit`); the cloud's mean when none is.
-    #[default]
     Occupancy,
 }
 
@@ -226,7 +228,7 @@ impl Default for PhysicsConfig {
             iters: 64,
             tau: 0.0,
             soft: 0.02,
-            com_estimate: ComEstimateSource::Occupancy,
+            com_estimate: ComEstimateSource::Box,
             com_grid: 32,
             com_offset: 0.03,
             com_weight: 0.2,

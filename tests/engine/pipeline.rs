@@ -141,6 +141,8 @@ fn physics_pairing_agrees_between_gpu_and_cpu_and_reranks_the_critics_pairs() {
         (Engine::from_parts(cfg.clone(), &w, DeviceChoice::Gpu).unwrap(), Engine::from_parts(cfg.clone(), &w, DeviceChoice::Cpu).unwrap());
     let mut o = cfg.inference.clone();
     o.refine = Refine::None;
+    // the occupancy estimate: its grid decode and occupied count are compared below
+    o.physics.com_estimate = partialbigrasp::model::config::ComEstimateSource::Occupancy;
     let critic = ec.grasp(&demo, Some(&o)).unwrap();
     assert_eq!(critic.pairing, "critic");
     assert!(critic.com.is_none(), "the critic does not estimate a centre of mass");

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use partialbigrasp::io::rgbd;
-use partialbigrasp::model::config::{InferenceConfig, LocalField, Pairing, Refine};
+use partialbigrasp::model::config::{ComEstimateSource, InferenceConfig, LocalField, Pairing, Refine};
 use partialbigrasp::{Config, DeviceChoice, Engine};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -26,6 +26,12 @@ pub enum PairingArg {
     Physics,
     Both,
     Learned,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ComEstimateArg {
+    Box,
+    Occupancy,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -58,6 +64,10 @@ pub struct Common {
     /// Object mass (kg) the physics pair score assumes (default 6, DG16M's).
     #[arg(long)]
     pub mass: Option<f32>,
+    /// Centre-of-mass estimate of the physics score and the ranker: the observed
+    /// cloud's bounding-box centre (box) or the mean of the decoded occupancy (occupancy).
+    #[arg(long, value_enum)]
+    pub com_estimate: Option<ComEstimateArg>,
     /// RNG seed (resampling, crops, MPPI).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -149,6 +159,12 @@ pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
     }
     if let Some(m) = c.mass {
         o.physics.mass = m;
+    }
+    if let Some(e) = c.com_estimate {
+        o.physics.com_estimate = match e {
+            ComEstimateArg::Box => ComEstimateSource::Box,
+            ComEstimateArg::Occupancy => ComEstimateSource::Occupancy,
+        };
     }
     if let Some(s) = c.seed {
         o.seed = s;
