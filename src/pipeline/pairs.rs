@@ -101,8 +101,7 @@ pub fn top_pairs<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o
 
 /// The physics pair score of every candidate pair (`pairing = physics | both`):
 /// each candidate's finger contacts from the global occupancy along its closing
-/// line, the centres of mass from the occupancy decoded on a grid over the
-/// scene cube, and DG16M's force test on all pairs under those centres,
+/// line, the centres of mass ([`com_centres`]), and DG16M's force test on all pairs under those centres,
 /// combined with the critic's `critic [P]` scores by the pairing mode.
 #[allow(clippy::too_many_arguments)]
 fn physics_scores<B: Backend>(
@@ -139,7 +138,34 @@ fn physics_scores<B: Backend>(
     let contacts = b.alloc(k * crate::contract::pair_physics::CONTACT_RECORD)?;
     b.pipe(PipeOp::GraspContacts { p: gc, cand, occ: &occ, stats: st, contacts: &contacts })?;
     let ncom = if ph.com_offset > 0.0 { 5 } else { 1 };
-    let coms = match ph.com {
+    let coms = com_centres(net, fixed, enc, o, ncom, st)?;
+    let p = PairPhysicsParams {
+        pairs: np as u32,
+        ncom: ncom as u32,
+        iters: ph.iters,
+        mode: if o.pairing == Pairing::Both { mode::BOTH } else { mode::PHYSICS },
+        mu: ph.friction,
+        fmax: ph.max_force,
+        weight: ph.mass * 9.81,
+        tau: ph.tau,
+        soft: ph.soft,
+        ..Default::default()
+    };
+    let score = b.alloc(np)?;
+    b.pipe(PipeOp::PairPhysics { p, pairs, contacts: &contacts, coms: &coms, critic, score: &score })?;
+    match o.pairing {
+        Pairing::Learned => learned_scores(net, cand, pairs, &score, &coms, np),
+        _ => Ok(score),
+    }
+}
+
+/// The `ncom` centres of mass the physics score tests (`coms [ncom][4]`):
+/// around a given centre (`physics.com`), the scene's centre (`box`), or the
+/// mean of the occupancy decoded on a grid over the scene cube (`occupancy`).
+fn com_centres<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o: &InferenceConfig, ncom: usize, st: &B::T) -> Result<B::T> {
+    let b = &net.backend;
+    let ph = &o.physics;
+    Ok(match ph.com {
         Some(c) => b.upload(&centres(c, ncom, ph.com_offset, ph.com_weight))?,
         None if ph.com_estimate == ComEstimateSource::Box => {
             // the scene's centre: no grid, no decode; `logits`/`pts`/`cloud` are not read
@@ -175,25 +201,7 @@ fn physics_scores<B: Backend>(
             b.pipe(PipeOp::OccupancyCom { p, logits: &logits, pts: grid, cloud: &enc.cloud, scene: &enc.scene, coms: &coms, stats: st })?;
             coms
         }
-    };
-    let p = PairPhysicsParams {
-        pairs: np as u32,
-        ncom: ncom as u32,
-        iters: ph.iters,
-        mode: if o.pairing == Pairing::Both { mode::BOTH } else { mode::PHYSICS },
-        mu: ph.friction,
-        fmax: ph.max_force,
-        weight: ph.mass * 9.81,
-        tau: ph.tau,
-        soft: ph.soft,
-        ..Default::default()
-    };
-    let score = b.alloc(np)?;
-    b.pipe(PipeOp::PairPhysics { p, pairs, contacts: &contacts, coms: &coms, critic, score: &score })?;
-    match o.pairing {
-        Pairing::Learned => learned_scores(net, cand, pairs, &score, &coms, np),
-        _ => Ok(score),
-    }
+    })
 }
 
 /// `pairing = learned`: the ranker's MLP on every pair's geometry about the
