@@ -97,6 +97,33 @@ impl Selection {
     }
 }
 
+/// A model on the views of a split (shared by `ceiling` and `occupancy`).
+#[derive(clap::Args, Clone)]
+struct ModelViews {
+    #[arg(long, default_value = "/work/data/partialbigrasp-v1")]
+    data: PathBuf,
+    #[arg(long, default_value = "test")]
+    split: String,
+    /// Model directory.
+    #[arg(long, default_value = "weights/default")]
+    model: PathBuf,
+    #[arg(long, value_enum, default_value = "cpu")]
+    device: DeviceArg,
+    #[command(flatten)]
+    sel: Selection,
+}
+
+impl ModelViews {
+    /// The dataset, the selected object ids, views per object, the engine and its settings.
+    fn open(&self, what: &str) -> Result<(Dataset, Vec<String>, usize, Engine, InferenceConfig)> {
+        let ds = Dataset::open(&self.data)?;
+        let (ids, nv) = self.sel.apply(&ds, &self.split)?;
+        let (engine, opts) = load_engine(Method::Model, &self.model, self.device, RefineArg::None)?;
+        let (Some(engine), Some(o)) = (engine, opts) else { bail!("{what} needs a model") };
+        Ok((ds, ids, nv, engine, o))
+    }
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a method on every view of a split and score it (appends to --out, skips views already there).
@@ -125,17 +152,8 @@ enum Cmd {
     /// validation off, all pairs kept) scored on the true object, against the
     /// critic's ranking (appends to --out, skips views already there; prints the table).
     Ceiling {
-        #[arg(long, default_value = "/work/data/partialbigrasp-v1")]
-        data: PathBuf,
-        #[arg(long, default_value = "test")]
-        split: String,
-        /// Model directory.
-        #[arg(long, default_value = "weights/default")]
-        model: PathBuf,
-        #[arg(long, value_enum, default_value = "cpu")]
-        device: DeviceArg,
         #[command(flatten)]
-        sel: Selection,
+        views: ModelViews,
         /// Output JSONL (one record per view).
         #[arg(long)]
         out: PathBuf,
@@ -162,16 +180,8 @@ enum Cmd {
     /// view (x fastest), `FILE.jsonl` one line per view (object, category, view,
     /// true centre of mass, the grid's centre and size, the cloud's mean and bounds).
     Occupancy {
-        #[arg(long, default_value = "/work/data/partialbigrasp-v1")]
-        data: PathBuf,
-        #[arg(long, default_value = "val")]
-        split: String,
-        #[arg(long, default_value = "weights/default")]
-        model: PathBuf,
-        #[arg(long, value_enum, default_value = "cpu")]
-        device: DeviceArg,
         #[command(flatten)]
-        sel: Selection,
+        views: ModelViews,
         /// Grid points per axis.
         #[arg(long, default_value_t = 32)]
         grid: usize,
@@ -492,8 +502,8 @@ fn main() -> Result<()> {
             }
             Ok(())
         }
-        Cmd::Ceiling { data, split, model, device, sel, out, with, set, oracle_com, dump } => {
-            ceiling(&data, &split, &model, device, sel, &out, &set, oracle_com, dump.as_deref())?;
+        Cmd::Ceiling { views, out, with, set, oracle_com, dump } => {
+            ceiling(&views, &out, &set, oracle_com, dump.as_deref())?;
             let mut views = Vec::new();
             for f in std::iter::once(&out).chain(&with) {
                 let text = std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?;
@@ -502,7 +512,7 @@ fn main() -> Result<()> {
             print!("{}", ceiling::table(&views));
             Ok(())
         }
-        Cmd::Occupancy { data, split, model, device, sel, grid, out } => occupancy_grid(&data, &split, &model, device, sel, grid, &out),
+        Cmd::Occupancy { views, grid, out } => occupancy_grid(&views, grid, &out),
         Cmd::Table { runs, out, note, title, views_per_object, common } => {
             let mut recs = Vec::new();
             for r in &runs {
@@ -613,23 +623,12 @@ fn dump_pairs(
 }
 
 /// `occupancy`: the decoded global occupancy on a `g³` grid over each view's scene cube.
-fn occupancy_grid(
-    data: &std::path::Path,
-    split: &str,
-    model: &std::path::Path,
-    device: DeviceArg,
-    sel: Selection,
-    g: usize,
-    out: &std::path::Path,
-) -> Result<()> {
+fn occupancy_grid(views: &ModelViews, g: usize, out: &std::path::Path) -> Result<()> {
     use std::io::Write;
     if g == 0 {
         bail!("--grid must be ≥ 1");
     }
-    let ds = Dataset::open(data)?;
-    let (ids, nv) = sel.apply(&ds, split)?;
-    let (engine, _) = load_engine(Method::Model, model, device, RefineArg::None)?;
-    let Some(engine) = engine else { bail!("the occupancy grid needs a model") };
+    let (ds, ids, nv, engine, _) = views.open("the occupancy grid")?;
     let size = engine.config().scene_size;
     let mut side = out.as_os_str().to_owned();
     side.push(".jsonl");
@@ -676,21 +675,8 @@ fn occupancy_grid(
 }
 
 /// `ceiling`: every candidate pair of every view, scored on the true object.
-fn ceiling(
-    data: &std::path::Path,
-    split: &str,
-    model: &std::path::Path,
-    device: DeviceArg,
-    sel: Selection,
-    out: &std::path::Path,
-    set: &[String],
-    oracle_com: bool,
-    dump: Option<&std::path::Path>,
-) -> Result<()> {
-    let ds = Dataset::open(data)?;
-    let (ids, nv) = sel.apply(&ds, split)?;
-    let (engine, opts) = load_engine(Method::Model, model, device, RefineArg::None)?;
-    let (Some(engine), Some(o)) = (engine, opts) else { bail!("the ceiling needs a model") };
+fn ceiling(views: &ModelViews, out: &std::path::Path, set: &[String], oracle_com: bool, dump: Option<&std::path::Path>) -> Result<()> {
+    let (ds, ids, nv, engine, o) = views.open("the ceiling")?;
     let mut o = apply_overrides(o, set)?;
     if dump.is_some() && o.pairing != Pairing::Physics {
         // the dump's score column is the ranker's input: the physics score, whatever the model ships
