@@ -26,6 +26,25 @@ pub struct Encoded<B: Backend> {
 /// `distinct` points of `pts` are distinct (the rest repeat them).
 pub fn encode<B: Backend>(net: &Net<B>, pts: &[[f32; 3]], distinct: usize) -> Result<Encoded<B>> {
     let b = &net.backend;
+    let g = global(net, pts)?;
+    let n = pts.len();
+    let cloud = b.upload(&pts.iter().flatten().copied().collect::<Vec<f32>>())?;
+    let scene = b.upload(&g.scene)?;
+    let grasps = net.grasp_heads(&g.planes, &cloud, &scene, n)?;
+    Ok(Encoded { cloud, scene, planes: g.planes, grasps, n, distinct: distinct.clamp(1, n) })
+}
+
+/// The global encoding alone: the scene's normalization on the host and the planes.
+pub struct Global<B: Backend> {
+    /// Centre of the cloud's bounding box (3), scene size.
+    pub scene: [f32; 4],
+    /// `[3][c_dim][R][R]` the global triplanes `T_global_post`.
+    pub planes: B::T,
+}
+
+/// Normalize the cloud into the scene cube (centre of its bounding box,
+/// `scene_size`) and encode it (no grasp heads).
+pub fn global<B: Backend>(net: &Net<B>, pts: &[[f32; 3]]) -> Result<Global<B>> {
     let size = net.cfg.scene_size;
     let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
     for p in pts {
@@ -35,12 +54,7 @@ pub fn encode<B: Backend>(net: &Net<B>, pts: &[[f32; 3]], distinct: usize) -> Re
         }
     }
     let centre: [f32; 3] = std::array::from_fn(|a| 0.5 * (lo[a] + hi[a]));
-    let world: Vec<f32> = pts.iter().flatten().copied().collect();
     let norm: Vec<f32> = pts.iter().flat_map(|p| (0..3).map(move |a| (p[a] - centre[a]) / size)).collect();
-    let n = pts.len();
-    let cloud = b.upload(&world)?;
-    let scene = b.upload(&[centre[0], centre[1], centre[2], size])?;
-    let planes = net.global_encode(&b.upload(&norm)?, 1, n)?;
-    let grasps = net.grasp_heads(&planes, &cloud, &scene, n)?;
-    Ok(Encoded { cloud, scene, planes, grasps, n, distinct: distinct.clamp(1, n) })
+    let planes = net.global_encode(&net.backend.upload(&norm)?, 1, pts.len())?;
+    Ok(Global { scene: [centre[0], centre[1], centre[2], size], planes })
 }

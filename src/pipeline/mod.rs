@@ -182,14 +182,13 @@ impl Engine {
     }
 }
 
-/// [`Engine::occupancy`] on a backend: encode, normalize the queries into the scene cube, decode.
+/// [`Engine::occupancy`] on a backend: the global encoding (no grasp heads), the queries normalized into its scene cube, decode.
 fn occupancy<B: crate::backend::Backend>(net: &Net<B>, pts: &[[f32; 3]], query: &[[f32; 3]]) -> Result<Vec<f32>> {
-    let enc = encode::encode(net, pts, pts.len())?;
+    let g = encode::global(net, pts)?;
     let b = &net.backend;
-    let s = b.read(&enc.scene)?;
-    let s: [f32; 4] = std::array::from_fn(|i| s[i]);
+    let s = g.scene;
     let norm: Vec<f32> = query.iter().flat_map(|p| (0..3).map(move |a| (p[a] - s[a]) / s[3])).collect();
-    let logits = net.decode(crate::model::Family::Global, &enc.planes, &b.upload(&norm)?, 1, query.len())?;
+    let logits = net.decode(crate::model::Family::Global, &g.planes, &b.upload(&norm)?, 1, query.len())?;
     b.read(&logits)
 }
 
