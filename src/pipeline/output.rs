@@ -69,7 +69,7 @@ pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o:
     let got = s[stats::FINAL] as usize;
     let com = (o.pairing != Pairing::Critic && o.physics.com.is_none()).then(|| ComEstimate {
         xy: [s[stats::COM + 2], s[stats::COM + 3]],
-        source: format!("{:?}", o.physics.com_estimate).to_lowercase(),
+        source: o.physics.com_estimate,
         occupied_points: s[stats::COM] as usize,
         fallback: s[stats::COM + 1] != 0.0,
     });

@@ -34,7 +34,7 @@ pub struct ComEstimate {
     pub xy: [f32; 2],
     /// Where it comes from: `box` (the observed cloud's bounding-box centre) or
     /// `occupancy` (the mean of the occupied grid points of the decoded global field).
-    pub source: String,
+    pub source: crate::model::config::ComEstimateSource,
     /// Grid points the decoder called occupied (0 for `box`).
     pub occupied_points: usize,
     /// Nothing was occupied: the cloud's mean was used instead.

@@ -414,12 +414,12 @@ fn the_box_centre_of_mass_estimate_is_the_resampled_clouds_bounding_box_centre()
         o.physics.com_estimate = ComEstimateSource::Box;
         let b = e.grasp(&demo, Some(&o)).unwrap();
         let c = b.com.clone().unwrap();
-        assert_eq!((c.source.as_str(), c.occupied_points, c.fallback), ("box", 0, false), "{dev:?}");
+        assert_eq!((c.source, c.occupied_points, c.fallback), (ComEstimateSource::Box, 0, false), "{dev:?}");
         assert!((c.xy[0] - want[0]).abs() < 1e-6 && (c.xy[1] - want[1]).abs() < 1e-6, "{dev:?}: {:?} vs the box centre {want:?}", c.xy);
         assert!(!b.pairs.is_empty(), "{dev:?}: no pairs");
         o.physics.com_estimate = ComEstimateSource::Occupancy;
         let occ = e.grasp(&demo, Some(&o)).unwrap().com.unwrap();
-        assert_eq!(occ.source, "occupancy");
+        assert_eq!(occ.source, ComEstimateSource::Occupancy);
         assert!((occ.xy[0] - c.xy[0]).hypot(occ.xy[1] - c.xy[1]) > 1e-4, "{dev:?}: the two estimates coincide, {:?}", occ.xy);
     }
 }
