@@ -269,6 +269,8 @@ def main():
     ap_.add_argument("--epochs", type=int, default=12)
     ap_.add_argument("--patience", type=int, default=3)
     ap_.add_argument("--lr", type=float, default=1e-3)
+    ap_.add_argument("--schedule", choices=["constant", "cosine"], default="constant",
+                     help="learning rate per epoch: constant, or cosine from --lr to 0 over --epochs")
     ap_.add_argument("--batch", type=int, default=1024)
     ap_.add_argument("--neg-keep", type=float, default=0.3, help="share of negative pairs kept per epoch (all positives)")
     ap_.add_argument("--target", choices=["fc", "fc_free"], default="fc")
@@ -310,7 +312,7 @@ def main():
     wview *= len(wview) / wview.sum()
     report = {
         "train_views": len(trh), "train_pairs": int(len(tr)), "train_pos_rate": float(ytr.mean()),
-        "val_views": len(vah), "val_pairs": int(len(va)), "train_subset": args.train_subset, "val_subset": args.val_subset, "target": args.target, "hidden": args.hidden, "weighting": args.weighting, "lr": args.lr, "neg_keep": args.neg_keep,
+        "val_views": len(vah), "val_pairs": int(len(va)), "train_subset": args.train_subset, "val_subset": args.val_subset, "target": args.target, "hidden": args.hidden, "weighting": args.weighting, "lr": args.lr, "schedule": args.schedule, "neg_keep": args.neg_keep,
         "val_physics": {"p100_fc": p_at(va[:, 28], yva, vav), "p100_fc_free": p_at(va[:, 28], yvf, vav), "ap_fc": ap(va[:, 28], yva, vav)},
         "val_best_possible_p100_fc": p_at(yva + 1e-6 * va[:, 28], yva, vav),
         "val_best_possible_p100_fc_free": p_at(yvf + 1e-6 * va[:, 28], yvf, vav),
@@ -330,10 +332,11 @@ def main():
         npos = len(pos)
         wpos = (len(idx) - npos) / max(npos, 1)  # balance the classes
         losses = []
+        lr = args.lr if args.schedule == "constant" else args.lr * 0.5 * (1 + np.cos(np.pi * (ep - 1) / args.epochs))
         for i in range(0, len(idx), args.batch):
             j = idx[i : i + args.batch]
             w = wview[j] if args.weighting == "view" else np.where(Y[j] > 0, wpos, 1.0).astype(np.float32)
-            losses.append(mlp.step(Xn[j], Y[j], w, args.lr))
+            losses.append(mlp.step(Xn[j], Y[j], w, lr))
         s = score_pairs(mlp, va, vac, mean, std)
         e = {"epoch": ep, "loss": float(np.mean(losses)), "p100_fc": p_at(s, yva, vav), "p100_fc_free": p_at(s, yvf, vav), "ap_fc": ap(s, yva, vav)}
         report["epochs"].append(e)
