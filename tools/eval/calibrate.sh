@@ -7,16 +7,33 @@
 # `partialbigrasp-eval sweep` re-applies each threshold pair of the grid and
 # picks the one with the best scene success (sweep.rs). Writes docs/eval/thresholds.{md,json};
 # copy the choice into the model's config.json (`inference.max_outer_occ`,
-# `inference.min_inner_occ`) by hand. Knobs: DATA, VPO (views per val object, 2),
+# `inference.min_inner_occ`) by hand. Knobs: DATA, VPO (views per val object, 4),
 # DEVICE (cpu), OUT (target-eval/calib).
+#
+# Every pair the engine validates must be written out, or the sweep sees a
+# truncated pool: that is `k_pairs` with critic pairing and `physics.k_pairs`
+# (1000 by default) with the physics / learned pairing. Before 2026-12-21 this
+# script wrote 200 whatever the pairing, which with the learned ranker left out
+# four fifths of the pool (docs/eval/recalibration_val96/README.md). The cloud
+# check is switched off in the run and re-applied by the sweep at the config's
+# `max_cloud_hits`.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 MODEL=${1:-weights/default}
 DATA=${DATA:-/work/data/partialbigrasp-v1}
-VPO=${VPO:-2}
+VPO=${VPO:-4}
 DEVICE=${DEVICE:-cpu}
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target-eval}
 OUT=${OUT:-$CARGO_TARGET_DIR/calib}
+# the validated pool and the cloud check, from the model's config
+read -r POOL HITS < <(python3 -c "
+import json, sys
+i = json.load(open(sys.argv[1]))['inference']
+pool = i.get('k_pairs', 200) if i.get('pairing', 'critic') == 'critic' else i.get('physics', {}).get('k_pairs', 1000)
+h = i.get('max_cloud_hits')
+print(pool, 'none' if h is None else h)" "$MODEL/config.json")
+SWEEP_HITS=()
+[ "$HITS" = none ] || SWEEP_HITS=(--max-cloud-hits "$HITS")
 cargo build --release -p partialbigrasp-eval
 BIN="$CARGO_TARGET_DIR/release/partialbigrasp-eval"
 mkdir -p "$OUT"
@@ -25,7 +42,7 @@ half=$(( (n + 1) / 2 ))
 for h in 0 1; do
   "$BIN" run --data "$DATA" --split val --model "$MODEL" --refine local --name "Ours, no validation (val)" \
     --views-per-object "$VPO" --offset $((h * half)) --limit "$half" --gs-pairs 0 --device "$DEVICE" \
-    --set max_outer_occ=1.01 --set min_inner_occ=-1 --set n_pairs_out=200 --out "$OUT/val_local_novalid_$h.jsonl" &
+    --set max_outer_occ=1.01 --set min_inner_occ=-1 --set max_cloud_hits=null --set n_pairs_out="$POOL" --out "$OUT/val_local_novalid_$h.jsonl" &
 done
 wait
-"$BIN" sweep --runs "$OUT"/val_local_novalid_*.jsonl --out docs/eval/thresholds.json | tee docs/eval/thresholds.md
+"$BIN" sweep --runs "$OUT"/val_local_novalid_*.jsonl "${SWEEP_HITS[@]}" --out docs/eval/thresholds.json | tee docs/eval/thresholds.md
