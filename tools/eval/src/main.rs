@@ -232,7 +232,8 @@ enum Cmd {
     },
     /// Re-apply the occupancy validation offline over a grid of thresholds to
     /// runs made without it (`--set max_outer_occ=1.01 --set min_inner_occ=-1
-    /// --set n_pairs_out=200`), and pick the pair that maximises scene
+    /// --set max_cloud_hits=null --set n_pairs_out=POOL`, POOL = every pair the
+    /// engine validates: `physics.k_pairs` with learned pairing), and pick the pair that maximises scene
     /// success (see `sweep.rs`). Run it on the val split, never on test.
     Sweep {
         /// JSONL runs (their pairs must carry `occ`).
@@ -289,6 +290,7 @@ fn eval_view(
     let mut cost = Vec::new();
     let mut cloud_hits = Vec::new();
     let mut com_error_m = None;
+    let mut valid_pairs = None;
     let (pairs, timings, reason, dev): (Vec<(f32, Mat4, Mat4)>, _, _, String) = match engine {
         Some(e) => {
             let r = e.grasp(cloud, opts)?;
@@ -300,6 +302,7 @@ fn eval_view(
                 .collect();
             cost = r.pairs.iter().map(|p| [p.a.cost_before, p.a.cost_after, p.b.cost_before, p.b.cost_after]).collect();
             cloud_hits = r.pairs.iter().map(|p| [p.a.cloud_hits, p.a.cloud_between, p.b.cloud_hits, p.b.cloud_between]).collect();
+            valid_pairs = Some(r.counts.valid_pairs);
             com_error_m = r.com.as_ref().map(|c| ((c.xy[0] - obj.com.x) as f64).hypot((c.xy[1] - obj.com.y) as f64));
             (p, r.timings.clone(), r.reason.clone(), r.device.clone())
         }
@@ -340,6 +343,7 @@ fn eval_view(
         n_positive,
         score_s: t1.elapsed().as_secs_f64(),
         com_error_m,
+        valid_pairs,
     })
 }
 

@@ -81,6 +81,10 @@ pub struct ViewRecord {
     /// estimate to the true centre of mass (when the physics score ran on an estimate).
     #[serde(default)]
     pub com_error_m: Option<f64>,
+    /// Pairs that passed the engine's validation before its `n_pairs_out` cut
+    /// (model runs only; `sweep` checks a validation-off run wrote them all).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub valid_pairs: Option<usize>,
 }
 
 impl ViewRecord {

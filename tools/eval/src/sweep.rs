@@ -3,7 +3,9 @@
 //! `min_inner` at their final poses (SPEC §4 step 6, `shaders/final_pairs.wgsl`),
 //! then outputs the `n_out` best by critic score. A run made with validation
 //! off and every top pair written out (`--set max_outer_occ=1.01 --set
-//! min_inner_occ=-1 --set n_pairs_out=200`) records those occupancies per pair
+//! min_inner_occ=-1 --set n_pairs_out=POOL`, POOL the pairs the engine
+//! validates: `k_pairs` with critic pairing, `physics.k_pairs` with physics or
+//! learned pairing; `tools/eval/calibrate.sh` reads it from the config) records those occupancies per pair
 //! (`PairRecord::occ`), so any threshold pair can be re-applied here exactly,
 //! without running the network again.
 //!
@@ -84,6 +86,18 @@ pub fn sweep(recs: &[ViewRecord], grid: &[(f32, f32)], n_out: usize, max_cloud_h
         bail!("empty threshold grid");
     }
     for r in recs {
+        // a run that wrote fewer pairs than the engine validated sweeps a truncated pool
+        if let Some(v) = r.valid_pairs.filter(|&v| r.pairs.len() < v) {
+            bail!(
+                "{} view {} ({}): the run wrote {} of the {} pairs the engine validated, so the sweep would see a truncated pool; \
+                 rerun with validation off and --set n_pairs_out={v} (or more)",
+                r.object,
+                r.view,
+                r.method,
+                r.pairs.len(),
+                v
+            );
+        }
         if r.pairs.iter().any(|p| p.occ.is_none()) {
             bail!(
                 "{} view {} ({}): pairs carry no occupancy values; sweep needs a model run made by this version of `run`",

@@ -35,6 +35,7 @@ fn view(object: &str, pairs: Vec<PairRecord>) -> ViewRecord {
         n_positive: 0,
         score_s: 0.0,
         com_error_m: None,
+        valid_pairs: None,
     }
 }
 
@@ -121,4 +122,16 @@ fn scene_success_in_the_tables_is_the_mean_per_view_share_with_empty_views_at_ze
     // pooled over pairs it is 2 of 3
     assert!((m.fc_free.unwrap() - 200.0 / 3.0).abs() < 1e-9);
     assert_eq!((m.views, m.empty_views, m.pairs), (3, 1, 3));
+}
+
+#[test]
+fn a_run_that_wrote_part_of_the_validated_pool_is_refused_by_name() {
+    let mut vs = two_views();
+    // v1 wrote its 2 pairs of the 2 validated: fine; v2 wrote 1 of 5: refused
+    vs[0].valid_pairs = Some(2);
+    vs[1].valid_pairs = Some(5);
+    let e = sweep(&vs, &default_grid(), 100, None).unwrap_err().to_string();
+    assert!(e.contains("v2 view 0") && e.contains("wrote 1 of the 5") && e.contains("n_pairs_out=5"), "{e}");
+    vs[1].valid_pairs = Some(1);
+    assert!(sweep(&vs, &default_grid(), 100, None).is_ok());
 }
