@@ -26,6 +26,7 @@ pub fn to_json(r: &GraspResult, input: &str) -> serde_json::Value {
         "counts": r.counts,
         "mppi_samples": r.mppi_samples,
         "reason": r.reason,
+        "fallback": r.fallback,
         "timings_s": r.timings.iter().map(|(k, v)| json!({"stage": k, "seconds": v})).collect::<Vec<_>>(),
         "pairs": r.pairs,
     })

@@ -119,6 +119,22 @@ pub enum LocalField {
     PerIteration,
 }
 
+/// What the engine returns when no pair passes validation at its refined poses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Fallback {
+    /// Nothing (the paper): the result says why.
+    #[default]
+    None,
+    /// The pairs that pass the same validation at their unrefined poses
+    /// (occupancy in the crop at the unrefined pose, the cloud check there),
+    /// best first, flagged by [`crate::pipeline::GraspResult::fallback`].
+    /// Only when *no* refined pair passes: mixing unrefined pairs into a view
+    /// that has refined ones lowered scene success on val
+    /// (docs/eval/recalibration_val96/).
+    Unrefined,
+}
+
 /// How candidate pairs are ranked (SPEC §4 step 4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -328,6 +344,9 @@ pub struct InferenceConfig {
     /// local field cannot place the palm to the 5 mm between its face and the
     /// first inner points; the cloud can (docs/eval/refine_depth_val_v2/).
     pub palm_margin: f32,
+    /// What to return when no pair passes validation after refinement
+    /// (`refine = local | global`; with `refine = none` there is nothing to fall back to).
+    pub fallback: Fallback,
     /// Seed of the counter-based RNG.
     pub seed: u64,
 }
@@ -364,6 +383,7 @@ impl Default for InferenceConfig {
             cloud_margin: 0.0,
             w_cloud: 0.0,
             palm_margin: 0.0,
+            fallback: Fallback::None,
             seed: 0,
         }
     }

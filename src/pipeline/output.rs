@@ -20,14 +20,49 @@ pub struct Output {
     pub counts: StageCounts,
     /// The physics pair score's centre-of-mass estimate, when it ran.
     pub com: Option<ComEstimate>,
+    /// The pairs are the unrefined fallback (`fallback = unrefined`): no pair
+    /// passed validation at its refined poses.
+    pub fallback: bool,
 }
 
-/// Run stage 4 and read the result back.
+/// Run stage 4 and read the result back. With `fallback = unrefined`, when no
+/// pair passes at its refined poses, stage 4 runs again on the unrefined
+/// poses (their costs from before refinement, their own cloud counts) and
+/// returns what passes there, flagged in [`Output::fallback`].
 pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o: &InferenceConfig, st: &B::T) -> Result<Output> {
     let b = &net.backend;
-    let (u, kp, nout) = (r.grasps, top.kp, o.n_pairs_out);
+    let u = r.grasps;
     let cp = ConcatParams { outer: 1, na: (u * 4) as u32, nb: (u * 4) as u32, _pad: 0 };
     let evals = b.concat(&cp, &r.before, &r.after.cost)?;
+    let first = validate_and_select(net, top, &r.after.poses, &evals, &r.hits, u, o, st)?;
+    match &r.unrefined {
+        Some((poses, hits)) if first.pairs.is_empty() => {
+            let evals = b.concat(&cp, &r.before, &r.before)?;
+            let mut again = validate_and_select(net, top, poses, &evals, hits, u, o, st)?;
+            // the stages before validation are the same; what the refined poses kept (nothing) is said in `fallback`
+            again.fallback = true;
+            Ok(again)
+        }
+        _ => Ok(first),
+    }
+}
+
+/// Validate every top pair at `poses` (`evals`: `[2][u][4]` costs before and at
+/// those poses, `hits`: their cloud counts), keep the best `n_pairs_out`, and
+/// read them back with the stats.
+#[allow(clippy::too_many_arguments)]
+fn validate_and_select<B: Backend>(
+    net: &Net<B>,
+    top: &TopPairs<B>,
+    poses: &B::T,
+    evals: &B::T,
+    hits: &B::T,
+    u: usize,
+    o: &InferenceConfig,
+    st: &B::T,
+) -> Result<Output> {
+    let b = &net.backend;
+    let (kp, nout) = (top.kp, o.n_pairs_out);
     let (out, fscore) = (b.alloc(kp * pair::LEN)?, b.alloc(kp)?);
     let p = FinalPairsParams {
         k: kp as u32,
@@ -39,18 +74,7 @@ pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o:
         max_hits: o.max_cloud_hits.map_or(-1.0, |h| h as f32),
         ..Default::default()
     };
-    b.pipe(PipeOp::FinalPairs {
-        p,
-        slots: &top.slots,
-        scores: &top.score,
-        poses: &r.after.poses,
-        cand: &top.cand,
-        uniq: &top.uniq,
-        evals: &evals,
-        hits: &r.hits,
-        out: &out,
-        fscore: &fscore,
-    })?;
+    b.pipe(PipeOp::FinalPairs { p, slots: &top.slots, scores: &top.score, poses, cand: &top.cand, uniq: &top.uniq, evals, hits, out: &out, fscore: &fscore })?;
     let (fsel, work) = (b.alloc(nout)?, b.alloc(kp)?);
     let p = TopKParams { n: kp as u32, k: nout as u32, slot: stats::FINAL as u32, start: 0 };
     b.pipe(PipeOp::TopK { p, scores: &fscore, sel: &fsel, stats: st, work: &work })?;
@@ -73,7 +97,7 @@ pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o:
         occupied_points: s[stats::COM] as usize,
         fallback: s[stats::COM + 1] != 0.0,
     });
-    Ok(Output { pairs: fin.chunks(pair::LEN).take(got).map(parse_pair).collect(), counts, com })
+    Ok(Output { pairs: fin.chunks(pair::LEN).take(got).map(parse_pair).collect(), counts, com, fallback: false })
 }
 
 /// Why fewer than `n_pairs_out` pairs came out, from the stage counts.

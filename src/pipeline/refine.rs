@@ -15,7 +15,7 @@ use crate::contract::{
     mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pose_points::PosePointsParams,
 };
 use crate::error::Result;
-use crate::model::config::{InferenceConfig, LocalField, Refine};
+use crate::model::config::{Fallback, InferenceConfig, LocalField, Refine};
 use crate::model::{Family, Net};
 
 /// Smallest variance MPPI's covariance update may reach.
@@ -46,6 +46,10 @@ pub struct Refined<T> {
     pub hits: T,
     /// Unique grasps refined.
     pub grasps: usize,
+    /// With `fallback = unrefined` after a refinement: `[u][12]` the unrefined
+    /// poses and `[u][2]` their cloud counts, for validating them instead
+    /// when no refined pair passes (the costs there are `before`).
+    pub unrefined: Option<(T, T)>,
 }
 
 /// The MPPI state of one scene: the unique grasps, their means and covariances.
@@ -317,5 +321,14 @@ pub fn refine<B: Backend>(
         Some(h) => h,
         None => m.cloud(u, &after.poses, &after.cost, 0.0)?,
     };
-    Ok(Refined { before, after, hits, grasps: u })
+    let unrefined = if o.fallback == Fallback::Unrefined && o.refine != Refine::None {
+        // the poses at ξ = 0 (no standoff, as `before` was scored) and their cloud counts; w = 0 leaves the scratch cost alone
+        let (_, poses, _) = m.sample(sample_mode::ZERO, 1, 0)?;
+        let scratch = b.alloc(u * 4)?;
+        let hits = m.cloud(u, &poses, &scratch, 0.0)?;
+        Some((poses, hits))
+    } else {
+        None
+    };
+    Ok(Refined { before, after, hits, grasps: u, unrefined })
 }

@@ -77,8 +77,13 @@ pub struct GraspResult {
     pub pairs: Vec<GraspPair>,
     /// Per-stage counts.
     pub counts: StageCounts,
-    /// Why fewer pairs than requested came out, if so.
+    /// Why fewer pairs than requested came out, if so, or that the pairs are
+    /// the unrefined fallback.
     pub reason: Option<String>,
+    /// `fallback = unrefined` ran: no pair passed validation at its refined
+    /// poses, and these pairs are at their unrefined poses (their `cost_after`
+    /// and occupancies are the unrefined ones).
+    pub fallback: bool,
     /// Per-stage wall time (s) when the engine times its stages (it then waits
     /// for the device at every stage boundary: [`crate::pipeline::Engine::with_stage_timing`]);
     /// otherwise one entry, `total`, the whole scene's wall time.

@@ -77,7 +77,18 @@ pub fn run<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, pts: &[[f32; 3]], distinc
             .collect()
     });
     Ok(GraspResult {
-        reason: reason(out.pairs.len(), &out.counts, o),
+        reason: match (out.fallback, reason(out.pairs.len(), &out.counts, o)) {
+            (false, r) => r,
+            (true, r) if out.pairs.is_empty() => {
+                Some(format!("no pair passed validation at its refined poses, nor at its unrefined poses (fallback = unrefined): {}", r.unwrap_or_default()))
+            }
+            (true, r) => Some(format!(
+                "no pair passed validation at its refined poses; these {} pairs passed it at their unrefined poses (fallback = unrefined){}",
+                out.pairs.len(),
+                r.map_or(String::new(), |r| format!("; {r}"))
+            )),
+        },
+        fallback: out.fallback,
         mppi_samples: if o.refine == Refine::None { 0 } else { out.counts.refined_grasps * o.mppi_samples * o.mppi_iters },
         pairs: out.pairs,
         counts: out.counts,

@@ -447,3 +447,78 @@ fn engine_occupancy_agrees_between_gpu_and_cpu_and_rejects_non_finite_queries() 
     assert!(e.contains("query point 17"), "{e}");
     assert!(c.occupancy(&[], &q, None).is_err(), "an empty cloud is an error");
 }
+
+/// `fallback = unrefined`: when no pair passes validation at its refined
+/// poses, the pairs that pass it at their unrefined poses come back, flagged
+/// and said, and they are the pairs `refine = none` returns under the same
+/// validation (same candidates, poses and order; occupancies to float
+/// rounding: the refinement scores the unrefined pose in the crop at its
+/// mean). The case is made from the numbers, with the shipped weights on the
+/// demo scene (random weights give near-constant fields): the refined poses
+/// backed off 5 cm (`standoff` moves only the refined poses) hold less
+/// between their fingers, and the inner threshold is put between the best
+/// refined pair's and the best unrefined pair's smaller inner occupancy. With
+/// refined pairs passing, the fallback changes nothing; with nothing passing
+/// anywhere, it says so. CPU path and GPU.
+#[test]
+fn the_unrefined_fallback_returns_what_refine_none_validates_when_no_refined_pair_passes() {
+    use partialbigrasp::model::config::Fallback;
+    crate::common::gpu();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("weights/default");
+    let cloud = demo_cloud();
+    let pair_inner = |p: &partialbigrasp::GraspPair| p.a.max_inner_occupancy.min(p.b.max_inner_occupancy);
+    let best = |r: &GraspResult| r.pairs.iter().map(pair_inner).fold(f32::NEG_INFINITY, f32::max);
+    for dev in [DeviceChoice::Cpu, DeviceChoice::Gpu] {
+        let e = Engine::new(&dir, dev).unwrap();
+        let mut o = e.config().inference.clone();
+        (o.n_candidates, o.physics.k_pairs, o.n_pairs_out, o.mppi_samples, o.mppi_iters) = (40, 60, 60, 4, 2);
+        (o.max_outer_occ, o.min_inner_occ, o.max_cloud_hits) = (1.01, -1.0, None);
+        o.refine = Refine::None;
+        let none = e.grasp(&cloud, Some(&o)).unwrap();
+        o.refine = Refine::Local;
+        o.standoff = 0.05;
+        let refined = e.grasp(&cloud, Some(&o)).unwrap();
+        let (r, u) = (best(&refined), best(&none));
+        assert!(none.pairs.len() >= 20 && u > r + 0.01, "{dev:?}: backed off 5 cm the best pair holds less (refined {r}, unrefined {u})");
+        let tau = 0.5 * (r + u);
+        let mut ov = o.clone();
+        ov.min_inner_occ = tau;
+        let plain = e.grasp(&cloud, Some(&ov)).unwrap();
+        assert!(plain.pairs.is_empty() && !plain.fallback, "{dev:?}: no refined pair passes inner > {tau}");
+        assert!(plain.reason.as_deref().is_some_and(|r| r.contains("0 of")), "{dev:?}: {:?}", plain.reason);
+        let mut of = ov.clone();
+        of.fallback = Fallback::Unrefined;
+        let fb = e.grasp(&cloud, Some(&of)).unwrap();
+        let mut on = ov.clone();
+        (on.refine, on.standoff) = (Refine::None, 0.0);
+        let want = e.grasp(&cloud, Some(&on)).unwrap();
+        assert!(fb.fallback && !want.pairs.is_empty(), "{dev:?}: the fallback ran and refine none keeps pairs");
+        assert!(fb.reason.as_deref().is_some_and(|r| r.contains("unrefined poses") && r.contains("fallback = unrefined")), "{:?}", fb.reason);
+        assert_eq!(fb.pairs.len(), want.pairs.len(), "{dev:?}: as many pairs as refine none keeps");
+        for (p, q) in fb.pairs.iter().zip(&want.pairs) {
+            assert_eq!(p.score, q.score, "{dev:?}: same order");
+            for (x, y) in [(&p.a, &q.a), (&p.b, &q.b)] {
+                assert_eq!((x.contact_index, x.cloud_hits, x.cloud_between), (y.contact_index, y.cloud_hits, y.cloud_between), "{dev:?}");
+                for i in 0..3 {
+                    for j in 0..4 {
+                        assert!((x.pose[i][j] - y.pose[i][j]).abs() < 1e-5, "{dev:?}: pose");
+                    }
+                }
+                assert!((x.max_inner_occupancy - y.max_inner_occupancy).abs() < 1e-4, "{dev:?}: inner occupancy");
+                assert!((x.max_outer_occupancy - y.max_outer_occupancy).abs() < 1e-4, "{dev:?}: outer occupancy");
+                assert!((x.cost_after - x.cost_before).abs() < 1e-6, "{dev:?}: a fallback grasp's cost after is its cost before");
+            }
+        }
+        // refined pairs pass: the fallback changes nothing
+        let mut idle = o.clone();
+        idle.fallback = Fallback::Unrefined;
+        let b = e.grasp(&cloud, Some(&idle)).unwrap();
+        assert!(!refined.pairs.is_empty() && !b.fallback && refined.pairs == b.pairs, "{dev:?}: with refined pairs the fallback is idle");
+        // nothing passes anywhere
+        let mut never = of.clone();
+        never.max_outer_occ = -1.0;
+        let n = e.grasp(&cloud, Some(&never)).unwrap();
+        assert!(n.pairs.is_empty() && n.fallback, "{dev:?}");
+        assert!(n.reason.as_deref().is_some_and(|r| r.contains("nor at its unrefined poses")), "{:?}", n.reason);
+    }
+}

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use partialbigrasp::io::rgbd;
-use partialbigrasp::model::config::{ComEstimateSource, InferenceConfig, LocalField, Pairing, Refine};
+use partialbigrasp::model::config::{ComEstimateSource, Fallback, InferenceConfig, LocalField, Pairing, Refine};
 use partialbigrasp::{Config, DeviceChoice, Engine};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -18,6 +18,12 @@ pub enum Dev {
 pub enum LocalFieldArg {
     PerSample,
     PerIteration,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum FallbackArg {
+    None,
+    Unrefined,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -56,6 +62,10 @@ pub struct Common {
     /// crop per grasp per iteration at the current mean (per-iteration, ~samples× fewer encodes).
     #[arg(long, value_enum)]
     pub local_field: Option<LocalFieldArg>,
+    /// When no pair passes validation after refinement: return nothing (none, the paper), or the
+    /// pairs that pass it at their unrefined poses (unrefined; the result says so).
+    #[arg(long, value_enum)]
+    pub fallback: Option<FallbackArg>,
     /// How candidate pairs are ranked: the critic (the paper), the physics pair
     /// score (DG16M's force test on predicted contacts), their product, or the
     /// learned pair ranker (needs ranker.safetensors in the model directory).
@@ -147,6 +157,12 @@ pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
         o.local_field = match f {
             LocalFieldArg::PerSample => LocalField::PerSample,
             LocalFieldArg::PerIteration => LocalField::PerIteration,
+        };
+    }
+    if let Some(f) = c.fallback {
+        o.fallback = match f {
+            FallbackArg::None => Fallback::None,
+            FallbackArg::Unrefined => Fallback::Unrefined,
         };
     }
     if let Some(p) = c.pairing {
