@@ -473,6 +473,8 @@ fn the_unrefined_fallback_returns_what_refine_none_validates_when_no_refined_pai
         let mut o = e.config().inference.clone();
         (o.n_candidates, o.physics.k_pairs, o.n_pairs_out, o.mppi_samples, o.mppi_iters) = (40, 60, 60, 4, 2);
         (o.max_outer_occ, o.min_inner_occ, o.max_cloud_hits) = (1.01, -1.0, None);
+        // the shipped config has the fallback on; the rows without it switch it off here
+        o.fallback = Fallback::None;
         o.refine = Refine::None;
         let none = e.grasp(&cloud, Some(&o)).unwrap();
         o.refine = Refine::Local;

@@ -291,6 +291,7 @@ fn eval_view(
     let mut cloud_hits = Vec::new();
     let mut com_error_m = None;
     let mut valid_pairs = None;
+    let mut fallback = None;
     let (pairs, timings, reason, dev): (Vec<(f32, Mat4, Mat4)>, _, _, String) = match engine {
         Some(e) => {
             let r = e.grasp(cloud, opts)?;
@@ -303,6 +304,7 @@ fn eval_view(
             cost = r.pairs.iter().map(|p| [p.a.cost_before, p.a.cost_after, p.b.cost_before, p.b.cost_after]).collect();
             cloud_hits = r.pairs.iter().map(|p| [p.a.cloud_hits, p.a.cloud_between, p.b.cloud_hits, p.b.cloud_between]).collect();
             valid_pairs = Some(r.counts.valid_pairs);
+            fallback = Some(r.fallback);
             com_error_m = r.com.as_ref().map(|c| ((c.xy[0] - obj.com.x) as f64).hypot((c.xy[1] - obj.com.y) as f64));
             (p, r.timings.clone(), r.reason.clone(), r.device.clone())
         }
@@ -344,6 +346,7 @@ fn eval_view(
         score_s: t1.elapsed().as_secs_f64(),
         com_error_m,
         valid_pairs,
+        fallback,
     })
 }
 

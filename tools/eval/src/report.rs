@@ -37,6 +37,8 @@ pub struct Metrics {
     pub views: usize,
     /// Views where the method returned no pair.
     pub empty_views: usize,
+    /// Views whose pairs are the engine's unrefined fallback (`fallback = unrefined`).
+    pub fallback_views: usize,
     /// Predicted pairs.
     pub pairs: usize,
     /// Pairs simulated for GS%.
@@ -71,6 +73,7 @@ pub fn metrics(rs: &[&ViewRecord]) -> Metrics {
         objects: objects.len(),
         views,
         empty_views: rs.iter().filter(|r| r.pairs.is_empty()).count(),
+        fallback_views: rs.iter().filter(|r| r.fallback == Some(true) && !r.pairs.is_empty()).count(),
         pairs,
         gs_pairs: gs_n,
         fc: pct(count(&|p| p.outcome.fc), pairs),
@@ -158,7 +161,7 @@ fn f(v: Option<f64>) -> String {
 
 fn metric_cells(m: &Metrics) -> String {
     format!(
-        "| {} | {} | {} | {} | {} | {} | {} | {} / {} | {} | {} | {:.2} | {:.0} |",
+        "| {} | {} | {} | {} | {} | {} | {} | {} / {}{} | {} | {} | {:.2} | {:.0} |",
         f(m.fc),
         f(m.gs),
         f(m.pc),
@@ -168,6 +171,7 @@ fn metric_cells(m: &Metrics) -> String {
         m.objects,
         m.views,
         m.empty_views,
+        if m.fallback_views > 0 { format!(" ({} unrefined fallback)", m.fallback_views) } else { String::new() },
         m.pairs,
         m.gs_pairs,
         m.latency_s,

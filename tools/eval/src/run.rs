@@ -85,6 +85,10 @@ pub struct ViewRecord {
     /// (model runs only; `sweep` checks a validation-off run wrote them all).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub valid_pairs: Option<usize>,
+    /// The engine returned its unrefined fallback (`fallback = unrefined`: no
+    /// pair passed validation at its refined poses; model runs only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fallback: Option<bool>,
 }
 
 impl ViewRecord {

@@ -36,6 +36,7 @@ fn view(object: &str, pairs: Vec<PairRecord>) -> ViewRecord {
         score_s: 0.0,
         com_error_m: None,
         valid_pairs: None,
+        fallback: None,
     }
 }
 
@@ -122,6 +123,22 @@ fn scene_success_in_the_tables_is_the_mean_per_view_share_with_empty_views_at_ze
     // pooled over pairs it is 2 of 3
     assert!((m.fc_free.unwrap() - 200.0 / 3.0).abs() < 1e-9);
     assert_eq!((m.views, m.empty_views, m.pairs), (3, 1, 3));
+}
+
+#[test]
+fn the_tables_count_the_views_whose_pairs_are_the_unrefined_fallback() {
+    use partialbigrasp_eval::report::{markdown, metrics, rows};
+    let mut recs = two_views();
+    recs.push(view("v3", vec![]));
+    // v2's pairs are the fallback's; v3 ran it and it found nothing (empty, not a fallback view)
+    (recs[1].fallback, recs[2].fallback, recs[0].fallback) = (Some(true), Some(true), Some(false));
+    let m = metrics(&recs.iter().collect::<Vec<_>>());
+    assert_eq!((m.views, m.empty_views, m.fallback_views), (3, 1, 1));
+    let t = markdown(&rows(&recs, &["diag".to_string()], &Default::default()), &["diag".to_string()], &[], "t");
+    assert!(t.contains("| 3 / 1 (1 unrefined fallback) |"), "{t}");
+    recs[1].fallback = Some(false);
+    let t = markdown(&rows(&recs, &["diag".to_string()], &Default::default()), &["diag".to_string()], &[], "t");
+    assert!(t.contains("| 3 / 1 |") && !t.contains("fallback"), "{t}");
 }
 
 #[test]
