@@ -4,7 +4,11 @@
 // final pose (evals [2][U][4] from mppi_cost: before, then after refinement)
 // and, with max_hits >= 0, at most max_hits observed points lie inside its body
 // (hits [U][2] from cloud_hits: body, closing region); the pair keeps its score
-// if both survive (validate = 0 keeps every pair). out [k][44]:
+// if both survive (validate = 0 keeps every pair). validate = 2 also asks it
+// of each grasp's unrefined pose: the same occupancy thresholds on the before
+// evals and, with max_hits >= 0, the cloud check on its unrefined counts
+// (hits then [2][U][2]: at the final poses, then at the unrefined ones; the
+// record keeps the final poses' counts). out [k][44]:
 //   0..12 pose A (R row-major, t), 12..24 pose B, 24 width A, 25 width B,
 //   26 p_g A, 27 p_g B, 28 pair score, 29 cost before A, 30 cost after A,
 //   31 cost before B, 32 cost after B, 33 candidate A, 34 candidate B,
@@ -71,6 +75,14 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
         }
         if (P.max_hits >= 0.0 && hits[2u * u] > P.max_hits) {
             ok = false;
+        }
+        if (P.validate == 2u) {
+            if (!(evals[4u * u + 1u] < P.max_outer && evals[4u * u + 2u] > P.min_inner)) {
+                ok = false;
+            }
+            if (P.max_hits >= 0.0 && hits[2u * (P.grasps + u)] > P.max_hits) {
+                ok = false;
+            }
         }
     }
     let sc = scores[u32(s)];

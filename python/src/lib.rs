@@ -17,7 +17,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use engine::io::rgbd::{cloud_from_depth, Camera};
-use engine::model::config::{ComEstimateSource, InferenceConfig, LocalField, Pairing, Refine};
+use engine::model::config::{ComEstimateSource, Fallback, InferenceConfig, LocalField, Pairing, Refine};
 use engine::model::Weights;
 use engine::{Config, DeviceChoice};
 
@@ -135,6 +135,8 @@ struct Keywords<'a> {
     palm_margin: Option<f32>,
     k_inner: Option<usize>,
     standoff: Option<f32>,
+    fallback: Option<&'a str>,
+    validate_unrefined: Option<bool>,
 }
 
 /// One call's settings: the model's `config.json` defaults, overridden by the
@@ -150,6 +152,12 @@ fn options(base: &InferenceConfig, k: &Keywords<'_>) -> PyResult<InferenceConfig
     }
     if let Some(c) = k.com_estimate {
         o.physics.com_estimate = choice::<ComEstimateSource>("com_estimate", c, "'box' or 'occupancy'")?;
+    }
+    if let Some(f) = k.fallback {
+        o.fallback = choice::<Fallback>("fallback", f, "'none' or 'unrefined'")?;
+    }
+    if let Some(v) = k.validate_unrefined {
+        o.validate_unrefined = v;
     }
     if let Some(f) = k.local_field {
         o.local_field = choice::<LocalField>("local_field", f, "'per_sample' or 'per_iteration'")?;
@@ -283,9 +291,13 @@ impl Engine {
     /// `max_cloud_hits` (keep a grasp only if at most this many observed points
     /// lie inside its open gripper; -1 = no cloud check), `palm_margin` (m: the
     /// palm's box in the cloud check and cost reaches this far in front of the
-    /// palm face), `k_inner` (the contact term's K; 0 = N_inner / 4) and
-    /// `standoff` (m: final poses backed off along their approach).
-    #[pyo3(signature = (points, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, com_estimate = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None))]
+    /// palm face), `k_inner` (the contact term's K; 0 = N_inner / 4),
+    /// `standoff` (m: final poses backed off along their approach),
+    /// `fallback` ('none' | 'unrefined': when no refined pair passes
+    /// validation, return the pairs that pass it at their unrefined poses) and
+    /// `validate_unrefined` (keep a refined pair only if it also passes
+    /// validation at its unrefined poses).
+    #[pyo3(signature = (points, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, com_estimate = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None, fallback = None, validate_unrefined = None))]
     #[allow(clippy::too_many_arguments)]
     fn grasp(
         &self,
@@ -305,6 +317,8 @@ impl Engine {
         palm_margin: Option<f32>,
         k_inner: Option<usize>,
         standoff: Option<f32>,
+        fallback: Option<&str>,
+        validate_unrefined: Option<bool>,
     ) -> PyResult<GraspResult> {
         let k = Keywords {
             refine,
@@ -321,6 +335,8 @@ impl Engine {
             palm_margin,
             k_inner,
             standoff,
+            fallback,
+            validate_unrefined,
         };
         let o = options(&self.defaults, &k)?;
         let cloud = points_of(points, "points")?;
@@ -353,7 +369,7 @@ impl Engine {
     /// (non-zero = the object) or None, `intrinsics` the 3×3 K matrix,
     /// `cam_to_world` the 4×4 camera-to-world transform (the world must be
     /// gravity-aligned, +z up). Keywords as for `grasp`.
-    #[pyo3(signature = (depth, mask, intrinsics, cam_to_world, depth_scale = 0.001, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, com_estimate = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None))]
+    #[pyo3(signature = (depth, mask, intrinsics, cam_to_world, depth_scale = 0.001, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, com_estimate = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None, fallback = None, validate_unrefined = None))]
     #[allow(clippy::too_many_arguments)]
     fn grasp_rgbd(
         &self,
@@ -377,6 +393,8 @@ impl Engine {
         palm_margin: Option<f32>,
         k_inner: Option<usize>,
         standoff: Option<f32>,
+        fallback: Option<&str>,
+        validate_unrefined: Option<bool>,
     ) -> PyResult<GraspResult> {
         let k = Keywords {
             refine,
@@ -393,6 +411,8 @@ impl Engine {
             palm_margin,
             k_inner,
             standoff,
+            fallback,
+            validate_unrefined,
         };
         let o = options(&self.defaults, &k)?;
         let cloud = rgbd_cloud(depth, mask, intrinsics, cam_to_world, depth_scale)?;
@@ -486,6 +506,12 @@ impl GraspResult {
     #[getter]
     fn cloud_hits<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         self.per_grasp(py, |g| g.cloud_hits as f32)
+    }
+    /// True when the pairs are the unrefined fallback (`fallback='unrefined'`:
+    /// no pair passed validation at its refined poses).
+    #[getter]
+    fn fallback(&self) -> bool {
+        self.r.fallback
     }
     /// Why fewer than the requested pairs came out, or None.
     #[getter]

@@ -11,7 +11,9 @@ use crate::shaders::Shader;
 pub struct FinalPairsParams {
     /// Selected pairs.
     pub k: u32,
-    /// 1 to apply the occupancy validation.
+    /// 1 to apply the occupancy validation at the final poses; 2 to apply it
+    /// at the final and at the unrefined poses (`evals`' before half, and
+    /// `hits` `[2][U][2]`: final, then unrefined); 0 keeps every pair.
     pub validate: u32,
     /// Max outer occupancy.
     pub max_outer: f32,

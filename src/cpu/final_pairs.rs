@@ -45,6 +45,16 @@ pub fn forward(
             if p.max_hits >= 0.0 && hits[2 * u] > p.max_hits {
                 ok = false;
             }
+            if p.validate == 2 {
+                // also at the unrefined pose: its before evals and its cloud counts (hits [2][U][2])
+                let b = &evals[4 * u..4 * u + 4];
+                if !(b[1] < p.max_outer && b[2] > p.min_inner) {
+                    ok = false;
+                }
+                if p.max_hits >= 0.0 && hits[2 * (ug + u)] > p.max_hits {
+                    ok = false;
+                }
+            }
         }
         let sc = scores[s as usize];
         o[28] = sc;

@@ -347,6 +347,13 @@ pub struct InferenceConfig {
     /// What to return when no pair passes validation after refinement
     /// (`refine = local | global`; with `refine = none` there is nothing to fall back to).
     pub fallback: Fallback,
+    /// After a refinement, keep a pair only if it also passes validation at
+    /// its unrefined poses (the same occupancy thresholds, read in the crop at
+    /// the unrefined pose, and the cloud check there); the pair is still
+    /// returned at its refined poses. Refinement lowers the very occupancies
+    /// the check reads, so at the refined poses alone the check passes grasps
+    /// that collide (docs/eval/validate_both_val96/). Off: the paper.
+    pub validate_unrefined: bool,
     /// Seed of the counter-based RNG.
     pub seed: u64,
 }
@@ -384,6 +391,7 @@ impl Default for InferenceConfig {
             w_cloud: 0.0,
             palm_margin: 0.0,
             fallback: Fallback::None,
+            validate_unrefined: false,
             seed: 0,
         }
     }

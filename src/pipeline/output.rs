@@ -8,7 +8,7 @@ use crate::backend::{Backend, PipeOp};
 use crate::contract::layout::{pair, stats};
 use crate::contract::{concat::ConcatParams, final_pairs::FinalPairsParams, gather_rows::GatherRowsParams, topk::TopKParams};
 use crate::error::Result;
-use crate::model::config::InferenceConfig;
+use crate::model::config::{Fallback, InferenceConfig};
 use crate::model::config::Pairing;
 use crate::model::Net;
 
@@ -25,20 +25,29 @@ pub struct Output {
     pub fallback: bool,
 }
 
-/// Run stage 4 and read the result back. With `fallback = unrefined`, when no
-/// pair passes at its refined poses, stage 4 runs again on the unrefined
-/// poses (their costs from before refinement, their own cloud counts) and
-/// returns what passes there, flagged in [`Output::fallback`].
+/// Run stage 4 and read the result back. With `validate_unrefined`, a pair
+/// must also pass at its unrefined poses (their costs from before
+/// refinement, their own cloud counts). With `fallback = unrefined`, when no
+/// pair passes, stage 4 runs again on the unrefined poses alone and returns
+/// what passes there, flagged in [`Output::fallback`].
 pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o: &InferenceConfig, st: &B::T) -> Result<Output> {
     let b = &net.backend;
     let u = r.grasps;
     let cp = ConcatParams { outer: 1, na: (u * 4) as u32, nb: (u * 4) as u32, _pad: 0 };
     let evals = b.concat(&cp, &r.before, &r.after.cost)?;
-    let first = validate_and_select(net, top, &r.after.poses, &evals, &r.hits, u, o, st)?;
+    let first = match &r.unrefined {
+        // `validate_unrefined`: also at the unrefined poses (their costs before refinement, their own cloud counts)
+        Some((_, hits)) if o.validate_unrefined => {
+            let hp = ConcatParams { outer: 1, na: (u * 2) as u32, nb: (u * 2) as u32, _pad: 0 };
+            let both = b.concat(&hp, &r.hits, hits)?;
+            validate_and_select(net, top, &r.after.poses, &evals, &both, 2, u, o, st)?
+        }
+        _ => validate_and_select(net, top, &r.after.poses, &evals, &r.hits, 1, u, o, st)?,
+    };
     match &r.unrefined {
-        Some((poses, hits)) if first.pairs.is_empty() => {
+        Some((poses, hits)) if first.pairs.is_empty() && o.fallback == Fallback::Unrefined => {
             let evals = b.concat(&cp, &r.before, &r.before)?;
-            let mut again = validate_and_select(net, top, poses, &evals, hits, u, o, st)?;
+            let mut again = validate_and_select(net, top, poses, &evals, hits, 1, u, o, st)?;
             // the stages before validation are the same; what the refined poses kept (nothing) is said in `fallback`
             again.fallback = true;
             Ok(again)
@@ -48,7 +57,8 @@ pub fn output<B: Backend>(net: &Net<B>, top: &TopPairs<B>, r: &Refined<B::T>, o:
 }
 
 /// Validate every top pair at `poses` (`evals`: `[2][u][4]` costs before and at
-/// those poses, `hits`: their cloud counts), keep the best `n_pairs_out`, and
+/// those poses, `hits`: their cloud counts; with `validate = 2` also at the
+/// unrefined poses, `hits` then `[2][u][2]`), keep the best `n_pairs_out`, and
 /// read them back with the stats.
 #[allow(clippy::too_many_arguments)]
 fn validate_and_select<B: Backend>(
@@ -57,6 +67,7 @@ fn validate_and_select<B: Backend>(
     poses: &B::T,
     evals: &B::T,
     hits: &B::T,
+    validate: u32,
     u: usize,
     o: &InferenceConfig,
     st: &B::T,
@@ -66,7 +77,7 @@ fn validate_and_select<B: Backend>(
     let (out, fscore) = (b.alloc(kp * pair::LEN)?, b.alloc(kp)?);
     let p = FinalPairsParams {
         k: kp as u32,
-        validate: 1,
+        validate,
         max_outer: o.max_outer_occ,
         min_inner: o.min_inner_occ,
         max_width: net.cfg.gripper.max_width,
@@ -112,12 +123,13 @@ pub fn reason(pairs: usize, c: &StageCounts, o: &InferenceConfig) -> Option<Stri
         Some(format!("no candidate pair has its grasp centres at least {} m apart", o.min_pair_distance))
     } else if c.valid_pairs < c.top_pairs {
         Some(format!(
-            "{} of {} top pairs passed occupancy validation (max outer < {}, max inner > {}{})",
+            "{} of {} top pairs passed occupancy validation (max outer < {}, max inner > {}{}{})",
             c.valid_pairs,
             c.top_pairs,
             o.max_outer_occ,
             o.min_inner_occ,
-            o.max_cloud_hits.map_or(String::new(), |h| format!(", at most {h} observed points inside each gripper"))
+            o.max_cloud_hits.map_or(String::new(), |h| format!(", at most {h} observed points inside each gripper")),
+            if o.validate_unrefined && o.refine != crate::model::config::Refine::None { ", at the refined and the unrefined poses" } else { "" }
         ))
     } else {
         Some(format!("only {} candidate pairs exist (requested {})", c.top_pairs, o.n_pairs_out))

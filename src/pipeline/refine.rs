@@ -321,7 +321,7 @@ pub fn refine<B: Backend>(
         Some(h) => h,
         None => m.cloud(u, &after.poses, &after.cost, 0.0)?,
     };
-    let unrefined = if o.fallback == Fallback::Unrefined && o.refine != Refine::None {
+    let unrefined = if (o.fallback == Fallback::Unrefined || o.validate_unrefined) && o.refine != Refine::None {
         // the poses at ξ = 0 (no standoff, as `before` was scored) and their cloud counts; w = 0 leaves the scratch cost alone
         let (_, poses, _) = m.sample(sample_mode::ZERO, 1, 0)?;
         let scratch = b.alloc(u * 4)?;

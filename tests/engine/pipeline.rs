@@ -524,3 +524,58 @@ fn the_unrefined_fallback_returns_what_refine_none_validates_when_no_refined_pai
         assert!(n.reason.as_deref().is_some_and(|r| r.contains("nor at its unrefined poses")), "{:?}", n.reason);
     }
 }
+
+/// `validate_unrefined`: after a local refinement a pair is kept only if it
+/// also passes validation at its unrefined poses. The kept pairs are those
+/// that pass at their refined poses (the run without the option: same
+/// poses, same order), less those that fail at their unrefined poses; the
+/// unrefined check is recomputed here from a `refine none` run with the
+/// validation off (its occupancies are read in the crop at the unrefined
+/// pose, as the refinement's costs before are, to float rounding: a pair
+/// within 1e-3 of a threshold may fall either way). Shipped weights, demo
+/// scene, CPU path and GPU.
+#[test]
+fn validate_unrefined_keeps_the_refined_pairs_that_also_pass_at_their_unrefined_poses() {
+    use partialbigrasp::model::config::Fallback;
+    crate::common::gpu();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("weights/default");
+    let cloud = demo_cloud();
+    let key = |p: &partialbigrasp::GraspPair| (p.a.contact_index, p.b.contact_index);
+    for dev in [DeviceChoice::Cpu, DeviceChoice::Gpu] {
+        let e = Engine::new(&dir, dev).unwrap();
+        let mut o = e.config().inference.clone();
+        (o.n_candidates, o.physics.k_pairs, o.n_pairs_out, o.mppi_samples, o.mppi_iters) = (40, 60, 60, 4, 2);
+        (o.fallback, o.validate_unrefined, o.refine) = (Fallback::None, false, Refine::Local);
+        let (mo, mi, mh) = (o.max_outer_occ, o.min_inner_occ, o.max_cloud_hits.map(|h| h as f32));
+        let refined = e.grasp(&cloud, Some(&o)).unwrap();
+        let mut all = o.clone();
+        (all.refine, all.max_outer_occ, all.min_inner_occ, all.max_cloud_hits) = (Refine::None, 1.01, -1.0, None);
+        let none = e.grasp(&cloud, Some(&all)).unwrap();
+        // the unrefined check, by hand: (passes, near a threshold) per pair
+        let check = |p: &partialbigrasp::GraspPair| {
+            let ok = |g: &partialbigrasp::Grasp| {
+                g.max_outer_occupancy < mo && g.max_inner_occupancy > mi && mh.is_none_or(|h| g.cloud_hits as f32 <= h)
+            };
+            let near = |g: &partialbigrasp::Grasp| (g.max_outer_occupancy - mo).abs() < 1e-3 || (g.max_inner_occupancy - mi).abs() < 1e-3;
+            (ok(&p.a) && ok(&p.b), near(&p.a) || near(&p.b))
+        };
+        let unref: std::collections::HashMap<_, _> = none.pairs.iter().map(|p| (key(p), check(p))).collect();
+        let mut ob = o.clone();
+        ob.validate_unrefined = true;
+        let both = e.grasp(&cloud, Some(&ob)).unwrap();
+        let want: Vec<_> = refined.pairs.iter().filter(|p| unref.get(&key(p)).is_some_and(|c| c.0)).collect();
+        assert!(!want.is_empty() && want.len() < refined.pairs.len(), "{dev:?}: the unrefined check keeps some refined pairs ({}) and removes some ({})", want.len(), refined.pairs.len());
+        assert!(refined.pairs.len() < o.n_pairs_out, "{dev:?}: no pair cut by n_pairs_out");
+        let near = |k| unref.get(&k).is_some_and(|c: &(bool, bool)| c.1);
+        let got: Vec<_> = both.pairs.iter().map(key).collect();
+        let wk: Vec<_> = want.iter().map(|p| key(p)).collect();
+        let odd: Vec<_> = got.iter().filter(|k| !wk.contains(k)).chain(wk.iter().filter(|k| !got.contains(k))).collect();
+        assert!(odd.iter().all(|&&k| near(k)), "{dev:?}: pairs kept or removed away from a threshold: {odd:?}");
+        assert!(odd.len() <= 1, "{dev:?}: {odd:?}");
+        for p in &both.pairs {
+            let q = refined.pairs.iter().find(|q| key(q) == key(p)).expect("a kept pair passes at its refined poses");
+            assert_eq!(p, q, "{dev:?}: the pair at its refined poses, as the run without the option returns it");
+        }
+        assert!(!both.fallback && both.reason.as_deref().is_some_and(|r| r.contains("at the refined and the unrefined poses")), "{dev:?}: {:?}", both.reason);
+    }
+}

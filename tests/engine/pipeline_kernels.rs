@@ -661,6 +661,7 @@ fn mppi_update_matches_cpu() {
 
 // ---------------------------------------------------------------- final_pairs
 
+#[derive(Clone)]
 struct FinalIn {
     slots: Vec<f32>,
     scores: Vec<f32>,
@@ -724,15 +725,19 @@ fn final_pairs_matches_cpu() {
             uniq,
             // [2][U][4] (before, after): J, max o_outer, max o_inner, kth
             evals: (0..8 * u).map(|_| rng.next_f32()).collect(),
-            // [U][2] observed points in the body (0..4), in the closing region
-            hits: (0..u).flat_map(|_| [rng.below(5) as f32, rng.below(40) as f32]).collect(),
+            // [2][U][2] observed points in the body (0..4), in the closing region: at the
+            // final poses, then at the unrefined ones (read only with validate = 2)
+            hits: (0..2 * u).flat_map(|_| [rng.below(5) as f32, rng.below(40) as f32]).collect(),
         };
-        for (validate, max_hits) in [(1u32, -1.0f32), (0, -1.0), (1, 2.0), (0, 0.0)] {
+        // validate 2 checks twice the occupancies and counts: looser thresholds keep some pairs
+        for (validate, max_hits, max_outer, min_inner) in
+            [(1u32, -1.0f32, 0.7, 0.3), (0, -1.0, 0.7, 0.3), (1, 2.0, 0.7, 0.3), (0, 0.0, 0.7, 0.3), (2, -1.0, 0.9, 0.1), (2, 3.0, 0.9, 0.1)]
+        {
             let p = FinalPairsParams {
                 k: k as u32,
                 validate,
-                max_outer: 0.7,
-                min_inner: 0.3,
+                max_outer,
+                min_inner,
                 max_width: 0.08,
                 grasps: u as u32,
                 max_hits,
@@ -752,6 +757,24 @@ fn final_pairs_matches_cpu() {
                 if real >= 20 {
                     let cut = (0..real).filter(|&q| occ_fs[q] >= 0.0 && want_fs[q] < 0.0).count();
                     assert!(cut > 0, "{what}: the cloud check removes some pairs the occupancy check keeps");
+                }
+            }
+            if validate == 2 {
+                // the pair must pass at its final poses (validate 1) and at its unrefined
+                // poses: validate 1 on the inputs with the before evals and the unrefined
+                // counts moved into the final poses' places
+                let [_, fin_fs] = final_on(&CpuBackend, FinalPairsParams { validate: 1, ..p }, &inp);
+                let mut unref = inp.clone();
+                unref.evals.copy_within(..4 * u, 4 * u);
+                unref.hits.copy_within(2 * u.., 0);
+                let [_, unref_fs] = final_on(&CpuBackend, FinalPairsParams { validate: 1, ..p }, &unref);
+                for q in 0..k {
+                    let want = if fin_fs[q] >= 0.0 && unref_fs[q] >= 0.0 { fin_fs[q] } else { -1.0 };
+                    assert_eq!(want_fs[q], want, "{what}: pair {q} kept iff it passes at both poses");
+                }
+                if real >= 20 {
+                    let cut = (0..real).filter(|&q| fin_fs[q] >= 0.0 && want_fs[q] < 0.0).count();
+                    assert!(cut > 0, "{what}: the unrefined check removes some pairs the final one keeps");
                 }
             }
             let kept = want_fs[..real].iter().filter(|&&s| s >= 0.0).count();

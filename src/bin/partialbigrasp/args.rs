@@ -66,6 +66,10 @@ pub struct Common {
     /// pairs that pass it at their unrefined poses (unrefined; the result says so).
     #[arg(long, value_enum)]
     pub fallback: Option<FallbackArg>,
+    /// After refinement, keep a pair only if it passes validation at its unrefined poses too
+    /// (it is still returned at its refined poses; default: the model's config.json).
+    #[arg(long)]
+    pub validate_unrefined: Option<bool>,
     /// How candidate pairs are ranked: the critic (the paper), the physics pair
     /// score (DG16M's force test on predicted contacts), their product, or the
     /// learned pair ranker (needs ranker.safetensors in the model directory).
@@ -94,11 +98,11 @@ pub struct Common {
     #[arg(long)]
     pub threshold: Option<f32>,
     /// Validation: keep a grasp only if its max outer occupancy is below this (default: the model's
-    /// config.json; the paper's is 0.2, the shipped models' 0.3, calibrated on val).
+    /// config.json; the paper's is 0.2, the shipped models' 0.2, calibrated on val).
     #[arg(long)]
     pub max_outer: Option<f32>,
     /// Validation: keep a grasp only if its max inner occupancy is above this (default: the model's
-    /// config.json; the paper's is 0.7, the shipped models' -1 = off, calibrated on val).
+    /// config.json; the paper's is 0.7, the shipped models' 0.3, calibrated on val).
     #[arg(long)]
     pub min_inner: Option<f32>,
     /// Validation by the observed cloud: keep a grasp only if at most this many input points lie
@@ -158,6 +162,9 @@ pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
             LocalFieldArg::PerSample => LocalField::PerSample,
             LocalFieldArg::PerIteration => LocalField::PerIteration,
         };
+    }
+    if let Some(v) = c.validate_unrefined {
+        o.validate_unrefined = v;
     }
     if let Some(f) = c.fallback {
         o.fallback = match f {
