@@ -52,3 +52,11 @@ for mo,mi in [(0.2,0.3),(0.25,0.2),(0.2,0.2),(0.25,0.3)]:
     F2={k:(R2[k] if R2[k] else R4[k]) for k in keys}
     F1={k:(R1[k] if R1[k] else R4[k]) for k in keys}
     print(mo,mi,"top1/top10 success: single+fb %.2f/%.2f both+fb %.2f/%.2f none %.2f/%.2f"%(top1(F1),topk(F1),top1(F2),topk(F2),top1(R4),topk(R4)))
+
+# validation off: the matched pairs refined and unrefined, and how far refinement moved each grasp
+pa = [(a, b) for k in keys for a, b in matched[k]]
+print(f"\n{len(pa)} matched pairs, validation off: PC refined {100*np.mean([a['pc'] for a, b in pa]):.2f} unrefined "
+      f"{100*np.mean([b['pc'] for a, b in pa]):.2f}, FC refined {100*np.mean([a['fc'] for a, b in pa]):.2f} unrefined "
+      f"{100*np.mean([b['fc'] for a, b in pa]):.2f}")
+D = np.array([np.array(b[g])[:3, :3].T @ (np.array(a[g])[:3, 3] - np.array(b[g])[:3, 3]) for a, b in pa for g in 'ab'])
+print("translation by refinement in the unrefined grasp frame, std per axis (mm):", np.round(1000 * D.std(0), 1))
