@@ -152,9 +152,10 @@ def test_standoff_palm_margin_and_k_inner_reach_the_engine(engine):
 def test_fallback_and_validate_unrefined_reach_the_engine(engine):
     pts = pbg.demo_cloud()
     # nothing passes at any pose: the fallback ran and says so; the check at both poses is named
-    r = engine.grasp(pts, max_outer=0.0, fallback="unrefined", validate_unrefined=True)
+    # (global refinement: the cheaper of the two, and both options act after either)
+    r = engine.grasp(pts, refine="global", max_outer=0.0, fallback="unrefined", validate_unrefined=True)
     assert len(r) == 0 and r.fallback and "nor at its unrefined poses" in r.reason, r.reason
-    r = engine.grasp(pts, max_outer=0.0, fallback="none", validate_unrefined=True)
+    r = engine.grasp(pts, refine="global", max_outer=0.0, fallback="none", validate_unrefined=True)
     assert len(r) == 0 and not r.fallback and "at the refined and the unrefined poses" in r.reason, r.reason
     with pytest.raises(ValueError, match="fallback"):
         engine.grasp(pts, fallback="always")
