@@ -23,6 +23,9 @@ pub struct Output {
     /// The pairs are the unrefined fallback (`fallback = unrefined`): no pair
     /// passed validation at its refined poses.
     pub fallback: bool,
+    /// The pairs were validated at their refined and their unrefined poses
+    /// (`validate_unrefined` after a refinement).
+    pub both_poses: bool,
 }
 
 /// Run stage 4 and read the result back. With `validate_unrefined`, a pair
@@ -108,11 +111,12 @@ fn validate_and_select<B: Backend>(
         occupied_points: s[stats::COM] as usize,
         fallback: s[stats::COM + 1] != 0.0,
     });
-    Ok(Output { pairs: fin.chunks(pair::LEN).take(got).map(parse_pair).collect(), counts, com, fallback: false })
+    Ok(Output { pairs: fin.chunks(pair::LEN).take(got).map(parse_pair).collect(), counts, com, fallback: false, both_poses: validate == 2 })
 }
 
-/// Why fewer than `n_pairs_out` pairs came out, from the stage counts.
-pub fn reason(pairs: usize, c: &StageCounts, o: &InferenceConfig) -> Option<String> {
+/// Why fewer than `n_pairs_out` pairs came out, from the stage counts
+/// (`both_poses`: [`Output::both_poses`]).
+pub fn reason(pairs: usize, c: &StageCounts, o: &InferenceConfig, both_poses: bool) -> Option<String> {
     if pairs >= o.n_pairs_out {
         None
     } else if c.graspable_contacts == 0 {
@@ -129,7 +133,7 @@ pub fn reason(pairs: usize, c: &StageCounts, o: &InferenceConfig) -> Option<Stri
             o.max_outer_occ,
             o.min_inner_occ,
             o.max_cloud_hits.map_or(String::new(), |h| format!(", at most {h} observed points inside each gripper")),
-            if o.validate_unrefined && o.refine != crate::model::config::Refine::None { ", at the refined and the unrefined poses" } else { "" }
+            if both_poses { ", at the refined and the unrefined poses" } else { "" }
         ))
     } else {
         Some(format!("only {} candidate pairs exist (requested {})", c.top_pairs, o.n_pairs_out))

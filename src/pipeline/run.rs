@@ -77,8 +77,7 @@ pub fn run<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, pts: &[[f32; 3]], distinc
             .collect()
     });
     Ok(GraspResult {
-        // the fallback's counts are of the unrefined poses alone
-        reason: match (out.fallback, reason(out.pairs.len(), &out.counts, &InferenceConfig { validate_unrefined: o.validate_unrefined && !out.fallback, ..o.clone() })) {
+        reason: match (out.fallback, reason(out.pairs.len(), &out.counts, o, out.both_poses)) {
             (false, r) => r,
             (true, r) if out.pairs.is_empty() => {
                 Some(format!("no pair passed validation at its refined poses, nor at its unrefined poses (fallback = unrefined): {}", r.unwrap_or_default()))
