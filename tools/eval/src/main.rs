@@ -247,6 +247,15 @@ enum Cmd {
         /// with `--set max_cloud_hits=null`)
         #[arg(long)]
         max_cloud_hits: Option<usize>,
+        /// Validate at the unrefined poses too (`validate_unrefined = true`): validation-off
+        /// `refine none` runs of the same views, joined to `--runs` (refined) by contact
+        /// indices; the choice then needs issue 11's goals met (sweep.rs, `sweep_both`)
+        #[arg(long, num_args = 1..)]
+        unrefined: Vec<PathBuf>,
+        /// With --unrefined: a view with no pair kept at both poses gets the pairs kept
+        /// at the unrefined poses (`fallback = unrefined`)
+        #[arg(long)]
+        fallback: bool,
         /// Output JSON (the grid and the choice).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -289,6 +298,7 @@ fn eval_view(
     let mut occ = Vec::new();
     let mut cost = Vec::new();
     let mut cloud_hits = Vec::new();
+    let mut contacts = Vec::new();
     let mut com_error_m = None;
     let mut valid_pairs = None;
     let mut fallback = None;
@@ -303,6 +313,7 @@ fn eval_view(
                 .collect();
             cost = r.pairs.iter().map(|p| [p.a.cost_before, p.a.cost_after, p.b.cost_before, p.b.cost_after]).collect();
             cloud_hits = r.pairs.iter().map(|p| [p.a.cloud_hits, p.a.cloud_between, p.b.cloud_hits, p.b.cloud_between]).collect();
+            contacts = r.pairs.iter().map(|p| [p.a.contact_index, p.b.contact_index]).collect();
             valid_pairs = Some(r.counts.valid_pairs);
             fallback = Some(r.fallback);
             com_error_m = r.com.as_ref().map(|c| ((c.xy[0] - obj.com.x) as f64).hypot((c.xy[1] - obj.com.y) as f64));
@@ -329,6 +340,9 @@ fn eval_view(
     }
     for (r, c) in recs.iter_mut().zip(cloud_hits) {
         r.cloud = Some(c);
+    }
+    for (r, c) in recs.iter_mut().zip(contacts) {
+        r.contacts = Some(c);
     }
     Ok(ViewRecord {
         method: name.to_string(),
@@ -557,12 +571,23 @@ fn main() -> Result<()> {
             print!("{md}");
             Ok(())
         }
-        Cmd::Sweep { runs, n_out, max_cloud_hits, out } => {
-            let mut recs = Vec::new();
-            for r in &runs {
-                recs.extend(read_records(r)?);
-            }
-            let res = sweep::sweep(&recs, &sweep::default_grid(), n_out, max_cloud_hits)?;
+        Cmd::Sweep { runs, n_out, max_cloud_hits, unrefined, fallback, out } => {
+            let read = |files: &[PathBuf]| -> Result<Vec<ViewRecord>> {
+                let mut recs = Vec::new();
+                for r in files {
+                    recs.extend(read_records(r)?);
+                }
+                Ok(recs)
+            };
+            let recs = read(&runs)?;
+            let res = if unrefined.is_empty() {
+                if fallback {
+                    bail!("--fallback needs --unrefined (the refine-none runs the fallback's pairs come from)");
+                }
+                sweep::sweep(&recs, &sweep::default_grid(), n_out, max_cloud_hits)?
+            } else {
+                sweep::sweep_both(&recs, &read(&unrefined)?, &sweep::default_grid(), n_out, max_cloud_hits, fallback)?
+            };
             print!("{}", sweep::markdown(&res));
             if let Some(o) = out {
                 std::fs::write(&o, serde_json::to_string_pretty(&res)?)?;

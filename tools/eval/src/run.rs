@@ -46,6 +46,11 @@ pub struct PairRecord {
     /// then of grasp B, at the final poses (model runs only; `cloud_hits`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cloud: Option<[usize; 4]>,
+    /// The indices in the resampled cloud of the contacts grasps A and B came
+    /// from (model runs only). They name a grasp across runs of the same view:
+    /// `sweep --unrefined` joins a refined run to a `refine none` run by them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contacts: Option<[usize; 2]>,
 }
 
 /// One evaluated view.
@@ -138,7 +143,7 @@ pub fn score_pairs(
         } else {
             (None, None, None)
         };
-        out.push(PairRecord { score, a: to_row_major(a), b: to_row_major(b), outcome, gs, rise, tilt, occ: None, cost: None, cloud: None });
+        out.push(PairRecord { score, a: to_row_major(a), b: to_row_major(b), outcome, gs, rise, tilt, occ: None, cost: None, cloud: None, contacts: None });
     }
     let (enc, tot) = coverage(obj, &valid);
     (out, enc, tot)

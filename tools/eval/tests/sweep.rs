@@ -1,7 +1,7 @@
 //! The offline re-validation and the tables' per-view aggregate, against hand-counted cases.
 use partialbigrasp_eval::run::{PairRecord, ViewRecord};
 use partialbigrasp_eval::score::PairScore;
-use partialbigrasp_eval::sweep::{default_grid, sweep};
+use partialbigrasp_eval::sweep::{default_grid, meets_goals, sweep, sweep_both, SweepRow};
 
 fn pair(score: f32, occ: Option<[f32; 4]>, fc: bool, pc: bool) -> PairRecord {
     let eye = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
@@ -16,6 +16,7 @@ fn pair(score: f32, occ: Option<[f32; 4]>, fc: bool, pc: bool) -> PairRecord {
         occ,
         cost: None,
         cloud: None,
+        contacts: None,
     }
 }
 
@@ -151,4 +152,85 @@ fn a_run_that_wrote_part_of_the_validated_pool_is_refused_by_name() {
     assert!(e.contains("v2 view 0") && e.contains("wrote 1 of the 5") && e.contains("n_pairs_out=5"), "{e}");
     vs[1].valid_pairs = Some(1);
     assert!(sweep(&vs, &default_grid(), 100, None).is_ok());
+}
+
+/// A pair with contact indices (the key `sweep_both` joins runs by).
+fn pc_pair(contacts: [usize; 2], outer: f32, fc: bool, pc: bool) -> PairRecord {
+    let mut p = pair(0.5, Some([outer, 0.9, 0.1, 0.9]), fc, pc);
+    p.contacts = Some(contacts);
+    p
+}
+
+#[test]
+fn both_poses_join_the_runs_by_contacts_and_the_fallback_fills_empty_views() {
+    // refined run: v1 p1 (good, its unrefined twin has outer 0.5), p2 (not FC, twin fine),
+    // p3 (good, no twin); v2 q1 (good, but outer 0.5 at the refined pose)
+    let refined = vec![
+        view("v1", vec![pc_pair([1, 2], 0.1, true, false), pc_pair([3, 4], 0.1, false, false), pc_pair([5, 6], 0.1, true, false)]),
+        view("v2", vec![pc_pair([1, 3], 0.5, true, false)]),
+    ];
+    // refine none run of the same views: the twins, t1 listed with its contacts swapped
+    let unrefined = vec![
+        view("v1", vec![pc_pair([2, 1], 0.5, true, false), pc_pair([3, 4], 0.1, false, true)]),
+        view("v2", vec![pc_pair([1, 3], 0.1, true, false)]),
+    ];
+    let grid = [(0.35, -1.0), (1.01, -1.0)];
+    let r = |s: &partialbigrasp_eval::sweep::SweepResult, k: usize| {
+        let g = &s.grid[k];
+        (g.views_with_pairs, g.pairs, g.scene_success, g.pc, g.fallback_views)
+    };
+    let s = sweep_both(&refined, &unrefined, &grid, 100, None, false).unwrap();
+    assert_eq!(s.unmatched_pairs, 1);
+    // 0.35: v1 keeps p2 only (p1's twin fails), v2 nothing (q1 fails at its refined pose)
+    assert_eq!(r(&s, 0), (1, 1, 0.0, 0.0, 0));
+    // off: v1 p1 and p2 (half good), v2 q1 (good): (0.5 + 1) / 2
+    assert_eq!(r(&s, 1), (2, 3, 75.0, 0.0, 0));
+    // refine none alone: 0.35 keeps t2 (collides) and u1 (good); off t1, t2 and u1
+    let u = s.unrefined.as_ref().unwrap();
+    assert_eq!((u[0].pairs, u[0].scene_success, u[0].pc), (2, 50.0, 50.0));
+    assert_eq!((u[1].pairs, u[1].scene_success), (3, 75.0));
+    assert!((u[1].pc - 100.0 / 3.0).abs() < 1e-9);
+    // 0.35 has pairs on 1 of 2 views (goal 90 %): off is chosen, by the goals
+    assert_eq!(s.best, 1);
+    assert!(s.rule.contains("among the grid points"), "{}", s.rule);
+    // with the fallback, v2 at 0.35 gets u1, at its unrefined pose
+    let f = sweep_both(&refined, &unrefined, &grid, 100, None, true).unwrap();
+    assert_eq!(r(&f, 0), (2, 2, 50.0, 0.0, 1));
+    assert_eq!(r(&f, 1), r(&s, 1));
+    let md = partialbigrasp_eval::sweep::markdown(&f);
+    assert!(md.contains("unrefined fallback") && md.contains("1 refined pairs without an unrefined twin"), "{md}");
+    assert!(md.contains("PC % minus refine none's"), "{md}");
+    // runs without contacts, or a view missing from the unrefined runs, are errors that name the view
+    let mut old = refined.clone();
+    old[1].pairs[0].contacts = None;
+    let e = sweep_both(&old, &unrefined, &grid, 100, None, false).unwrap_err().to_string();
+    assert!(e.contains("v2") && e.contains("contact indices"), "{e}");
+    let e = sweep_both(&refined, &unrefined[..1], &grid, 100, None, false).unwrap_err().to_string();
+    assert!(e.contains("v2") && e.contains("no record"), "{e}");
+}
+
+#[test]
+fn the_goals_need_pairs_pc_at_most_30_below_refine_none_and_90_percent_of_views() {
+    let row = |views_with_pairs: usize, pairs: usize, pc: f64| SweepRow {
+        max_outer: 0.2,
+        min_inner: 0.3,
+        views_with_pairs,
+        scene_success: 10.0,
+        top_pair_success: 10.0,
+        pairs,
+        fc: 10.0,
+        pc,
+        fc_not_pc: 10.0,
+        fallback_views: 0,
+    };
+    let none = row(100, 500, 25.0);
+    assert!(meets_goals(&row(90, 400, 20.0), &none, 100));
+    // 89 of 100 views
+    assert!(!meets_goals(&row(89, 400, 20.0), &none, 100));
+    // not below refine none
+    assert!(!meets_goals(&row(95, 400, 25.0), &none, 100));
+    // below refine none but above 30 %
+    assert!(!meets_goals(&row(95, 400, 31.0), &row(100, 500, 40.0), 100));
+    // no pairs at all
+    assert!(!meets_goals(&row(95, 0, 0.0), &none, 100));
 }

@@ -373,6 +373,10 @@ fn report(dirs: &[PathBuf]) -> Result<()> {
     let keys = [
         ("occ_iou_global", "occupancy IoU, global"),
         ("occ_iou_local", "occupancy IoU, local"),
+        ("occ_iou_global_uniform", "occupancy IoU, global, uniform queries"),
+        ("occ_iou_global_surface", "occupancy IoU, global, near-surface queries"),
+        ("occ_iou_local_uniform", "occupancy IoU, local, uniform queries"),
+        ("occ_iou_local_surface", "occupancy IoU, local, near-surface queries"),
         ("gsp_precision", "graspability precision @ 0.8"),
         ("gsp_recall", "graspability recall @ 0.8"),
         ("gsp_positive_rate", "(positive rate of labelled points)"),

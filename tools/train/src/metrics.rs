@@ -27,6 +27,15 @@ pub struct Metrics {
     pub occ_iou_global: f32,
     /// Local occupancy IoU (crops around true and perturbed grasps).
     pub occ_iou_local: f32,
+    /// Global IoU over the queries drawn uniformly in the scene cube only
+    /// (the even-indexed half of `occ_points`, `tools/data/src/labels.rs`).
+    pub occ_iou_global_uniform: f32,
+    /// Global IoU over the near-surface queries only (surface samples + N(0, σ²), σ = 1 cm; the odd half).
+    pub occ_iou_global_surface: f32,
+    /// Local IoU over the queries uniform in the crop (the even half of each crop's queries).
+    pub occ_iou_local_uniform: f32,
+    /// Local IoU over the near-surface queries of the crops (the odd half).
+    pub occ_iou_local_surface: f32,
     /// Graspability precision at p_g > 0.8.
     pub gsp_precision: f32,
     /// Graspability recall at p_g > 0.8.
@@ -54,6 +63,30 @@ fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
 
 fn iou(tp: usize, fp: usize, fne: usize) -> f32 {
     tp as f32 / (tp + fp + fne).max(1) as f32
+}
+
+/// True positive, false positive and false negative counts of a thresholded
+/// prediction, in two halves by the query's kind (uniform / near-surface).
+#[derive(Default)]
+struct IouCounts {
+    c: [[usize; 3]; 2],
+}
+
+impl IouCounts {
+    fn add(&mut self, surface: bool, pred: bool, label: bool) {
+        let c = &mut self.c[surface as usize];
+        match (pred, label) {
+            (true, true) => c[0] += 1,
+            (true, false) => c[1] += 1,
+            (false, true) => c[2] += 1,
+            _ => {}
+        }
+    }
+    /// IoU over both halves, over the uniform half, over the near-surface half.
+    fn ious(&self) -> (f32, f32, f32) {
+        let [u, s] = self.c;
+        (iou(u[0] + s[0], u[1] + s[1], u[2] + s[2]), iou(u[0], u[1], u[2]), iou(s[0], s[1], s[2]))
+    }
 }
 
 /// Average precision (area under the precision-recall steps) of scores vs labels.
@@ -150,8 +183,7 @@ pub fn critic_ap(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, cache
 pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_views: usize, dev: &Device) -> Metrics {
     let model = model.valid();
     let mut rng = Rng::new(1234, 99);
-    let (mut otp, mut ofp, mut ofn) = (0, 0, 0);
-    let (mut ltp, mut lfp, mut lfn) = (0, 0, 0);
+    let (mut occ_g, mut occ_l) = (IouCounts::default(), IouCounts::default());
     let (mut gtp, mut gfp, mut gfn, mut gpos, mut glab) = (0, 0, 0, 0, 0);
     let mut cp_err = Vec::new();
     let mut critic = CriticAp::default();
@@ -166,12 +198,7 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
         let q: Vec<[f32; 3]> = oi.iter().map(|&i| ((v.occ_points[i] - v.center) / cfg.scene_size).to_array()).collect();
         let lg = to_vec(model.global.decode(&planes, &q, &vec![0; q.len()]));
         for (k, &i) in oi.iter().enumerate() {
-            match (lg[k] > 0.0, v.occ_labels[i]) {
-                (true, true) => otp += 1,
-                (true, false) => ofp += 1,
-                (false, true) => ofn += 1,
-                _ => {}
-            }
+            occ_g.add(i % 2 == 1, lg[k] > 0.0, v.occ_labels[i]);
         }
         // graspability on labelled points, and poses at positives
         let labelled: Vec<usize> = (0..v.cloud.len()).filter(|&i| v.gsp[i] != 255).collect();
@@ -223,20 +250,15 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
             let lp = crate::model::local_encode(&model.local, cfg, &crops, &planes, &centers, cfg.local.residual, dev);
             let (mut q, mut qb, mut y) = (Vec::new(), Vec::new(), Vec::new());
             for (k, &c) in ci.iter().enumerate() {
-                for (p, l) in v.crops[c].query.iter().zip(&v.crops[c].labels) {
+                for (j, (p, l)) in v.crops[c].query.iter().zip(&v.crops[c].labels).enumerate() {
                     q.push(*p);
                     qb.push(k);
-                    y.push(*l);
+                    y.push((j % 2 == 1, *l));
                 }
             }
             let ll = to_vec(model.local.decode(&lp, &q, &qb));
-            for (k, &t) in y.iter().enumerate() {
-                match (ll[k] > 0.0, t) {
-                    (true, true) => ltp += 1,
-                    (true, false) => lfp += 1,
-                    (false, true) => lfn += 1,
-                    _ => {}
-                }
+            for (k, &(surface, t)) in y.iter().enumerate() {
+                occ_l.add(surface, ll[k] > 0.0, t);
             }
         }
     }
@@ -244,10 +266,15 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
     let (cs, cl) = (&critic.scores, &critic.labels);
     let acc = cs.iter().zip(cl).filter(|(s, l)| (**s > 0.5) == **l).count() as f32 / cs.len().max(1) as f32;
     let (critic_ap, critic_ap_per_view) = critic.aps();
+    let ((og, ogu, ogs), (ol, olu, ols)) = (occ_g.ious(), occ_l.ious());
     Metrics {
         views: nviews,
-        occ_iou_global: iou(otp, ofp, ofn),
-        occ_iou_local: iou(ltp, lfp, lfn),
+        occ_iou_global: og,
+        occ_iou_local: ol,
+        occ_iou_global_uniform: ogu,
+        occ_iou_global_surface: ogs,
+        occ_iou_local_uniform: olu,
+        occ_iou_local_surface: ols,
         gsp_precision: gtp as f32 / (gtp + gfp).max(1) as f32,
         gsp_recall: gtp as f32 / (gtp + gfn).max(1) as f32,
         gsp_positive_rate: gpos as f32 / glab.max(1) as f32,
@@ -262,7 +289,27 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
 
 #[cfg(test)]
 mod tests {
-    use super::average_precision;
+    use super::{average_precision, IouCounts};
+
+    #[test]
+    fn iou_counts_split_by_query_kind() {
+        let mut c = IouCounts::default();
+        // uniform half: 2 TP, 1 FP, 1 FN, 3 TN -> 2/4
+        for (p, l) in [(true, true), (true, true), (true, false), (false, true), (false, false), (false, false), (false, false)] {
+            c.add(false, p, l);
+        }
+        // near-surface half: 1 TP, 2 FN -> 1/3
+        for (p, l) in [(true, true), (false, true), (false, true)] {
+            c.add(true, p, l);
+        }
+        let (all, u, s) = c.ious();
+        assert!((u - 0.5).abs() < 1e-6, "{u}");
+        assert!((s - 1.0 / 3.0).abs() < 1e-6, "{s}");
+        // pooled: 3 TP over 3 + 1 + 3
+        assert!((all - 3.0 / 7.0).abs() < 1e-6, "{all}");
+        // no positive anywhere: 0, not NaN
+        assert_eq!(IouCounts::default().ious(), (0.0, 0.0, 0.0));
+    }
 
     #[test]
     fn average_precision_of_known_rankings() {
