@@ -167,6 +167,22 @@ fn check_run(recs: &[ViewRecord], max_cloud_hits: Option<usize>, contacts: bool)
     Ok(())
 }
 
+/// A run's and a grid's shape before any sweep: both non-empty.
+fn check_inputs(recs: &[ViewRecord], grid: &[(f32, f32)]) -> Result<()> {
+    if recs.is_empty() {
+        bail!("no views to sweep");
+    }
+    if grid.is_empty() {
+        bail!("empty threshold grid");
+    }
+    Ok(())
+}
+
+/// A view's pairs in rank order, each checked on its own record.
+fn own_entries(r: &ViewRecord) -> Vec<Entry<'_>> {
+    r.pairs.iter().map(|p| Entry { scored: p, checks: vec![p] }).collect()
+}
+
 fn methods(recs: &[ViewRecord]) -> Vec<String> {
     let mut m: Vec<String> = recs.iter().map(|r| r.method.clone()).collect();
     m.sort();
@@ -235,17 +251,9 @@ fn best_row(rows: &[SweepRow], eligible: impl Fn(usize) -> bool) -> Option<usize
 /// with `occ`), and with `max_cloud_hits = Some(n)` the cloud check too (each
 /// pair with `cloud`), then keeps at most `n_out` pairs per view.
 pub fn sweep(recs: &[ViewRecord], grid: &[(f32, f32)], n_out: usize, max_cloud_hits: Option<usize>) -> Result<SweepResult> {
-    if recs.is_empty() {
-        bail!("no views to sweep");
-    }
-    if grid.is_empty() {
-        bail!("empty threshold grid");
-    }
+    check_inputs(recs, grid)?;
     check_run(recs, max_cloud_hits, false)?;
-    let pools: Vec<Pool> = recs
-        .iter()
-        .map(|r| Pool { main: r.pairs.iter().map(|p| Entry { scored: p, checks: vec![p] }).collect(), fallback: Vec::new() })
-        .collect();
+    let pools: Vec<Pool> = recs.iter().map(|r| Pool { main: own_entries(r), fallback: Vec::new() }).collect();
     let grid = rows(&pools, grid, n_out, max_cloud_hits);
     let best = best_row(&grid, |_| true).unwrap_or(0);
     Ok(SweepResult {
@@ -296,12 +304,7 @@ pub fn sweep_both(
     max_cloud_hits: Option<usize>,
     fallback: bool,
 ) -> Result<SweepResult> {
-    if refined.is_empty() {
-        bail!("no views to sweep");
-    }
-    if grid.is_empty() {
-        bail!("empty threshold grid");
-    }
+    check_inputs(refined, grid)?;
     check_run(refined, max_cloud_hits, true)?;
     check_run(unrefined, max_cloud_hits, true)?;
     let key = |c: [usize; 2]| (c[0].min(c[1]), c[0].max(c[1]));
@@ -327,16 +330,16 @@ pub fn sweep_both(
                 None => unmatched += 1,
             }
         }
-        let own = || u.pairs.iter().map(|p| Entry { scored: p, checks: vec![p] }).collect::<Vec<_>>();
-        pools.push(Pool { main, fallback: if fallback { own() } else { Vec::new() } });
-        alone.push(Pool { main: own(), fallback: Vec::new() });
+        pools.push(Pool { main, fallback: if fallback { own_entries(u) } else { Vec::new() } });
+        alone.push(Pool { main: own_entries(u), fallback: Vec::new() });
     }
     let grid_rows = rows(&pools, grid, n_out, max_cloud_hits);
     let none_rows = rows(&alone, grid, n_out, max_cloud_hits);
     let meets = |i: usize| meets_goals(&grid_rows[i], &none_rows[i], refined.len());
+    let goals = format!("PC ≤ {GOAL_MAX_PC} %, PC below refine none's and pairs on ≥ {:.0} % of views", 100.0 * GOAL_VIEWS);
     let (best, rule) = match best_row(&grid_rows, meets) {
-        Some(b) => (b, format!("the highest scene success among the grid points with PC ≤ {GOAL_MAX_PC} %, PC below refine none's and pairs on ≥ {:.0} % of views", 100.0 * GOAL_VIEWS)),
-        None => (best_row(&grid_rows, |_| true).unwrap_or(0), "the highest scene success (no grid point meets the goals: PC ≤ 30 %, below refine none's, pairs on ≥ 90 % of views)".into()),
+        Some(b) => (b, format!("the highest scene success among the grid points with {goals}")),
+        None => (best_row(&grid_rows, |_| true).unwrap_or(0), format!("the highest scene success (no grid point meets the goals: {goals})")),
     };
     let mut m = methods(refined);
     m.extend(methods(unrefined).into_iter().map(|u| format!("{u} (unrefined poses)")));

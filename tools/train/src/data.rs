@@ -80,12 +80,17 @@ pub struct LocalCrop {
 /// Margin (m) around the box of the occupied queries for [`View::occ_box`].
 pub const OCC_BOX_MARGIN: f32 = 0.05;
 
-/// Splits a view's global queries into cube, in-box and near-surface pools.
-/// The generator writes cube queries at even and near-surface queries at
-/// odd indices (`tools/data/src/labels.rs`).
+/// Whether occupancy query `i` (global `occ_points`, or a crop's queries) is
+/// one of the near-surface half: the generator alternates uniform (even `i`)
+/// and surface + noise (odd `i`) queries (`tools/data/src/labels.rs`).
+pub fn near_surface_query(i: usize) -> bool {
+    i % 2 == 1
+}
+
+/// Splits a view's global queries into cube, in-box and near-surface pools
+/// ([`near_surface_query`] tells the cube and the near-surface ones apart).
 pub fn occ_pools(points: &[Vec3], labels: &[bool]) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
-    let cube: Vec<usize> = (0..points.len()).step_by(2).collect();
-    let surface: Vec<usize> = (1..points.len()).step_by(2).collect();
+    let (surface, cube): (Vec<usize>, Vec<usize>) = (0..points.len()).partition(|&i| near_surface_query(i));
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
     for (p, _) in points.iter().zip(labels).filter(|(_, &l)| l) {
         lo = lo.min(*p);

@@ -11,7 +11,7 @@ use glam::Vec3;
 use partialbigrasp::model::config::Config;
 use serde::Serialize;
 
-use crate::data::{Dataset, View};
+use crate::data::{near_surface_query, Dataset, View};
 use crate::geom::pose_from_heads;
 use crate::model::Model;
 use crate::rng::Rng;
@@ -28,7 +28,7 @@ pub struct Metrics {
     /// Local occupancy IoU (crops around true and perturbed grasps).
     pub occ_iou_local: f32,
     /// Global IoU over the queries drawn uniformly in the scene cube only
-    /// (the even-indexed half of `occ_points`, `tools/data/src/labels.rs`).
+    /// (the half of `occ_points` that `near_surface_query` says is not near the surface).
     pub occ_iou_global_uniform: f32,
     /// Global IoU over the near-surface queries only (surface samples + N(0, σ²), σ = 1 cm; the odd half).
     pub occ_iou_global_surface: f32,
@@ -198,7 +198,7 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
         let q: Vec<[f32; 3]> = oi.iter().map(|&i| ((v.occ_points[i] - v.center) / cfg.scene_size).to_array()).collect();
         let lg = to_vec(model.global.decode(&planes, &q, &vec![0; q.len()]));
         for (k, &i) in oi.iter().enumerate() {
-            occ_g.add(i % 2 == 1, lg[k] > 0.0, v.occ_labels[i]);
+            occ_g.add(near_surface_query(i), lg[k] > 0.0, v.occ_labels[i]);
         }
         // graspability on labelled points, and poses at positives
         let labelled: Vec<usize> = (0..v.cloud.len()).filter(|&i| v.gsp[i] != 255).collect();
@@ -253,7 +253,7 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
                 for (j, (p, l)) in v.crops[c].query.iter().zip(&v.crops[c].labels).enumerate() {
                     q.push(*p);
                     qb.push(k);
-                    y.push((j % 2 == 1, *l));
+                    y.push((near_surface_query(j), *l));
                 }
             }
             let ll = to_vec(model.local.decode(&lp, &q, &qb));
