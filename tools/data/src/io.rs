@@ -117,3 +117,29 @@ pub fn mats(v: &[f32]) -> Vec<Mat4> {
         })
         .collect()
 }
+
+/// Vertices and triangles (fans of polygons, 0-based) of an OBJ file such as
+/// the generator's `mesh.obj`; `v` and `f` lines only.
+pub fn read_obj(path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let (mut v, mut f) = (Vec::new(), Vec::new());
+    for line in text.lines() {
+        let mut it = line.split_whitespace();
+        match it.next() {
+            Some("v") => {
+                let c: Vec<f32> = it.take(3).map(|s| s.parse().unwrap_or(0.0)).collect();
+                if c.len() == 3 {
+                    v.push(Vec3::new(c[0], c[1], c[2]));
+                }
+            }
+            Some("f") => {
+                let idx: Vec<u32> = it.filter_map(|s| s.split('/').next().and_then(|x| x.parse::<u32>().ok())).map(|i| i - 1).collect();
+                for k in 1..idx.len().saturating_sub(1) {
+                    f.push([idx[0], idx[k], idx[k + 1]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok((v, f))
+}

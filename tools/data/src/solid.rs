@@ -67,6 +67,24 @@ fn merge_spans(mut v: Vec<Span>) -> Vec<Span> {
 }
 
 impl Solid {
+    /// The exact geometry of a generated object directory: the primitives of
+    /// its `object.json` when it lists them, else its mesh (`mesh.obj`).
+    pub fn load_object(dir: &std::path::Path) -> anyhow::Result<Self> {
+        use anyhow::Context;
+        let path = dir.join("object.json");
+        let oj: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?)
+                .with_context(|| format!("parsing {}", path.display()))?;
+        let prims: Option<Vec<PrimSpec>> = serde_json::from_value(oj["primitives"].clone()).ok().flatten();
+        match &prims {
+            Some(p) => Self::from_prims(p).map_err(anyhow::Error::msg),
+            None => {
+                let (v, t) = crate::io::read_obj(&dir.join(oj["mesh"].as_str().unwrap_or("mesh.obj")))?;
+                Self::from_mesh(v, t).map_err(anyhow::Error::msg)
+            }
+        }
+    }
+
     /// Union of primitives. Fails on an empty list or a degenerate primitive.
     pub fn from_prims(specs: &[PrimSpec]) -> Result<Self, String> {
         if specs.is_empty() {

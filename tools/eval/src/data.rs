@@ -12,7 +12,7 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// The generator's tensor readers (`partialbigrasp_data::io`), re-exported for this crate.
-pub use partialbigrasp_data::io::{f32s, mats, u8s};
+pub use partialbigrasp_data::io::{f32s, mats, read_obj, u8s};
 
 fn vec3s(v: &[f32]) -> Vec<Vec3> {
     v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect()
@@ -95,13 +95,7 @@ impl Object {
             &std::fs::read_to_string(dir.join("object.json")).with_context(|| format!("reading {}/object.json", dir.display()))?,
         )?;
         let prims: Option<Vec<PrimSpec>> = serde_json::from_value(oj["primitives"].clone()).ok().flatten();
-        let solid = match &prims {
-            Some(p) => Solid::from_prims(p).map_err(anyhow::Error::msg)?,
-            None => {
-                let (v, t) = read_obj(&dir.join(oj["mesh"].as_str().unwrap_or("mesh.obj")))?;
-                Solid::from_mesh(v, t).map_err(anyhow::Error::msg)?
-            }
-        };
+        let solid = Solid::load_object(dir)?;
         let mesh = solid.trimesh();
         let com: [f32; 3] = serde_json::from_value(oj["center_of_mass"].clone()).context("center_of_mass")?;
         let mass = oj["mass"].as_f64().unwrap_or(6.0) as f32;
@@ -196,31 +190,6 @@ pub fn positives(points: &[Vec3], contacts: &[Vec3], radius: f32) -> Vec<bool> {
             })
         })
         .collect()
-}
-
-/// Minimal OBJ reader (v / f lines, polygons fanned), for `mesh.obj`.
-pub fn read_obj(path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let (mut v, mut f) = (Vec::new(), Vec::new());
-    for line in text.lines() {
-        let mut it = line.split_whitespace();
-        match it.next() {
-            Some("v") => {
-                let c: Vec<f32> = it.take(3).map(|s| s.parse().unwrap_or(0.0)).collect();
-                if c.len() == 3 {
-                    v.push(Vec3::new(c[0], c[1], c[2]));
-                }
-            }
-            Some("f") => {
-                let idx: Vec<u32> = it.filter_map(|s| s.split('/').next().and_then(|x| x.parse::<u32>().ok())).map(|i| i - 1).collect();
-                for k in 1..idx.len().saturating_sub(1) {
-                    f.push([idx[0], idx[k], idx[k + 1]]);
-                }
-            }
-            _ => {}
-        }
-    }
-    Ok((v, f))
 }
 
 /// The dataset's own FC-positive pairs visible in a view (poses), for the

@@ -134,9 +134,14 @@ pub struct View {
     pub pairs_neg: Vec<usize>,
     /// Local crops.
     pub crops: Vec<LocalCrop>,
+    /// The whole observed cloud (before resampling; world frame) when loaded
+    /// with `LoadParams::keep_observed`, else empty: what "seen" means in the
+    /// contact metric ([`crate::contact`]).
+    pub observed: Vec<Vec3>,
 }
 
 /// A split of the dataset in memory.
+#[derive(Clone)]
 pub struct Dataset {
     /// Root directory.
     pub root: PathBuf,
@@ -161,6 +166,8 @@ pub struct LoadParams {
     pub seed: u64,
     /// At most this many objects (0 = all).
     pub max_objects: usize,
+    /// Keep each view's whole observed cloud (`View::observed`; evaluation only).
+    pub keep_observed: bool,
 }
 
 /// Object ids of `split` ("train", "val", "test") in `root/dataset.json`.
@@ -296,5 +303,6 @@ fn load_view(path: &Path, oi: usize, obj: &Object, lp: &LoadParams, stream: u64)
         pairs_pos,
         pairs_neg,
         crops,
+        observed: if lp.keep_observed { cloud_all } else { Vec::new() },
     }))
 }

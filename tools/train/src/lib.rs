@@ -6,9 +6,13 @@
 //! - [`data`]: the dataset of `tools/data` (views, labels, grasps, pairs).
 //! - [`train`]: the three stages, checkpoints, loss logs and plots.
 //! - [`metrics`]: validation metrics on the val split.
+//! - [`contact`]: the contact-geometry metric (fingers' landing on the field vs the true solid).
+//! - [`curve`]: the campaign's val curve, one row per evaluation during training.
 //! - [`fixture`]: the parity fixture the engine's test reads.
 #![warn(missing_docs)]
 
+pub mod contact;
+pub mod curve;
 pub mod data;
 pub mod fixture;
 pub mod geom;

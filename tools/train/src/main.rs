@@ -11,7 +11,7 @@ use clap::{Parser, Subcommand};
 use partialbigrasp::model::config::Config;
 use partialbigrasp_train::data::{Dataset, LoadParams};
 use partialbigrasp_train::metrics::evaluate;
-use partialbigrasp_train::train::{run, train_critic_epochs, write_ckpt, Interrupted, State, TrainConfig};
+use partialbigrasp_train::train::{run_with_hook, train_critic_epochs, write_ckpt, Interrupted, State, TrainConfig};
 use partialbigrasp_train::weights_io::{init_model, load_dir, save_dir};
 use serde_json::json;
 
@@ -68,6 +68,16 @@ enum Cmd {
         /// burn backend: `flex` (CPU) or `wgpu` (any wgpu adapter; needs `--features wgpu`).
         #[arg(long, default_value = "flex")]
         backend: String,
+        /// Evaluate every this many steps (at a checkpoint, so a multiple of
+        /// the recipe's `ckpt_every`) and append a row to `OUT/logs/curve.csv`; 0 = only after each stage.
+        #[arg(long, default_value_t = 0)]
+        eval_every: usize,
+        /// Keep only the first N training views (0 = all): the overfit check.
+        #[arg(long, default_value_t = 0)]
+        max_views: usize,
+        /// Evaluate on the training views instead of val (the overfit check).
+        #[arg(long)]
+        eval_on_train: bool,
     },
     /// Training throughput per stage (views/s, optimiser steps included) of
     /// network × recipe rows, in one process; the first row is the baseline.
@@ -201,7 +211,15 @@ fn bench(data: &Path, rows: &[String], steps: usize, max_objects: usize, backend
 }
 
 fn load_params(cfg: &Config, seed: u64, max_objects: usize) -> LoadParams {
-    LoadParams { n_points: cfg.inference.n_points, crop_size: cfg.local.crop_size, contact_radius: 0.0075, max_gt: 16, seed, max_objects }
+    LoadParams {
+        n_points: cfg.inference.n_points,
+        crop_size: cfg.local.crop_size,
+        contact_radius: 0.0075,
+        max_gt: 16,
+        seed,
+        max_objects,
+        keep_observed: false,
+    }
 }
 
 fn main() -> Result<()> {
@@ -219,7 +237,7 @@ fn main() -> Result<()> {
                     (cfg, m, c)
                 }
             };
-            let ds = Dataset::load(&data, &split, &load_params(&cfg, 1, 0))?;
+            let ds = Dataset::load(&data, &split, &LoadParams { keep_observed: true, ..load_params(&cfg, 1, 0) })?;
             let met = evaluate(&m, &cfg, &canon, &ds, views, &dev);
             println!("{}", serde_json::to_string_pretty(&met)?);
             Ok(())
@@ -239,6 +257,9 @@ fn main() -> Result<()> {
             eval_views,
             to_stage,
             backend,
+            eval_every,
+            max_views,
+            eval_on_train,
         } => {
             let mut cfg = net_config(&config)?;
             let mut tc = recipe(&train_config)?;
@@ -259,7 +280,13 @@ fn main() -> Result<()> {
             cfg.validate().map_err(anyhow::Error::msg)?;
             let dev = base_device(&backend)?;
             on_stop_signal()?;
-            match train(&data, &out, &cfg, &tc, resume, init.as_deref(), from_stage, to_stage, max_objects, eval_views, &dev) {
+            let opts = RunOpts { resume, from_stage, to_stage, max_objects, eval_views, eval_every, max_views, eval_on_train };
+            anyhow::ensure!(
+                eval_every % tc.ckpt_every == 0,
+                "--eval-every {eval_every}: a multiple of the recipe's ckpt_every ({}), since evaluations run at checkpoints",
+                tc.ckpt_every
+            );
+            match train(&data, &out, &cfg, &tc, init.as_deref(), &opts, &dev) {
                 Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
                     eprintln!("{e}: {}", out.display());
                     std::process::exit(130)
@@ -285,25 +312,28 @@ fn on_stop_signal() -> Result<()> {
     .context("installing the SIGINT / SIGTERM handler")
 }
 
-#[allow(clippy::too_many_arguments)]
-fn train(
-    data: &Path,
-    out: &Path,
-    cfg: &Config,
-    tc: &TrainConfig,
+/// The run options of `train` beside the configs.
+struct RunOpts {
     resume: bool,
-    init: Option<&Path>,
     from_stage: usize,
     to_stage: usize,
     max_objects: usize,
     eval_views: usize,
-    base: &Device,
-) -> Result<()> {
+    eval_every: usize,
+    max_views: usize,
+    eval_on_train: bool,
+}
+
+fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, init: Option<&Path>, o: &RunOpts, base: &Device) -> Result<()> {
+    let RunOpts { resume, from_stage, to_stage, max_objects, eval_views, .. } = *o;
     let dev = base.clone().autodiff();
     let t0 = Instant::now();
     let lp = load_params(cfg, tc.seed, max_objects);
-    let train_ds = Dataset::load(data, "train", &lp)?;
-    let val_ds = Dataset::load(data, "val", &LoadParams { seed: 1, ..lp.clone() })?;
+    let mut train_ds = Dataset::load(data, "train", &LoadParams { keep_observed: o.eval_on_train, ..lp.clone() })?;
+    if o.max_views > 0 {
+        train_ds.views.truncate(o.max_views);
+    }
+    let val_ds = if o.eval_on_train { train_ds.clone() } else { Dataset::load(data, "val", &LoadParams { seed: 1, keep_observed: true, ..lp.clone() })? };
     let load_s = t0.elapsed().as_secs_f64();
     eprintln!(
         "loaded {} train views ({} objects), {} val views in {load_s:.1} s",
@@ -324,10 +354,10 @@ fn train(
         (m, c, st)
     } else if let Some(dir) = init {
         let (_, m, c) = load_dir(dir, &dev)?;
-        (m, c, State { stage: from_stage, step: 0, seconds: [0.0; 3], final_loss: [0.0; 3] })
+        (m, c, State::at_stage(from_stage))
     } else {
         let (m, c) = init_model(cfg, tc.seed, &dev);
-        (m, c, State { stage: 1, step: 0, seconds: [0.0; 3], final_loss: [0.0; 3] })
+        (m, c, State::at_stage(1))
     };
     if report.get("untrained").is_none() && init.is_none() {
         let (m0, c0) = init_model(cfg, tc.seed, base);
@@ -344,9 +374,20 @@ fn train(
             st.final_loss[1] = loss;
             st.stage = 3;
             st.step = 0;
-            write_ckpt(out, cfg, &model, &st)?;
+            write_ckpt(out, cfg, &model, &st, None)?;
         } else {
-            let (m, s) = run(out, cfg, tc, &canon, &train_ds, model, st, Some(stage), &dev, &STOP)?;
+            let curve = out.join("logs").join("curve.csv");
+            let mut hook = |m: &partialbigrasp_train::model::Model, s: &State| -> Result<()> {
+                if o.eval_every == 0 || s.step % o.eval_every != 0 {
+                    return Ok(());
+                }
+                let t = Instant::now();
+                let met = evaluate(m, cfg, &canon, &val_ds, eval_views, base);
+                partialbigrasp_train::curve::append(&curve, s, tc.batch, t.elapsed().as_secs_f64(), &met)?;
+                eprintln!("eval at stage {} step {}: {}", s.stage, s.step, serde_json::to_string(&met)?);
+                Ok(())
+            };
+            let (m, s) = run_with_hook(out, cfg, tc, &canon, &train_ds, model, st, Some(stage), &dev, &STOP, &mut hook)?;
             model = m;
             st = s;
         }

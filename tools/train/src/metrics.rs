@@ -11,7 +11,11 @@ use glam::Vec3;
 use partialbigrasp::model::config::Config;
 use serde::Serialize;
 
+use crate::contact::{
+    angle_deg, field_normal, first_crossing, grad_offsets, summarize, Finger, NearSet, Summary, GRAD_H, N_GRASPS, SEEN_RADIUS, STEP,
+};
 use crate::data::{near_surface_query, Dataset, View};
+use partialbigrasp_data::solid::Solid;
 use crate::geom::pose_from_heads;
 use crate::model::Model;
 use crate::rng::Rng;
@@ -55,6 +59,50 @@ pub struct Metrics {
     pub critic_ap_per_view: f32,
     /// Fraction of visible pairs that are force-closure positives.
     pub critic_positive_rate: f32,
+    /// Global IoU over the queries within `contact::SEEN_RADIUS` of an observed point.
+    pub occ_iou_global_seen: f32,
+    /// Global IoU over the other queries.
+    pub occ_iou_global_hidden: f32,
+    /// Local IoU over the crop queries near an observed point.
+    pub occ_iou_local_seen: f32,
+    /// Local IoU over the other crop queries.
+    pub occ_iou_local_hidden: f32,
+    /// The contact-geometry metric ([`crate::contact`]): fingers whose closing line meets the solid, seen.
+    pub contact_fingers_seen: usize,
+    /// … and hidden.
+    pub contact_fingers_hidden: usize,
+    /// Median contact error (mm), global field, seen fingers.
+    pub contact_mm_global_seen: f32,
+    /// … hidden fingers.
+    pub contact_mm_global_hidden: f32,
+    /// Median contact error (mm), local field, seen fingers.
+    pub contact_mm_local_seen: f32,
+    /// … hidden fingers.
+    pub contact_mm_local_hidden: f32,
+    /// Share of fingers within 5 mm, global field, seen.
+    pub contact_5mm_global_seen: f32,
+    /// … hidden.
+    pub contact_5mm_global_hidden: f32,
+    /// Share within 5 mm, local field, seen.
+    pub contact_5mm_local_seen: f32,
+    /// … hidden.
+    pub contact_5mm_local_hidden: f32,
+    /// Median normal error (degrees), global field, seen fingers.
+    pub normal_deg_global_seen: f32,
+    /// … hidden.
+    pub normal_deg_global_hidden: f32,
+    /// Median normal error (degrees), local field, seen.
+    pub normal_deg_local_seen: f32,
+    /// … hidden.
+    pub normal_deg_local_hidden: f32,
+    /// Share of normals within 15°, global field, seen.
+    pub normal_15deg_global_seen: f32,
+    /// … hidden.
+    pub normal_15deg_global_hidden: f32,
+    /// Share within 15°, local field, seen.
+    pub normal_15deg_local_seen: f32,
+    /// … hidden.
+    pub normal_15deg_local_hidden: f32,
 }
 
 fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
@@ -184,6 +232,10 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
     let model = model.valid();
     let mut rng = Rng::new(1234, 99);
     let (mut occ_g, mut occ_l) = (IouCounts::default(), IouCounts::default());
+    let (mut seen_g, mut seen_l) = (IouCounts::default(), IouCounts::default());
+    let mut fingers: [Vec<Finger>; 2] = [Vec::new(), Vec::new()];
+    let mut solids: Vec<Option<Solid>> = Vec::new();
+    let mut warned = false;
     let (mut gtp, mut gfp, mut gfn, mut gpos, mut glab) = (0, 0, 0, 0, 0);
     let mut cp_err = Vec::new();
     let mut critic = CriticAp::default();
@@ -197,8 +249,32 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
         let oi = rng.choose(v.occ_points.len(), 4096);
         let q: Vec<[f32; 3]> = oi.iter().map(|&i| ((v.occ_points[i] - v.center) / cfg.scene_size).to_array()).collect();
         let lg = to_vec(model.global.decode(&planes, &q, &vec![0; q.len()]));
+        let near = NearSet::new(if v.observed.is_empty() { &v.cloud } else { &v.observed }, SEEN_RADIUS);
         for (k, &i) in oi.iter().enumerate() {
             occ_g.add(near_surface_query(i), lg[k] > 0.0, v.occ_labels[i]);
+            seen_g.add(near.near(v.occ_points[i]), lg[k] > 0.0, v.occ_labels[i]);
+        }
+        // contact geometry of the predicted grasps, against the object's exact solid
+        if solids.is_empty() {
+            solids = ds
+                .objects
+                .iter()
+                .map(|o| {
+                    let dir = ds.root.join("objects").join(&o.id);
+                    Solid::load_object(&dir)
+                        .map_err(|e| {
+                            if !warned {
+                                eprintln!("warning: no contact-geometry metric for {} ({e:#}); its fields are NaN", dir.display());
+                                warned = true;
+                            }
+                        })
+                        .ok()
+                })
+                .collect();
+        }
+        if let Some(Some(solid)) = solids.get(v.object) {
+            let [fg, fl] = &mut fingers;
+            contact_fingers(&model, cfg, canon, v, &planes, &centers, solid, &near, &mut rng, dev, fg, fl);
         }
         // graspability on labelled points, and poses at positives
         let labelled: Vec<usize> = (0..v.cloud.len()).filter(|&i| v.gsp[i] != 255).collect();
@@ -259,6 +335,9 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
             let ll = to_vec(model.local.decode(&lp, &q, &qb));
             for (k, &(surface, t)) in y.iter().enumerate() {
                 occ_l.add(surface, ll[k] > 0.0, t);
+                let pose = &v.crops[ci[qb[k]]].pose;
+                let world = pose.crop_centre(cfg.local.d_crop) + pose.r * (Vec3::from(q[k]) * cfg.local.crop_size);
+                seen_l.add(near.near(world), ll[k] > 0.0, t);
             }
         }
     }
@@ -267,7 +346,33 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
     let acc = cs.iter().zip(cl).filter(|(s, l)| (**s > 0.5) == **l).count() as f32 / cs.len().max(1) as f32;
     let (critic_ap, critic_ap_per_view) = critic.aps();
     let ((og, ogu, ogs), (ol, olu, ols)) = (occ_g.ious(), occ_l.ious());
+    // IouCounts' second half is the "true" side of the split: here, seen
+    let ((_, ogh, ogn), (_, olh, oln)) = (seen_g.ious(), seen_l.ious());
+    let sm = |f: usize, seen: bool| if solids.iter().any(Option::is_some) { summarize(&fingers[f], seen) } else { Summary::nan() };
+    let (gs, gh, ls, lh) = (sm(0, true), sm(0, false), sm(1, true), sm(1, false));
     Metrics {
+        occ_iou_global_seen: ogn,
+        occ_iou_global_hidden: ogh,
+        occ_iou_local_seen: oln,
+        occ_iou_local_hidden: olh,
+        contact_fingers_seen: gs.n,
+        contact_fingers_hidden: gh.n,
+        contact_mm_global_seen: gs.contact_mm_median,
+        contact_mm_global_hidden: gh.contact_mm_median,
+        contact_mm_local_seen: ls.contact_mm_median,
+        contact_mm_local_hidden: lh.contact_mm_median,
+        contact_5mm_global_seen: gs.within_5mm,
+        contact_5mm_global_hidden: gh.within_5mm,
+        contact_5mm_local_seen: ls.within_5mm,
+        contact_5mm_local_hidden: lh.within_5mm,
+        normal_deg_global_seen: gs.normal_deg_median,
+        normal_deg_global_hidden: gh.normal_deg_median,
+        normal_deg_local_seen: ls.normal_deg_median,
+        normal_deg_local_hidden: lh.normal_deg_median,
+        normal_15deg_global_seen: gs.within_15deg,
+        normal_15deg_global_hidden: gh.within_15deg,
+        normal_15deg_local_seen: ls.within_15deg,
+        normal_15deg_local_hidden: lh.within_15deg,
         views: nviews,
         occ_iou_global: og,
         occ_iou_local: ol,
@@ -284,6 +389,96 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
         critic_ap,
         critic_ap_per_view,
         critic_positive_rate: cl.iter().filter(|&&l| l).count() as f32 / cl.len().max(1) as f32,
+    }
+}
+
+/// The fingers of a view's [`N_GRASPS`] most graspable predicted grasps on
+/// the global field (`fg`) and on each grasp's local field (`fl`); see
+/// [`crate::contact`].
+#[allow(clippy::too_many_arguments)]
+fn contact_fingers(
+    model: &Model,
+    cfg: &Config,
+    canon: &Canon,
+    v: &View,
+    planes: &Tensor<4>,
+    centers: &[Vec3],
+    solid: &Solid,
+    near: &NearSet,
+    rng: &mut Rng,
+    dev: &Device,
+    fg: &mut Vec<Finger>,
+    fl: &mut Vec<Finger>,
+) {
+    let n = v.cloud.len();
+    let h = model.grasp.forward(planes, &v.cloud, &vec![0; n], centers, &canon.query_offsets, cfg.scene_size);
+    let (l, ap, bs, of) = (to_vec(h.logit), to_vec(h.approach), to_vec(h.baseline), to_vec(h.offset));
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| l[b].total_cmp(&l[a]));
+    order.truncate(N_GRASPS);
+    let g = &cfg.gripper;
+    let len = g.max_width;
+    let steps = (len / STEP).round() as usize;
+    // the closing lines that meet the solid: (grasp, start, direction, true t, true normal, seen)
+    let mut lines = Vec::new();
+    let mut poses = Vec::new();
+    for (k, &i) in order.iter().enumerate() {
+        let pose = pose_from_heads(v.cloud[i], Vec3::from_slice(&ap[3 * i..]), Vec3::from_slice(&bs[3 * i..]), of[i], g.depth);
+        let centre = pose.t + g.depth * pose.r.y_axis;
+        let b = pose.r.x_axis;
+        for (start, dir) in [(centre + 0.5 * len * b, -b), (centre - 0.5 * len * b, b)] {
+            if let Some((t, nrm)) = solid.first_hit(start, dir, len) {
+                lines.push((k, start, dir, t, nrm, near.near(start + t * dir)));
+            }
+        }
+        poses.push(pose);
+    }
+    if lines.is_empty() {
+        return;
+    }
+    // the two fields as functions of world points (with the grasp each belongs to)
+    let global = |pts: &[(usize, Vec3)]| -> Vec<f32> {
+        let q: Vec<[f32; 3]> = pts.iter().map(|(_, p)| ((*p - v.center) / cfg.scene_size).to_array()).collect();
+        to_vec(model.global.decode(planes, &q, &vec![0; q.len()]))
+    };
+    let crops: Vec<_> = poses.iter().map(|p| make_crop(cfg, v, p, 0, rng)).collect();
+    let lp = crate::model::local_encode(&model.local, cfg, &crops, planes, centers, cfg.local.residual, dev);
+    let local = |pts: &[(usize, Vec3)]| -> Vec<f32> {
+        let q: Vec<[f32; 3]> = pts
+            .iter()
+            .map(|(k, p)| {
+                let pose = &poses[*k];
+                (pose.r.transpose() * (*p - pose.crop_centre(cfg.local.d_crop)) / cfg.local.crop_size).to_array()
+            })
+            .collect();
+        let qb: Vec<usize> = pts.iter().map(|(k, _)| *k).collect();
+        to_vec(model.local.decode(&lp, &q, &qb))
+    };
+    let fields: [(&dyn Fn(&[(usize, Vec3)]) -> Vec<f32>, &mut Vec<Finger>); 2] = [(&global, fg), (&local, fl)];
+    for (field, out) in fields {
+        let samples: Vec<(usize, Vec3)> =
+            lines.iter().flat_map(|&(k, s, d, ..)| (0..=steps).map(move |j| (k, s + (j as f32 * STEP) * d))).collect();
+        let logits = field(&samples);
+        let hits: Vec<Option<f32>> = logits.chunks_exact(steps + 1).map(|c| first_crossing(c, STEP)).collect();
+        let grad_pts: Vec<(usize, Vec3)> = lines
+            .iter()
+            .zip(&hits)
+            .filter_map(|(&(k, s, d, ..), h)| h.map(|t| (k, s + t * d)))
+            .flat_map(|(k, p)| grad_offsets(GRAD_H).into_iter().map(move |o| (k, p + o)))
+            .collect();
+        let grads = if grad_pts.is_empty() { Vec::new() } else { field(&grad_pts) };
+        let mut gi = 0;
+        for (&(_, _, _, t_true, n_true, seen), h) in lines.iter().zip(&hits) {
+            let (contact_err, normal_err) = match h {
+                Some(t) => {
+                    let nf = field_normal(&grads[6 * gi..6 * gi + 6]);
+                    gi += 1;
+                    ((t - t_true).abs(), nf.map(|nf| angle_deg(nf, n_true)))
+                }
+                None => (len, None),
+            };
+            out.push(Finger { seen, contact_err, normal_err });
+        }
     }
 }
 

@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use burn::optim::{AdamConfig, GradientsParams};
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor, TensorData};
 use glam::Vec3;
@@ -309,6 +309,7 @@ pub fn augmented(v: &View, aug: &Aug) -> View {
         pairs_pos: v.pairs_pos.clone(),
         pairs_neg: v.pairs_neg.clone(),
         crops: Vec::new(),
+        observed: v.observed.iter().map(|p| aug.apply(*p)).collect(),
     }
 }
 
@@ -708,7 +709,7 @@ pub fn throughput(
 
 /// Where a run writes: `out/` gets the model dir, `out/logs/stage{k}.csv|png`,
 /// `out/checkpoint/` (model + `state.json`).
-#[derive(Serialize, Deserialize, Debug, Clone)]
+#[derive(Serialize, Deserialize, Debug, Clone, Default, PartialEq)]
 pub struct State {
     /// Stage being trained (1..=3).
     pub stage: usize,
@@ -718,6 +719,69 @@ pub struct State {
     pub seconds: [f64; 3],
     /// Last running losses per stage.
     pub final_loss: [f32; 3],
+    /// Process CPU time per stage so far (s; user + system, every thread, evals included).
+    #[serde(default)]
+    pub cpu_seconds: [f64; 3],
+    /// The model's parameter ids in visiting order when the checkpoint was
+    /// written: the keys of the saved optimizer state (`checkpoint/optim.bpk`),
+    /// given back to the reloaded model on resume ([`with_param_ids`]).
+    #[serde(default)]
+    pub param_ids: Vec<u64>,
+}
+
+impl State {
+    /// The start of stage `stage`.
+    pub fn at_stage(stage: usize) -> Self {
+        Self { stage, ..Self::default() }
+    }
+}
+
+/// CPU seconds (user + system, all threads) this process has used, from
+/// `/proc/self/stat`; 0 where there is no procfs (the curve then shows 0).
+pub fn process_cpu_seconds() -> f64 {
+    let Ok(s) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
+    // fields after the parenthesised command name: state is field 3, utime 14, stime 15
+    let Some(rest) = s.rfind(')').map(|i| &s[i + 2..]) else { return 0.0 };
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i - 3).and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.0);
+    // USER_HZ is 100 on every Linux ABI Rust targets
+    (ticks(14) + ticks(15)) / 100.0
+}
+
+struct IdList(Vec<u64>);
+
+impl burn::module::ModuleVisitor for IdList {
+    fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
+        self.0.push(p.id.val());
+    }
+}
+
+struct SetIds<'a>(&'a [u64], usize);
+
+impl burn::module::ModuleMapper for SetIds<'_> {
+    fn map_float<const D: usize>(&mut self, mut p: burn::module::Param<Tensor<D>>) -> burn::module::Param<Tensor<D>> {
+        if let Some(&id) = self.0.get(self.1) {
+            p.id = burn::module::ParamId::from(id);
+        }
+        self.1 += 1;
+        p
+    }
+}
+
+/// The parameter ids of `model` in visiting order.
+pub fn param_ids(model: &Model) -> Vec<u64> {
+    let mut v = IdList(Vec::new());
+    model.visit(&mut v);
+    v.0
+}
+
+/// `model` with the ids of its parameters set to `ids` (visiting order), so
+/// that an optimizer state saved for the model that had them applies to it.
+pub fn with_param_ids(model: Model, ids: &[u64]) -> Result<Model> {
+    let n = param_ids(&model).len();
+    anyhow::ensure!(n == ids.len(), "the checkpoint's state names {} parameters, the model has {n}", ids.len());
+    let mut m = SetIds(ids, 0);
+    Ok(model.map(&mut m))
 }
 
 /// Weighted BCE with logits: `Σ wᵢ·bce(xᵢ, yᵢ) / Σ wᵢ`.
@@ -852,19 +916,81 @@ impl std::fmt::Display for Interrupted {
 
 impl std::error::Error for Interrupted {}
 
-/// Writes `dir/checkpoint` (model + `state.json`).
-pub fn write_ckpt(dir: &Path, cfg: &Config, model: &Model, st: &State) -> Result<()> {
+/// Writes `dir/checkpoint`: the model, the optimizer state of the stage in
+/// progress (`optim.bpk`; none at a stage boundary, where the next stage
+/// starts a fresh Adam) and `state.json` (written last) with the model's
+/// parameter ids that key the optimizer state.
+pub fn write_ckpt(dir: &Path, cfg: &Config, model: &Model, st: &State, optim: Option<&ModuleOptimizer>) -> Result<()> {
     let ck = dir.join("checkpoint");
     save_dir(&ck, cfg, model)?;
-    std::fs::write(ck.join("state.json"), serde_json::to_string_pretty(st)?)?;
+    let op = ck.join("optim.bpk");
+    let mut st = st.clone();
+    match optim {
+        Some(o) => {
+            o.save(&op).map_err(|e| anyhow::anyhow!("writing {}: {e:?}", op.display()))?;
+            st.param_ids = param_ids(model);
+        }
+        None => {
+            if op.exists() {
+                std::fs::remove_file(&op)?;
+            }
+            st.param_ids.clear();
+        }
+    }
+    std::fs::write(ck.join("state.json"), serde_json::to_string_pretty(&st)?)?;
     Ok(())
 }
 
-/// Runs the stages from `state` on: trains `model` in place, logs, checkpoints.
-/// When `stop` becomes true, the step in progress finishes, the checkpoint is
-/// written and the run returns [`Interrupted`].
+/// Adam for `stage`; when `st` is inside that stage and the checkpoint in
+/// `out` holds its optimizer state, that state, with `model`'s parameter ids
+/// set to the ones it is keyed by (an exact resume). A resume without the
+/// state says so: Adam's moments then restart.
+fn stage_optimizer(out: &Path, stage: usize, st: &State, model: Model) -> Result<(Model, ModuleOptimizer)> {
+    let optim = AdamConfig::new().init();
+    if st.stage != stage || st.step == 0 {
+        return Ok((model, optim));
+    }
+    let op = out.join("checkpoint").join("optim.bpk");
+    if !op.exists() || st.param_ids.is_empty() {
+        eprintln!(
+            "warning: resuming stage {stage} at step {} without an optimizer state ({} missing): Adam's moments restart, the resume is not exact",
+            st.step,
+            op.display()
+        );
+        return Ok((model, optim));
+    }
+    let model = with_param_ids(model, &st.param_ids)?;
+    let optim = optim.load(&op).map_err(|e| anyhow::anyhow!("reading {}: {e:?}", op.display()))?;
+    Ok((model, optim))
+}
+
+/// Called after every periodic checkpoint with the model and the state
+/// written (the campaign's val curve, [`crate::curve`]).
+pub type CheckpointHook<'a> = &'a mut dyn FnMut(&Model, &State) -> Result<()>;
+
+/// Runs the stages from `state` on: trains `model` in place, logs, checkpoints
+/// (model, optimizer state, step: a resumed run computes what an uninterrupted
+/// one would). When `stop` becomes true, the step in progress finishes, the
+/// checkpoint is written and the run returns [`Interrupted`].
 #[allow(clippy::too_many_arguments)]
 pub fn run(
+    out: &Path,
+    cfg: &Config,
+    tc: &TrainConfig,
+    canon: &Canon,
+    ds: &Dataset,
+    model: Model,
+    st: State,
+    only: Option<usize>,
+    dev: &Device,
+    stop: &AtomicBool,
+) -> Result<(Model, State)> {
+    run_with_hook(out, cfg, tc, canon, ds, model, st, only, dev, stop, &mut |_, _| Ok(()))
+}
+
+/// [`run`] with a hook called after each periodic checkpoint.
+#[allow(clippy::too_many_arguments)]
+pub fn run_with_hook(
     out: &Path,
     cfg: &Config,
     tc: &TrainConfig,
@@ -875,6 +1001,7 @@ pub fn run(
     only: Option<usize>,
     dev: &Device,
     stop: &AtomicBool,
+    hook: CheckpointHook<'_>,
 ) -> Result<(Model, State)> {
     let logs = out.join("logs");
     std::fs::create_dir_all(&logs)?;
@@ -900,7 +1027,8 @@ pub fn run(
             };
             writeln!(csv, "{head}")?;
         }
-        let mut optim = AdamConfig::new().init();
+        let (m, mut optim) = stage_optimizer(out, stage, &st, model)?;
+        model = m;
         let frozen = Frozen::new(&model, cfg, tc, stage, ds, dev);
         let pb = ProgressBar::new(steps as u64);
         pb.set_style(
@@ -910,7 +1038,9 @@ pub fn run(
         pb.set_position(start as u64);
         let t0 = Instant::now();
         let base = st.seconds[stage - 1];
-        let mut run_loss: Option<f32> = None;
+        let (cpu0, cpu_base) = (process_cpu_seconds(), st.cpu_seconds[stage - 1]);
+        // the running loss goes on from the checkpoint's (a resume logs what the uninterrupted run would)
+        let mut run_loss: Option<f32> = (start > 0 && st.final_loss[stage - 1] != 0.0).then_some(st.final_loss[stage - 1]);
         for step in start..steps {
             let (loss, line) = batch_loss(stage, step, &model, &frozen, cfg, tc, canon, ds, dev);
             if let Some(loss) = loss {
@@ -937,24 +1067,28 @@ pub fn run(
             }
             st.step = step + 1;
             st.seconds[stage - 1] = base + t0.elapsed().as_secs_f64();
+            st.cpu_seconds[stage - 1] = cpu_base + (process_cpu_seconds() - cpu0);
             st.final_loss[stage - 1] = run_loss.unwrap_or(0.0); // JSON has no NaN: resume must read it back
             if stop.load(Ordering::SeqCst) {
                 drop(csv);
-                write_ckpt(out, cfg, &model, &st)?;
+                write_ckpt(out, cfg, &model, &st, Some(&optim))?;
                 return Err(Interrupted { stage, step: st.step }.into());
             }
-            if (step + 1) % tc.ckpt_every == 0 {
-                write_ckpt(out, cfg, &model, &st)?;
+            if (step + 1) % tc.ckpt_every == 0 && step + 1 < steps {
+                csv.flush()?;
+                write_ckpt(out, cfg, &model, &st, Some(&optim))?;
+                hook(&model, &st)?;
             }
         }
         pb.finish();
         drop(csv);
         crate::plot::plot_csv(&csv_path, &logs.join(format!("stage{stage}.png")))?;
+        hook(&model, &st)?;
         if stage < 3 {
             st.stage = stage + 1;
             st.step = 0;
         }
-        write_ckpt(out, cfg, &model, &st)?;
+        write_ckpt(out, cfg, &model, &st, None)?;
     }
     Ok((model, st))
 }
@@ -999,6 +1133,7 @@ mod tests {
             pairs_pos: Vec::new(),
             pairs_neg: Vec::new(),
             crops: Vec::new(),
+            observed: Vec::new(),
         }
     }
 
@@ -1172,7 +1307,7 @@ mod tests {
         let out = std::env::temp_dir().join(format!("pbg-stop-test-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&out);
         let (model, canon) = init_model(&cfg, 4, &dev);
-        let st = State { stage: 1, step: 0, seconds: [0.0; 3], final_loss: [0.0; 3] };
+        let st = State::at_stage(1);
         // a stop already requested: the first step runs, is checkpointed, and the run ends
         let stop = AtomicBool::new(true);
         let err = run(&out, &cfg, &tc, &canon, &ds, model, st, Some(1), &dev, &stop).err().expect("the run must stop");
@@ -1189,5 +1324,108 @@ mod tests {
         let rows = std::fs::read_to_string(out.join("logs/stage1.csv")).unwrap().lines().count();
         assert_eq!(rows, 7, "header + six steps, none repeated");
         let _ = std::fs::remove_dir_all(&out);
+    }
+
+    /// The learning path's regression check (issue 30): stage 1 trained on
+    /// one view must fit it. From the seeded init the occupancy BCE is 0.70
+    /// and the total stage-1 loss 5.0; 300 steps of the shipped recipe (Adam
+    /// 1e-3, batch 1) on that one view must bring the mean of the last 20
+    /// logged steps below [`OVERFIT_OCC_BCE`] and [`OVERFIT_TOTAL`]. Measured
+    /// 2026-12-22: 0.0001 and 0.87 (the pose terms, λ = 10, fall slower). A
+    /// broken gradient, optimizer step or label path leaves the losses near
+    /// their start.
+    const OVERFIT_OCC_BCE: f32 = 0.01;
+    const OVERFIT_TOTAL: f32 = 1.5;
+
+    #[test]
+    fn stage_one_overfits_a_single_view() {
+        let cfg = Config::small();
+        let dev = Device::flex().autodiff();
+        let mut ds = tiny_dataset(&cfg);
+        ds.views.truncate(1);
+        let tc = TrainConfig { steps: [300, 0, 0], batch: 1, ckpt_every: 100_000, ..TrainConfig::small() };
+        let out = std::env::temp_dir().join(format!("pbg-overfit-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let (model, canon) = init_model(&cfg, 0, &dev);
+        let never = AtomicBool::new(false);
+        run(&out, &cfg, &tc, &canon, &ds, model, State::at_stage(1), Some(1), &dev, &never).unwrap();
+        let csv = std::fs::read_to_string(out.join("logs/stage1.csv")).unwrap();
+        let rows: Vec<Vec<f32>> = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+        assert_eq!(rows.len(), 300);
+        // columns: step, loss, occ, gsp, cp, off, seconds; the mean of the last 20 steps
+        let tail = |c: usize| rows[280..].iter().map(|r| r[c]).sum::<f32>() / 20.0;
+        let (first_occ, occ, total) = (rows[0][2], tail(2), tail(1));
+        eprintln!("overfit: occ BCE {first_occ:.3} -> {occ:.4}, total {:.3} -> {total:.4}", rows[0][1]);
+        assert!(first_occ > 0.5, "the init starts near ln 2, got {first_occ}");
+        assert!(occ < OVERFIT_OCC_BCE, "occupancy BCE after 300 steps on one view: {occ} (bound {OVERFIT_OCC_BCE})");
+        assert!(total < OVERFIT_TOTAL, "total stage-1 loss after 300 steps on one view: {total} (bound {OVERFIT_TOTAL})");
+        let _ = std::fs::remove_dir_all(&out);
+    }
+
+    /// Every learned tensor of a model, by name, as bits.
+    fn bits(m: &Model) -> Vec<(String, Vec<u32>)> {
+        m.save().into_iter().map(|(n, t)| (n, t.data.iter().map(|x| x.to_bits()).collect())).collect()
+    }
+
+    #[test]
+    fn an_interrupted_and_resumed_run_equals_the_uninterrupted_one_bit_for_bit() {
+        let cfg = fixture_config();
+        let dev = Device::flex().autodiff();
+        let ds = tiny_dataset(&cfg);
+        // stage 1 and stage 3 (the two per-step stages with an optimizer), two checkpoints inside stage 1
+        let tc = TrainConfig { steps: [7, 0, 3], batch: 2, ckpt_every: 3, ..TrainConfig::small() };
+        let dir = |k: &str| std::env::temp_dir().join(format!("pbg-exact-{k}-{}", std::process::id()));
+        let (a, b) = (dir("a"), dir("b"));
+        let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
+        let (m0, canon) = init_model(&cfg, 4, &dev);
+        let never = AtomicBool::new(false);
+        let (straight, st_a) = run(&a, &cfg, &tc, &canon, &ds, m0.clone(), State::at_stage(1), None, &dev, &never).unwrap();
+        // the same run stopped after step 4 of stage 1 (between periodic checkpoints), then resumed as a new
+        // process would: the model and the optimizer state come back from the files only
+        let _ = std::fs::remove_dir_all(&b);
+        let (m0, _) = init_model(&cfg, 4, &dev);
+        let stop = AtomicBool::new(false);
+        let mut stopper = |_: &Model, s: &State| -> Result<()> {
+            if s.stage == 1 && s.step == 3 {
+                stop.store(true, Ordering::SeqCst);
+            }
+            Ok(())
+        };
+        let err = run_with_hook(&b, &cfg, &tc, &canon, &ds, m0, State::at_stage(1), None, &dev, &stop, &mut stopper).err().unwrap();
+        assert_eq!(err.downcast_ref::<Interrupted>(), Some(&Interrupted { stage: 1, step: 4 }), "{err}");
+        assert!(b.join("checkpoint/optim.bpk").exists(), "a mid-stage checkpoint holds the optimizer state");
+        let saved: State = serde_json::from_str(&std::fs::read_to_string(b.join("checkpoint/state.json")).unwrap()).unwrap();
+        assert!(!saved.param_ids.is_empty());
+        let (_, m_ck, c_ck) = crate::weights_io::load_dir(&b.join("checkpoint"), &dev).unwrap();
+        let stop = AtomicBool::new(false);
+        let (resumed, st_b) = run(&b, &cfg, &tc, &c_ck, &ds, m_ck, saved, None, &dev, &stop).unwrap();
+        assert_eq!((st_a.stage, st_a.step), (st_b.stage, st_b.step));
+        assert_eq!(st_a.final_loss, st_b.final_loss, "the running losses agree");
+        assert!(bits(&straight) == bits(&resumed), "the resumed run's weights differ from the uninterrupted run's");
+        // the logged losses agree step for step
+        let strip = |p: &Path| -> Vec<String> {
+            std::fs::read_to_string(p).unwrap().lines().map(|l| l.rsplit_once(',').map(|x| x.0.to_string()).unwrap_or_default()).collect()
+        };
+        for f in ["logs/stage1.csv", "logs/stage3.csv"] {
+            assert_eq!(strip(&a.join(f)), strip(&b.join(f)), "{f}");
+        }
+        // without the optimizer state the resume is not exact (so the test above can see a difference)
+        let _ = std::fs::remove_dir_all(&b);
+        let (m0, _) = init_model(&cfg, 4, &dev);
+        let stop = AtomicBool::new(false);
+        let mut stopper = |_: &Model, s: &State| -> Result<()> {
+            if s.stage == 1 && s.step == 3 {
+                stop.store(true, Ordering::SeqCst);
+            }
+            Ok(())
+        };
+        let _ = run_with_hook(&b, &cfg, &tc, &canon, &ds, m0, State::at_stage(1), None, &dev, &stop, &mut stopper);
+        std::fs::remove_file(b.join("checkpoint/optim.bpk")).unwrap();
+        let saved: State = serde_json::from_str(&std::fs::read_to_string(b.join("checkpoint/state.json")).unwrap()).unwrap();
+        let (_, m_ck, c_ck) = crate::weights_io::load_dir(&b.join("checkpoint"), &dev).unwrap();
+        let stop = AtomicBool::new(false);
+        let (restarted, _) = run(&b, &cfg, &tc, &c_ck, &ds, m_ck, saved, None, &dev, &stop).unwrap();
+        assert!(bits(&straight) != bits(&restarted), "a resume that restarts Adam must differ");
+        let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
     }
 }

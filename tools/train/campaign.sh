@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# The stage-1 training campaign of issue 30: starts it, or resumes it exactly
+# (model, Adam state, step; batches are seeded by the step), in the background,
+# niced, on this machine's cores. Every session runs this first and commits
+# weights/campaign before it stops (tools/train/README.md, "The campaign").
+#
+#   bash tools/train/campaign.sh            # start or resume; returns at once
+#   bash tools/train/campaign.sh stop       # SIGTERM: the step in progress ends, a checkpoint is written
+#   bash tools/train/campaign.sh status     # last progress line, last curve row
+#
+# Settings come from weights/campaign/recipe.json (network + trainer), so a
+# resume always trains what the run started with. DATA is the v2 dataset
+# (tools/data: `partialbigrasp-data generate --out $DATA --recipe v2 --threads 2`).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+OUT=${OUT:-weights/campaign}
+DATA=${DATA:-/work/data/partialbigrasp-v2}
+BIN=${BIN:-target/release/partialbigrasp-train}
+LOG=${LOG:-/tmp/partialbigrasp-campaign.log}
+PIDF=/tmp/partialbigrasp-campaign.pid
+case "${1:-start}" in
+stop)
+    if [ -f "$PIDF" ] && kill -0 "$(cat "$PIDF")" 2>/dev/null; then
+        kill -TERM "$(cat "$PIDF")"
+        while kill -0 "$(cat "$PIDF")" 2>/dev/null; do sleep 1; done
+        echo "stopped; checkpoint in $OUT/checkpoint"
+    else
+        echo "no campaign running"
+    fi
+    exit 0
+    ;;
+status)
+    tail -n 2 "$LOG" 2>/dev/null || true
+    tail -n 1 "$OUT/logs/curve.csv" 2>/dev/null || true
+    exit 0
+    ;;
+start) ;;
+*)
+    echo "usage: campaign.sh [start|stop|status]" >&2
+    exit 2
+    ;;
+esac
+if [ -f "$PIDF" ] && kill -0 "$(cat "$PIDF")" 2>/dev/null; then
+    echo "the campaign is already running (pid $(cat "$PIDF"))" >&2
+    exit 1
+fi
+[ -f "$DATA/dataset.json" ] || { echo "no dataset at $DATA (DATA=...): generate it first, see tools/data/README.md" >&2; exit 1; }
+[ -x "$BIN" ] || cargo build --release -p partialbigrasp-train
+R="$OUT/recipe.json"
+[ -f "$R" ] || { echo "no $R" >&2; exit 1; }
+get() { python3 -c "import json,sys; print(json.load(open('$R'))[sys.argv[1]])" "$1"; }
+# "net" / "train": a preset name (small, sharp, paper) or an object of fields (a JSON file for the trainer)
+arg() { python3 -c "
+import json, sys, tempfile
+v = json.load(open('$R'))[sys.argv[1]]
+if isinstance(v, str):
+    print(v)
+else:
+    f = tempfile.NamedTemporaryFile('w', suffix='.json', delete=False); json.dump(v, f); print(f.name)" "$1"; }
+NET=$(arg net); TC=$(arg train)
+ARGS=(train --data "$DATA" --out "$OUT" --config "$NET" --train-config "$TC" --seed "$(get seed)"
+      --to-stage 1 --eval-views "$(get eval_views)" --eval-every "$(get eval_every)")
+if [ -f "$OUT/checkpoint/state.json" ]; then
+    ARGS+=(--resume)
+elif [ "$(get init)" != "None" ] && [ -n "$(get init)" ]; then
+    ARGS+=(--init "$(get init)" --from-stage 1)
+fi
+echo "$(date -u +%FT%TZ) start: $BIN ${ARGS[*]}" >> "$OUT/logs/sessions.log" 2>/dev/null || { mkdir -p "$OUT/logs"; echo "$(date -u +%FT%TZ) start: $BIN ${ARGS[*]}" >> "$OUT/logs/sessions.log"; }
+nohup nice -n 10 "$BIN" "${ARGS[@]}" >> "$LOG" 2>&1 &
+echo $! > "$PIDF"
+echo "campaign running (pid $!), log $LOG"

@@ -1,0 +1,65 @@
+#!/usr/bin/env python3
+"""Draws the campaign's val curve (OUT/logs/curve.csv, written by
+`partialbigrasp-train train --eval-every N`) against views seen, with the
+CPU-hours on a second axis: contact geometry (median contact and normal
+error, seen and hidden fingers, global and local field), IoU (seen and
+hidden), control-point error, graspability precision / recall, critic AP.
+
+    python3 tools/train/plot_campaign.py weights/campaign/logs/curve.csv docs/train/campaign.png
+
+Needs matplotlib (`pip install matplotlib`); not used by the tests.
+"""
+import csv
+import math
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main(src, dst):
+    rows = list(csv.DictReader(open(src)))
+    if not rows:
+        sys.exit(f"{src}: no rows yet")
+    f = lambda k: [float(r[k]) if r[k] not in ("", "nan") else math.nan for r in rows]
+    x = f("views_seen")
+    cpu = f("cpu_hours")
+    panels = [
+        ("contact error, median (mm)", [("contact_mm_global_seen", "global, seen"), ("contact_mm_global_hidden", "global, hidden"),
+                                        ("contact_mm_local_seen", "local, seen"), ("contact_mm_local_hidden", "local, hidden")], 5.0),
+        ("normal error, median (deg)", [("normal_deg_global_seen", "global, seen"), ("normal_deg_global_hidden", "global, hidden"),
+                                        ("normal_deg_local_seen", "local, seen"), ("normal_deg_local_hidden", "local, hidden")], 15.0),
+        ("fingers within 5 mm", [("contact_5mm_global_seen", "global, seen"), ("contact_5mm_global_hidden", "global, hidden"),
+                                 ("contact_5mm_local_seen", "local, seen"), ("contact_5mm_local_hidden", "local, hidden")], None),
+        ("occupancy IoU", [("occ_iou_global", "global"), ("occ_iou_global_seen", "global, seen"), ("occ_iou_global_hidden", "global, hidden"),
+                           ("occ_iou_local", "local"), ("occ_iou_local_seen", "local, seen"), ("occ_iou_local_hidden", "local, hidden")], None),
+        ("control-point error, mean (mm)", [("cp_error_mm_mean", "mean"), ("cp_error_mm_median", "median")], 10.0),
+        ("graspability @0.8 / critic AP", [("gsp_precision", "gsp precision"), ("gsp_recall", "gsp recall"),
+                                           ("critic_ap_per_view", "critic AP per view")], None),
+    ]
+    fig, axes = plt.subplots(2, 3, figsize=(16, 8.5))
+    for ax, (title, cols, target) in zip(axes.flat, panels):
+        for k, label in cols:
+            if k in rows[0]:
+                ax.plot(x, f(k), marker="o", ms=3, label=label)
+        if target is not None:
+            ax.axhline(target, color="k", ls=":", lw=1, label=f"target {target:g}")
+        ax.set_title(title)
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("views seen (stage 1)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        top = ax.secondary_xaxis("top", functions=(lambda v: v, lambda v: v))
+        ticks = [x[i] for i in range(0, len(x), max(1, len(x) // 5))]
+        top.set_xticks(ticks)
+        top.set_xticklabels([f"{cpu[x.index(t)]:.1f}" for t in ticks], fontsize=7)
+        top.set_xlabel("CPU-hours", fontsize=8)
+    fig.suptitle(f"stage-1 campaign, val: {len(rows)} evaluations, {x[-1]:.0f} views, {cpu[-1]:.2f} CPU-hours")
+    fig.tight_layout()
+    fig.savefig(dst, dpi=90)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])
