@@ -65,7 +65,8 @@ if [ -f "$OUT/checkpoint/state.json" ]; then
 elif [ "$(get init)" != "None" ] && [ -n "$(get init)" ]; then
     ARGS+=(--init "$(get init)" --from-stage 1)
 fi
-echo "$(date -u +%FT%TZ) start: $BIN ${ARGS[*]}" >> "$OUT/logs/sessions.log" 2>/dev/null || { mkdir -p "$OUT/logs"; echo "$(date -u +%FT%TZ) start: $BIN ${ARGS[*]}" >> "$OUT/logs/sessions.log"; }
+mkdir -p "$OUT/logs"
+echo "$(date -u +%FT%TZ) start: $BIN ${ARGS[*]}" >> "$OUT/logs/sessions.log"
 nohup nice -n 10 "$BIN" "${ARGS[@]}" >> "$LOG" 2>&1 &
 echo $! > "$PIDF"
 echo "campaign running (pid $!), log $LOG"

@@ -8,6 +8,7 @@
 //! - [`metrics`]: validation metrics on the val split.
 //! - [`contact`]: the contact-geometry metric (fingers' landing on the field vs the true solid).
 //! - [`curve`]: the campaign's val curve, one row per evaluation during training.
+//! - [`profile`]: wall time per phase of a training step (`bench --profile`).
 //! - [`fixture`]: the parity fixture the engine's test reads.
 #![warn(missing_docs)]
 
@@ -20,6 +21,7 @@ pub mod layers;
 pub mod metrics;
 pub mod model;
 pub mod plot;
+pub mod profile;
 pub mod rng;
 pub mod train;
 pub mod weights_io;

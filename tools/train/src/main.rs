@@ -97,6 +97,9 @@ enum Cmd {
         /// burn backend: `flex` (CPU) or `wgpu` (needs `--features wgpu`).
         #[arg(long, default_value = "flex")]
         backend: String,
+        /// Also print the wall time per phase of the timed stage-1 steps of each row.
+        #[arg(long)]
+        profile: bool,
     },
     /// Evaluate a model dir (or the untrained init with --random) on a split.
     Eval {
@@ -176,7 +179,7 @@ fn recipe(name: &str) -> Result<TrainConfig> {
     Ok(tc)
 }
 
-fn bench(data: &Path, rows: &[String], steps: usize, max_objects: usize, backend: &str) -> Result<()> {
+fn bench(data: &Path, rows: &[String], steps: usize, max_objects: usize, backend: &str, profile: bool) -> Result<()> {
     let mut table = Vec::new();
     for row in rows {
         let (net, recipe_name) = row.split_once(':').with_context(|| format!("--rows {row:?}: net:recipe, e.g. small:sharp"))?;
@@ -188,7 +191,20 @@ fn bench(data: &Path, rows: &[String], steps: usize, max_objects: usize, backend
         let (model, canon) = init_model(&cfg, tc.seed, &dev);
         let mut r = vec![row.clone()];
         for stage in 1..=3 {
+            partialbigrasp_train::profile::enable(profile && stage == 1);
             let (vps, setup) = partialbigrasp_train::train::throughput(stage, steps, &model, &cfg, &tc, &canon, &ds, &dev);
+            let phases = partialbigrasp_train::profile::take();
+            partialbigrasp_train::profile::enable(false);
+            if !phases.is_empty() {
+                // the warm-up step is in the sums too: per step = sum / (steps + 1)
+                let per = |s: f64| 1000.0 * s / (steps + 1) as f64;
+                let all: f64 = phases.iter().filter(|p| matches!(p.0, "forward + loss (all)" | "backward" | "Adam step")).map(|p| p.1).sum();
+                println!("\n{row}, stage 1, ms per step of {} views ({} steps + 1 warm-up):\n", tc.batch, steps);
+                println!("| phase | ms / step | share of the step |\n| --- | ---: | ---: |");
+                for (n, s) in &phases {
+                    println!("| {n} | {:.1} | {:.1} % |", per(*s), 100.0 * s / all);
+                }
+            }
             eprintln!("{row} stage {stage}: {vps:.2} views/s (setup {setup:.1} s)");
             r.push(format!("{vps:.2}"));
             r.push(format!("{setup:.1}"));
@@ -226,7 +242,7 @@ fn main() -> Result<()> {
     match Cli::parse().cmd {
         Cmd::Fixture { out, seed } => partialbigrasp_train::fixture::write_fixture(&out, seed),
         Cmd::Report { dirs } => report(&dirs),
-        Cmd::Bench { data, rows, steps, max_objects, backend } => bench(&data, &rows, steps, max_objects, &backend),
+        Cmd::Bench { data, rows, steps, max_objects, backend, profile } => bench(&data, &rows, steps, max_objects, &backend, profile),
         Cmd::Eval { data, model, random, split, views, backend } => {
             let dev = base_device(&backend)?;
             let (cfg, m, canon) = match (model, random) {

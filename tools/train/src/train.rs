@@ -362,20 +362,26 @@ pub fn stage1_loss(
     rng: &mut Rng,
     dev: &Device,
 ) -> Stage1Loss {
-    let (pts, s, centers) = batch_points(cfg, views);
-    let planes = model.global.encode(&pts, &s, dev);
+    use crate::profile::phase;
+    let (pts, s, centers) = phase("host: batch + splat cells", || batch_points(cfg, views));
+    // = model.global.encode, in its three parts
+    let feat = phase("VN encoder", || model.global.encoder.forward(&pts, &s, dev));
+    let pre = phase("splat", || crate::model::splat(feat, &s));
+    let planes = phase("U-Net", || model.global.unet.forward(pre));
     // occupancy
     let mut q = Vec::new();
     let mut qb = Vec::new();
     let mut y = Vec::new();
-    for (b, v) in views.iter().enumerate() {
-        for i in occ_queries(v, tc, rng) {
-            q.push(((v.occ_points[i] - v.center) / cfg.scene_size).to_array());
-            qb.push(b);
-            y.push(v.occ_labels[i] as u8 as f32);
+    phase("host: occupancy queries", || {
+        for (b, v) in views.iter().enumerate() {
+            for i in occ_queries(v, tc, rng) {
+                q.push(((v.occ_points[i] - v.center) / cfg.scene_size).to_array());
+                qb.push(b);
+                y.push(v.occ_labels[i] as u8 as f32);
+            }
         }
-    }
-    let l_occ = bce_logits(model.global.decode(&planes, &q, &qb), &y);
+    });
+    let l_occ = phase("occupancy decoder + BCE", || bce_logits(model.global.decode(&planes, &q, &qb), &y));
     // graspability, balanced: as many negatives as positives per view
     let mut contacts = Vec::new();
     let mut cb = Vec::new();
@@ -399,7 +405,8 @@ pub fn stage1_loss(
             gy.push(0.0);
         }
     }
-    let h = model.grasp.forward(&planes, &contacts, &cb, &centers, &canon.query_offsets, cfg.scene_size);
+    let h = phase("grasp heads", || model.grasp.forward(&planes, &contacts, &cb, &centers, &canon.query_offsets, cfg.scene_size));
+    let _pose_phase = crate::profile::Scope::new("graspability + pose losses");
     let npos = gy.iter().filter(|&&x| x == 1.0).count();
     let nneg = gy.len() - npos;
     // balanced BCE: mean over positives + mean over negatives, halved
@@ -698,9 +705,10 @@ pub fn throughput(
             t0 = Instant::now();
             views = 0;
         }
-        if let (Some(loss), _) = batch_loss(stage, step, &m, &frozen, cfg, tc, canon, ds, dev) {
-            let grads = GradientsParams::from_grads(loss.backward(), &m);
-            m = optim.step(tc.lr_at(stage, step), m, grads);
+        if let (Some(loss), _) = crate::profile::phase("forward + loss (all)", || batch_loss(stage, step, &m, &frozen, cfg, tc, canon, ds, dev)) {
+            let g = crate::profile::phase("backward", || loss.backward());
+            let grads = GradientsParams::from_grads(g, &m);
+            m = crate::profile::phase("Adam step", || optim.step(tc.lr_at(stage, step), m, grads));
         }
         views += tc.batch;
     }
