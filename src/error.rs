@@ -36,13 +36,13 @@ pub enum GpuError {
 #[derive(Debug, Error)]
 pub enum ModelError {
     /// The weights or config file could not be read.
-    #[error("cannot read '{path}': {source}")]
+    #[error("cannot read '{path}': {cause}")]
     Io {
         /// Path that failed.
         path: String,
-        /// Underlying error.
-        #[source]
-        source: std::io::Error,
+        /// Underlying error, in the message (not also a `source()`, so a
+        /// printed chain names it once).
+        cause: std::io::Error,
     },
     /// config.json is not valid.
     #[error("config '{path}' is invalid: {reason}")]
@@ -118,13 +118,13 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[derive(Debug, Error)]
 pub enum IoError {
     /// The file could not be read or written.
-    #[error("cannot access '{path}': {source}")]
+    #[error("cannot access '{path}': {cause}")]
     File {
         /// Path.
         path: String,
-        /// Cause.
-        #[source]
-        source: std::io::Error,
+        /// Cause, in the message (not also a `source()`, so a printed chain
+        /// names it once).
+        cause: std::io::Error,
     },
     /// The file's content is not what the format requires.
     #[error("'{path}': {reason}")]
@@ -141,6 +141,6 @@ impl IoError {
         IoError::Format { path: path.display().to_string(), reason: reason.into() }
     }
     pub(crate) fn file(path: &std::path::Path, source: std::io::Error) -> Self {
-        IoError::File { path: path.display().to_string(), source }
+        IoError::File { path: path.display().to_string(), cause: source }
     }
 }

@@ -163,6 +163,30 @@ fn ply_binary(p: &[[f32; 3]], big: bool) -> Vec<u8> {
     b
 }
 
+/// PCD with an intensity field before x and a COUNT-2 field after z.
+fn pcd(p: &[[f32; 3]], binary: bool) -> Vec<u8> {
+    let mut b = format!(
+        "# .PCD v0.7\nVERSION 0.7\nFIELDS intensity x y z extra\nSIZE 2 4 4 4 4\nTYPE U F F F F\nCOUNT 1 1 1 1 2\nWIDTH {}\nHEIGHT 1\n\
+         VIEWPOINT 0 0 0 1 0 0 0\nPOINTS {}\nDATA {}\n",
+        p.len(),
+        p.len(),
+        if binary { "binary" } else { "ascii" }
+    )
+    .into_bytes();
+    for q in p {
+        if binary {
+            b.extend(9u16.to_le_bytes());
+            for c in q {
+                b.extend(c.to_le_bytes());
+            }
+            b.extend([0u8; 8]);
+        } else {
+            b.extend(format!("9 {} {} {} 0 0\n", q[0], q[1], q[2]).bytes());
+        }
+    }
+    b
+}
+
 fn npy(p: &[[f32; 3]], descr: &str, fortran: bool, shape: &str) -> Vec<u8> {
     let header = format!("{{'descr': '{descr}', 'fortran_order': {}, 'shape': {shape}, }}", if fortran { "True" } else { "False" });
     let mut b = b"\x93NUMPY\x01\x00".to_vec();
@@ -203,6 +227,8 @@ fn cloud_readers_survive_every_mutation_class() {
         ("npy <f4", npy(&pts, "<f4", false, "(257, 3)"), cloud::parse_npy),
         ("npy >f8 fortran", npy(&pts, ">f8", true, "(257, 3)"), cloud::parse_npy),
         ("xyz", pts.iter().map(|p| format!("{} {} {}\n", p[0], p[1], p[2])).collect::<String>().into_bytes(), cloud::parse_xyz),
+        ("pcd ascii", pcd(&pts, false), cloud::parse_pcd),
+        ("pcd binary", pcd(&pts, true), cloud::parse_pcd),
     ];
     for (name, good, parse) in &files {
         // the valid file reads back exactly (swapped endianness and Fortran order included)
@@ -239,10 +265,18 @@ fn cloud_readers_survive_every_mutation_class() {
             b
         }),
         ("npy 3-d shape".into(), npy(&pts[..2], "<f4", false, "(2, 3, 1)")),
+        ("pcd ascii 10^12".into(), String::from_utf8(pcd(&pts[..2], false)).unwrap().replace("POINTS 2", "POINTS 1000000000000").into_bytes()),
+        ("pcd binary 2^60".into(), String::from_utf8_lossy(&pcd(&pts[..2], true)).replace("POINTS 2", "POINTS 1152921504606846976").into_bytes()),
         ("npy N×4".into(), npy(&pts[..2], "<f4", false, "(1, 4)")),
     ];
     for (name, b) in &bombs {
-        let parse = if name.starts_with("ply") { cloud::parse_ply } else { cloud::parse_npy };
+        let parse = if name.starts_with("ply") {
+            cloud::parse_ply
+        } else if name.starts_with("pcd") {
+            cloud::parse_pcd
+        } else {
+            cloud::parse_npy
+        };
         case(&mut t, name, bound(b.len()), || parse(b));
     }
     // wrong dtypes

@@ -126,6 +126,26 @@ fn open_image(path: &Path, size: (Option<u32>, Option<u32>), what: &str) -> Resu
     })
 }
 
+/// A colour type in words a user knows ("an 8-bit grayscale image").
+pub fn describe_color(c: image::ColorType) -> String {
+    use image::ColorType as C;
+    let (bits, kind) = match c {
+        C::L8 => ("8-bit", "grayscale"),
+        C::La8 => ("8-bit", "grayscale + alpha"),
+        C::Rgb8 => ("8-bit", "RGB colour"),
+        C::Rgba8 => ("8-bit", "RGBA colour"),
+        C::L16 => ("16-bit", "grayscale"),
+        C::La16 => ("16-bit", "grayscale + alpha"),
+        C::Rgb16 => ("16-bit", "RGB colour"),
+        C::Rgba16 => ("16-bit", "RGBA colour"),
+        C::Rgb32F => ("32-bit float", "RGB"),
+        C::Rgba32F => ("32-bit float", "RGBA"),
+        _ => return "an image of an unusual pixel type".into(),
+    };
+    let article = if bits.starts_with('8') { "an" } else { "a" };
+    format!("{article} {bits} {kind} image")
+}
+
 fn read_gray16(path: &Path, size: (Option<u32>, Option<u32>)) -> Result<(u32, u32, Vec<u16>), IoError> {
     let img = open_image(path, size, "mask")?;
     Ok((img.width(), img.height(), img.into_luma16().into_raw()))
@@ -137,7 +157,14 @@ pub fn cloud_from_rgbd(depth: &Path, mask: Option<&Path>, camera: &Path) -> Resu
     let cam = parse_camera(&text).map_err(|r| IoError::format(camera, r))?;
     let dimg = open_image(depth, (cam.width, cam.height), "depth image")?;
     if !matches!(dimg, image::DynamicImage::ImageLuma16(_)) {
-        return Err(IoError::format(depth, format!("depth must be a 16-bit grayscale PNG, got {:?}", dimg.color())));
+        return Err(IoError::format(
+            depth,
+            format!(
+                "depth must be a 16-bit grayscale PNG (depth units per pixel, scaled by the camera's depth_scale); this is {}. \
+                 An 8-bit depth image has lost its range: save the sensor's 16-bit depth",
+                describe_color(dimg.color())
+            ),
+        ));
     }
     let (w, h) = (dimg.width(), dimg.height());
     let d = dimg.into_luma16().into_raw();

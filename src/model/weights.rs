@@ -170,7 +170,7 @@ impl Weights {
     /// hidden width in 1..=64) and add it as [`RANKER`].
     pub fn load_ranker(&mut self, path: &Path) -> Result<(), ModelError> {
         let p = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| ModelError::Io { path: p.clone(), source })?;
+        let bytes = std::fs::read(path).map_err(|cause| ModelError::Io { path: p.clone(), cause })?;
         self.ranker_from_bytes(&bytes, &p)
     }
 
@@ -215,7 +215,7 @@ impl Weights {
 
     /// Read and validate `model.safetensors` against `cfg`.
     pub fn load(cfg: &Config, path: &Path) -> Result<Self, ModelError> {
-        let bytes = std::fs::read(path).map_err(|source| ModelError::Io { path: path.display().to_string(), source })?;
+        let bytes = std::fs::read(path).map_err(|cause| ModelError::Io { path: path.display().to_string(), cause })?;
         Self::from_bytes(cfg, &bytes, &path.display().to_string())
     }
 

@@ -206,7 +206,7 @@ enum Timing {
 /// Read and validate `dir/config.json` and `dir/model.safetensors`.
 pub fn load_dir(dir: &Path) -> Result<(Config, Weights)> {
     let cpath = dir.join("config.json");
-    let text = std::fs::read_to_string(&cpath).map_err(|source| ModelError::Io { path: cpath.display().to_string(), source })?;
+    let text = std::fs::read_to_string(&cpath).map_err(|cause| ModelError::Io { path: cpath.display().to_string(), cause })?;
     let cfg: Config =
         serde_json::from_str(&text).map_err(|e| ModelError::Config { path: cpath.display().to_string(), reason: e.to_string() })?;
     cfg.validate().map_err(|reason| ModelError::Config { path: cpath.display().to_string(), reason })?;

@@ -138,3 +138,93 @@ fn the_cli_exits_non_zero_with_the_reason() {
     assert!(err.contains("no model at '/nonexistent/weights'"), "{err}");
     assert!(!err.contains("panicked"));
 }
+
+/// Issue 32's checks before work: each bad input fails with its message, and
+/// fails before the model loads or any stage runs (the unwritable output path
+/// in well under 2 s). Prints the table of messages and times.
+#[test]
+fn bad_inputs_fail_before_any_work_with_one_clear_message() {
+    let d = tmp("before-work");
+    let w = d.join("w");
+    let mut cfg = Config::small();
+    cfg.plane_res = 8;
+    write_model_dir(&w, &cfg, &random_weights(&cfg, 2)).unwrap();
+    let ws = w.to_str().unwrap();
+    let cloud_of = |scale: f32, name: &str| -> String {
+        // a 0.8 m box scene of 300 points, in the units `scale` turns metres into
+        let p = d.join(name);
+        let text: String = (0..300)
+            .map(|i| {
+                let t = i as f32 / 300.0;
+                format!("{} {} {}\n", scale * 0.8 * t, scale * 0.4 * (1.0 - t), scale * (0.2 + 0.3 * (7.0 * t).sin().abs()))
+            })
+            .collect();
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let (m, cm, mm) = (cloud_of(1.0, "m.xyz"), cloud_of(100.0, "cm.xyz"), cloud_of(1000.0, "mm.xyz"));
+    let depth8 = d.join("depth8.png");
+    image::GrayImage::from_pixel(8, 6, image::Luma([100u8])).save(&depth8).unwrap();
+    let camera = d.join("camera.json");
+    std::fs::write(&camera, r#"{"fx": 5, "fy": 5, "cx": 4, "cy": 3, "depth_scale": 0.001, "cam_to_world": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}"#).unwrap();
+    let pcd = d.join("scene.pcd");
+    std::fs::write(&pcd, "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n").unwrap();
+    let unknown = d.join("scene.obj");
+    std::fs::write(&unknown, "v 0 0 0\n").unwrap();
+    let blocker = d.join("not-a-dir");
+    std::fs::write(&blocker, "").unwrap();
+    let bad_out = blocker.join("x.json");
+    let (cm_s, mm_s, depth_s, pcd_s, unk_s, out_s) = (
+        cm.as_str(),
+        mm.as_str(),
+        depth8.to_str().unwrap(),
+        pcd.to_str().unwrap(),
+        unknown.to_str().unwrap(),
+        bad_out.to_str().unwrap(),
+    );
+    let cases: Vec<(&str, Vec<&str>, &str)> = vec![
+        ("unwritable output path", vec!["--cloud", m.as_str(), "--out", out_s], "--out"),
+        ("cloud in centimetres", vec!["--cloud", cm_s], "looks like centimetres"),
+        ("cloud in millimetres", vec!["--cloud", mm_s], "looks like millimetres"),
+        ("binary_compressed .pcd", vec!["--cloud", pcd_s], "binary_compressed PCD is not supported"),
+        ("unknown extension", vec!["--cloud", unk_s], ".pcd"),
+        ("8-bit depth image", vec!["--depth", depth_s, "--camera", camera.to_str().unwrap()], "this is an 8-bit grayscale image"),
+    ];
+    eprintln!("| case | message | time to fail |\n| --- | --- | ---: |");
+    for (name, args, want) in cases {
+        let mut full = vec!["grasp"];
+        full.extend(args);
+        full.extend(["--weights", ws, "--device", "cpu"]);
+        let t = std::time::Instant::now();
+        let (code, err) = cli(&full);
+        let dt = t.elapsed().as_secs_f64();
+        let msg = err.lines().find(|l| l.starts_with("error:")).unwrap_or("").to_string();
+        eprintln!("| {name} | `{msg}` | {dt:.2} s |");
+        assert_ne!(code, 0, "{name}");
+        assert!(msg.contains(want), "{name}: {err}");
+        assert!(!err.contains("panicked") && !err.contains("XDG_RUNTIME_DIR"), "{name}: {err}");
+        assert!(dt < 2.0, "{name}: {dt:.2} s: the check must come before the model and the stages");
+        // the cause once: no clause repeated after a ": "
+        let parts: Vec<&str> = msg.split(": ").collect();
+        assert!(parts.iter().enumerate().all(|(i, p)| !parts[i + 1..].contains(p)), "{name}: a repeated clause in {msg}");
+    }
+    // the cm cloud runs once rescaled, and with the check off it is taken as metres
+    let (code, err) = cli(&["grasp", "--cloud", cm_s, "--scale", "0.01", "--weights", ws, "--device", "cpu", "--refine", "none"]);
+    assert_eq!(code, 0, "{err}");
+    // a missing file: its cause printed once
+    let (code, err) = cli(&["grasp", "--cloud", "/nonexistent/dir/cloud.ply", "--weights", ws]);
+    assert_ne!(code, 0);
+    assert_eq!(err.matches("No such file").count(), 1, "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The loader's "XDG_RUNTIME_DIR is invalid or not set" complaint does not
+/// reach a user who has no runtime directory (containers, CI): the CLI gives
+/// itself a private one before any adapter opens.
+#[test]
+fn the_cli_starts_quietly_without_a_runtime_dir() {
+    let out = Command::new(env!("CARGO_BIN_EXE_partialbigrasp")).arg("info").env_remove("XDG_RUNTIME_DIR").output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
+}

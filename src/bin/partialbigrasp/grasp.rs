@@ -10,7 +10,7 @@ use crate::args::{demo_cloud, device, engine, options, Common};
 
 #[derive(Args)]
 pub struct GraspArgs {
-    /// Point cloud: .ply (ascii/binary), .npy (float32/float64, N×3) or x y z text.
+    /// Point cloud: .ply (ascii/binary), .npy (float32/float64, N×3), .pcd (ascii/binary) or x y z text (.xyz/.txt/.csv/.pts).
     #[arg(long, conflicts_with_all = ["depth", "demo"])]
     pub cloud: Option<PathBuf>,
     /// 16-bit depth PNG (needs --camera; --mask optional).
@@ -34,12 +34,45 @@ pub struct GraspArgs {
     /// Write the cloud + gripper boxes as PLY (MeshLab, Open3D).
     #[arg(long)]
     pub ply: Option<PathBuf>,
+    /// Multiply the input cloud's coordinates by this (e.g. 0.01 for a cloud in centimetres).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub scale: f32,
+    /// Refuse a cloud whose size says centimetres or millimetres (on), or take it as metres (off).
+    #[arg(long, value_enum, default_value = "on")]
+    pub units_check: OnOff,
     #[command(flatten)]
     pub common: Common,
 }
 
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OnOff {
+    On,
+    Off,
+}
+
+/// Each output's directory is created if missing and must take a new file:
+/// checked before any work, so a bad path fails in milliseconds and nothing
+/// computed is lost. An existing output is not touched until the run succeeds.
+fn check_outputs(a: &GraspArgs) -> anyhow::Result<()> {
+    for (flag, p) in [("--out", &a.out), ("--image", &a.image), ("--ply", &a.ply)] {
+        let Some(p) = p else { continue };
+        anyhow::ensure!(!p.is_dir(), "{flag} {}: is a directory; give a file name", p.display());
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&dir).map_err(|e| anyhow::anyhow!("{flag} {}: cannot create its directory: {e}", p.display()))?;
+        let probe = dir.join(format!(".partialbigrasp-write-test-{}", std::process::id()));
+        std::fs::write(&probe, b"").map_err(|e| anyhow::anyhow!("{flag} {}: cannot write in {}: {e}", p.display(), dir.display()))?;
+        let _ = std::fs::remove_file(&probe);
+    }
+    Ok(())
+}
+
 pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
-    let (pts, input) = if a.demo {
+    check_outputs(&a)?;
+    anyhow::ensure!(a.scale.is_finite() && a.scale > 0.0, "--scale {}: a positive number (0.01 turns centimetres into metres)", a.scale);
+    let (mut pts, input) = if a.demo {
         demo_cloud()?
     } else if let Some(p) = &a.cloud {
         (cloud::read_cloud(p)?, p.display().to_string())
@@ -49,32 +82,42 @@ pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
     } else {
         bail!("give an input: --cloud FILE, --depth PNG --camera JSON [--mask PNG], or --demo");
     };
+    if a.scale != 1.0 {
+        pts.iter_mut().for_each(|p| p.iter_mut().for_each(|c| *c *= a.scale));
+    }
+    if a.units_check == OnOff::On {
+        cloud::check_units(&pts).map_err(|e| anyhow::anyhow!("{input}: {e}"))?;
+    }
     let e = engine(&a.common, device(a.common.device))?;
     let o = options(e.config(), &a.common);
     let t = Instant::now();
     let r = e.grasp(&pts, Some(&o))?;
     let dt = t.elapsed().as_secs_f64();
     println!("device: {}", r.device);
+    // the log shows the stages that ran, with their own counts
+    let refined = r.mppi_samples > 0;
+    let refine = if refined {
+        format!(
+            "{} ({} grasps × {} samples × {} iterations = {} MPPI samples)",
+            r.refine, r.counts.refined_grasps, o.mppi_samples, o.mppi_iters, r.mppi_samples
+        )
+    } else {
+        format!("{} (no refinement ran)", r.refine)
+    };
+    println!("input: {input} ({} points, resampled to {}); refine: {refine}", pts.len(), o.n_points);
+    let middle = if refined { format!(" → {} grasps refined", r.counts.refined_grasps) } else { String::new() };
     println!(
-        "input: {input} ({} points, resampled to {}); refine: {} ({} grasps × {} samples × {} iterations = {} MPPI samples)",
-        pts.len(),
-        o.n_points,
-        r.refine,
-        r.counts.refined_grasps,
-        o.mppi_samples,
-        o.mppi_iters,
-        r.mppi_samples
-    );
-    println!(
-        "stages: {} graspable contacts → {} candidates → {} top pairs → {} grasps refined → {} valid pairs → {} returned",
+        "stages: {} graspable contacts → {} candidates → {} top pairs{middle} → {} valid pairs → {} returned",
         r.counts.graspable_contacts,
         r.counts.candidates,
         r.counts.top_pairs,
-        r.counts.refined_grasps,
         r.counts.valid_pairs,
         r.pairs.len()
     );
     for (k, s) in &r.timings {
+        if !refined && k == "refinement" {
+            continue;
+        }
         println!("  {k:<34} {:8.3} s", s);
     }
     println!("total {dt:.2} s");

@@ -41,7 +41,29 @@ enum Cmd {
     },
 }
 
+/// Mesa's GL and Vulkan drivers complain on stderr ("XDG_RUNTIME_DIR is
+/// invalid or not set") when the variable is missing, as it is in containers
+/// and CI. Give the process a private runtime directory (mode 0700) then,
+/// before any adapter is opened; a valid one set by the session is kept.
+fn quiet_runtime_dir() {
+    let ok = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).is_dir());
+    if ok {
+        return;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::{MetadataExt, PermissionsExt};
+        let uid = std::fs::metadata("/proc/self").map(|m| m.uid()).unwrap_or(0);
+        let dir = std::env::temp_dir().join(format!("partialbigrasp-runtime-{uid}"));
+        if std::fs::create_dir_all(&dir).is_ok() && std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).is_ok() {
+            // single-threaded here: nothing else reads the environment yet
+            std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        }
+    }
+}
+
 fn main() {
+    quiet_runtime_dir();
     let cli = Cli::parse();
     let r = match cli.cmd {
         Cmd::Info => info::info(),
