@@ -558,9 +558,11 @@ impl GraspResult {
         }
         Array::from_shape_vec((self.r.pairs.len(), 2, nb, 8, 3), v).expect("M × 2 × B × 8 × 3").into_pyarray(py).into_any()
     }
-    /// The CLI's grasps JSON (schema `partialbigrasp.grasps/1`, docs/grasps-json.md), as text.
-    fn to_json(&self) -> String {
-        serde_json::to_string_pretty(&engine::io::output::to_json(&self.r, &self.input)).expect("JSON serializes")
+    /// The CLI's grasps JSON (schema `partialbigrasp.grasps/2`, docs/grasps-json.md), as text,
+    /// with `frame_id` naming the input cloud's frame (default `world`).
+    #[pyo3(signature = (frame_id = "world"))]
+    fn to_json(&self, frame_id: &str) -> String {
+        serde_json::to_string_pretty(&engine::io::output::to_json(&self.r, &self.input, &self.gripper, frame_id)).expect("JSON serializes")
     }
     fn __len__(&self) -> usize {
         self.r.pairs.len()

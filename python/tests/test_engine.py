@@ -105,7 +105,7 @@ def test_result_arrays_and_json_round_trip(engine):
     np.testing.assert_allclose(rot @ np.swapaxes(rot, -1, -2), np.broadcast_to(np.eye(3), rot.shape), atol=1e-4)
     np.testing.assert_array_equal(r.poses[:, :, 3], np.broadcast_to([0, 0, 0, 1], (m, 2, 4)))
     doc = json.loads(r.to_json())
-    assert doc["schema"] == "partialbigrasp.grasps/1"
+    assert doc["schema"] == "partialbigrasp.grasps/2"
     assert doc["counts"] == r.counts and doc["reason"] == r.reason
     np.testing.assert_array_equal(np.array([[p["a"]["pose"], p["b"]["pose"]] for p in doc["pairs"]], np.float32), r.poses)
     np.testing.assert_array_equal(np.array([[p["a"]["width"], p["b"]["width"]] for p in doc["pairs"]], np.float32), r.widths)
@@ -321,3 +321,38 @@ def test_the_example_writes_the_gripper_meshes(tmp_path):
     groups = [l for l in lines if l.startswith("g ")]
     assert len(groups) > 0 and len(faces) == 12 * (len(verts) - 1500) // 8
     assert max(int(i) for f in faces for i in f.split()[1:]) == len(verts)
+
+
+def test_the_json_gives_a_robot_its_poses_arms_and_frame(engine, tmp_path):
+    """Schema 2: per grasp position, quaternion (x, y, z, w) and centre; a = the smaller centre y;
+    frame_id; and the ROS 2 example turns it into a PoseArray-shaped message."""
+    r = engine.grasp(box_cloud(3), **FAST)
+    doc = json.loads(r.to_json(frame_id="base_link"))
+    assert doc["frame_id"] == "base_link" and doc["gripper"]["max_width"] > 0
+    depth = doc["gripper"]["depth"]
+    assert len(doc["pairs"]) > 0
+    for p in doc["pairs"]:
+        assert p["a"]["tcp"][1] <= p["b"]["tcp"][1], "a is the right arm: the smaller centre y"
+        for g in (p["a"], p["b"]):
+            m = np.array(g["pose"])
+            x, y, z, w = g["quaternion_xyzw"]
+            q = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                          [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                          [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+            np.testing.assert_allclose(q, m[:3, :3], atol=1e-4)
+            np.testing.assert_allclose(g["position"], m[:3, 3], atol=1e-6)
+            np.testing.assert_allclose(g["tcp"], m[:3, 3] + depth * m[:3, 1], atol=1e-5)
+    # the ROS 2 example (a plain dict without ROS)
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("ros2_pose_array", ROOT / "python" / "examples" / "ros2_pose_array.py")
+    ex = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ex)
+    msg = ex.pose_array(doc)
+    if isinstance(msg, dict):
+        assert msg["header"]["frame_id"] == "base_link"
+        assert len(msg["poses"]) == 2 * len(doc["pairs"])
+        first = msg["poses"][0]
+        assert [first["position"][k] for k in "xyz"] == doc["pairs"][0]["a"]["tcp"]
+        assert [first["orientation"][k] for k in "xyzw"] == doc["pairs"][0]["a"]["quaternion_xyzw"]
+    else:  # ROS 2 installed
+        assert msg.header.frame_id == "base_link" and len(msg.poses) == 2 * len(doc["pairs"])

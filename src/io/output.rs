@@ -8,16 +8,42 @@ use super::IoError;
 use crate::geometry::gripper::GripperConfig;
 use crate::pipeline::{Grasp, GraspResult};
 
-/// Version of the JSON schema written by [`write_json`].
-pub const SCHEMA: &str = "partialbigrasp.grasps/1";
+/// Version of the JSON schema written by [`write_json`] (2: per grasp position,
+/// quaternion and centre, per file `frame_id`, the gripper and the arm rule).
+pub const SCHEMA: &str = "partialbigrasp.grasps/2";
 
-/// The grasps JSON document for a result.
-pub fn to_json(r: &GraspResult, input: &str) -> serde_json::Value {
+/// The arm rule of every pair ([`crate::pipeline::GraspPair`] order), as the JSON states it.
+pub const ARM_RULE: &str = "a is the grasp whose centre (tcp) has the smaller y in frame_id: the right arm of a robot facing +x; b the left";
+
+/// One grasp with what a robot needs beside the 4×4 pose: the palm position,
+/// its orientation as a unit quaternion `[x, y, z, w]` (ROS order; glam's
+/// matrix-to-quaternion), and the grasp centre (TCP) `depth` along the approach.
+pub fn grasp_json(g: &Grasp, gripper: &GripperConfig) -> serde_json::Value {
+    let m = crate::geometry::se3::from_row_major(g.pose);
+    let (_, q, t) = m.to_scale_rotation_translation();
+    let q = q.normalize();
+    let tcp = m.transform_point3(glam::Vec3::new(0.0, gripper.depth, 0.0));
+    let mut v = serde_json::to_value(g).expect("a grasp serializes");
+    let o = v.as_object_mut().expect("a grasp is an object");
+    o.insert("position".into(), json!(t.to_array()));
+    o.insert("quaternion_xyzw".into(), json!([q.x, q.y, q.z, q.w]));
+    o.insert("tcp".into(), json!(tcp.to_array()));
+    v
+}
+
+/// The grasps JSON document for a result, in frame `frame_id` (the input
+/// cloud's frame; `world` unless the caller names it).
+pub fn to_json(r: &GraspResult, input: &str, gripper: &GripperConfig, frame_id: &str) -> serde_json::Value {
+    let pairs: Vec<serde_json::Value> =
+        r.pairs.iter().map(|p| json!({"score": p.score, "a": grasp_json(&p.a, gripper), "b": grasp_json(&p.b, gripper)})).collect();
     json!({
         "schema": SCHEMA,
         "input": input,
-        "frame": "world (input frame, +z up); poses are 4x4 row-major gripper-to-world, gripper frame x = baseline (closing), y = approach, z = x × y, origin at the palm",
+        "frame_id": frame_id,
+        "frame": "frame_id is the input cloud's frame (+z up); poses are 4x4 row-major gripper-to-frame, gripper frame x = baseline (closing), y = approach, z = x × y, origin at the palm; position = the palm origin, tcp = the grasp centre (0, depth, 0)",
         "units": "metres",
+        "arms": ARM_RULE,
+        "gripper": gripper,
         "device": r.device,
         "refine": r.refine,
         "pairing": r.pairing,
@@ -28,13 +54,13 @@ pub fn to_json(r: &GraspResult, input: &str) -> serde_json::Value {
         "reason": r.reason,
         "fallback": r.fallback,
         "timings_s": r.timings.iter().map(|(k, v)| json!({"stage": k, "seconds": v})).collect::<Vec<_>>(),
-        "pairs": r.pairs,
+        "pairs": pairs,
     })
 }
 
-/// Write the grasps JSON.
-pub fn write_json(path: &Path, r: &GraspResult, input: &str) -> Result<(), IoError> {
-    let s = serde_json::to_string_pretty(&to_json(r, input)).expect("JSON serializes");
+/// Write the grasps JSON ([`to_json`]).
+pub fn write_json(path: &Path, r: &GraspResult, input: &str, gripper: &GripperConfig, frame_id: &str) -> Result<(), IoError> {
+    let s = serde_json::to_string_pretty(&to_json(r, input, gripper, frame_id)).expect("JSON serializes");
     std::fs::write(path, s).map_err(|e| IoError::file(path, e))
 }
 
@@ -101,4 +127,44 @@ pub fn write_ply(path: &Path, cloud: &[[f32; 3]], r: &GraspResult, cfg: &Gripper
         s.push_str(&format!("3 {} {} {}\n", f[0], f[1], f[2]));
     }
     std::fs::write(path, s).map_err(|e| IoError::file(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_grasp_carries_its_position_quaternion_and_centre() {
+        // rotation with columns b = y, a = −z, b×a = −x (a proper rotation), palm at (0.1, 0.2, 0.9)
+        let g = Grasp {
+            pose: [[0.0, 0.0, -1.0, 0.1], [1.0, 0.0, 0.0, 0.2], [0.0, -1.0, 0.0, 0.9], [0.0, 0.0, 0.0, 1.0]],
+            width: 0.04,
+            graspability: 0.9,
+            cost_before: 1.0,
+            cost_after: 0.5,
+            max_outer_occupancy: 0.1,
+            max_inner_occupancy: 0.8,
+            cloud_hits: 0,
+            cloud_between: 12,
+            contact_index: 7,
+        };
+        let gr = GripperConfig::default();
+        let v = grasp_json(&g, &gr);
+        let f = |k: &str| -> Vec<f32> { v[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect() };
+        assert_eq!(f("position"), [0.1, 0.2, 0.9]);
+        let tcp = f("tcp");
+        let want = [0.1, 0.2, 0.9 - gr.depth];
+        assert!((0..3).all(|k| (tcp[k] - want[k]).abs() < 1e-6), "the centre is depth along the approach (−z): {tcp:?}");
+        // the quaternion turns the gripper axes into the pose's columns
+        let q = f("quaternion_xyzw");
+        let q = glam::Quat::from_xyzw(q[0], q[1], q[2], q[3]);
+        assert!((q.length() - 1.0).abs() < 1e-5);
+        for (axis, col) in [(glam::Vec3::X, [0.0, 1.0, 0.0]), (glam::Vec3::Y, [0.0, 0.0, -1.0]), (glam::Vec3::Z, [-1.0, 0.0, 0.0])] {
+            let r = q * axis;
+            assert!((r - glam::Vec3::from(col)).length() < 1e-5, "{axis} → {r}");
+        }
+        // the other fields are kept
+        assert_eq!(v["contact_index"], 7);
+        assert_eq!(v["cloud_between"], 12);
+    }
 }

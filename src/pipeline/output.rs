@@ -111,7 +111,9 @@ fn validate_and_select<B: Backend>(
         occupied_points: s[stats::COM] as usize,
         fallback: s[stats::COM + 1] != 0.0,
     });
-    Ok(Output { pairs: fin.chunks(pair::LEN).take(got).map(parse_pair).collect(), counts, com, fallback: false, both_poses: validate == 2 })
+    let depth = net.cfg.gripper.depth;
+    let pairs = fin.chunks(pair::LEN).take(got).map(|r| parse_pair(r, depth)).collect();
+    Ok(Output { pairs, counts, com, fallback: false, both_poses: validate == 2 })
 }
 
 /// Why fewer than `n_pairs_out` pairs came out, from the stage counts
@@ -140,8 +142,16 @@ pub fn reason(pairs: usize, c: &StageCounts, o: &InferenceConfig, both_poses: bo
     }
 }
 
-/// Decode one pair record ([`pair`] layout).
-fn parse_pair(r: &[f32]) -> GraspPair {
+/// World y of a grasp's centre (the TCP, `depth` along the approach from the palm).
+pub fn tcp_y(g: &Grasp, depth: f32) -> f32 {
+    g.pose[1][3] + depth * g.pose[1][1]
+}
+
+/// Decode one pair record ([`pair`] layout). The arm rule (docs/grasps-json.md):
+/// `a` is the grasp whose centre has the smaller world y, the right arm of a
+/// robot that faces +x; the pair score is symmetric, so the order carries no
+/// other meaning.
+fn parse_pair(r: &[f32], depth: f32) -> GraspPair {
     let grasp = |e: usize| {
         let p = &r[pair::POSE + 12 * e..pair::POSE + 12 * e + 12];
         Grasp {
@@ -157,5 +167,33 @@ fn parse_pair(r: &[f32]) -> GraspPair {
             contact_index: r[pair::CANDIDATE + e] as usize,
         }
     };
-    GraspPair { score: r[pair::SCORE], a: grasp(0), b: grasp(1) }
+    let (a, b) = (grasp(0), grasp(1));
+    let (a, b) = if tcp_y(&a, depth) <= tcp_y(&b, depth) { (a, b) } else { (b, a) };
+    GraspPair { score: r[pair::SCORE], a, b }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_grasp_with_the_smaller_centre_y_is_a() {
+        // two grasps approaching along −z (approach column (0, 0, −1)); palms at y = 0.3 and y = −0.2
+        let mut r = vec![0f32; pair::LEN];
+        r[pair::SCORE] = 0.7;
+        for (e, y) in [(0usize, 0.3f32), (1, -0.2)] {
+            let p = &mut r[pair::POSE + 12 * e..pair::POSE + 12 * e + 12];
+            // row-major 3×3 rotation [b, a, b×a] as columns: b = x, a = −z, b×a = y
+            p[..9].copy_from_slice(&[1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0]);
+            p[9..12].copy_from_slice(&[0.1, y, 0.5]);
+            r[pair::CANDIDATE + e] = e as f32 + 10.0;
+        }
+        let p = parse_pair(&r, 0.13);
+        assert_eq!((p.a.contact_index, p.b.contact_index), (11, 10), "swapped: a has the smaller y");
+        assert!(tcp_y(&p.a, 0.13) < tcp_y(&p.b, 0.13));
+        assert_eq!(p.score, 0.7);
+        // already in order: kept
+        let q = parse_pair(&r.iter().enumerate().map(|(i, v)| if i == pair::POSE + 10 { -0.5 } else { *v }).collect::<Vec<_>>(), 0.13);
+        assert_eq!((q.a.contact_index, q.b.contact_index), (10, 11));
+    }
 }

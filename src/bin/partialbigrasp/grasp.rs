@@ -34,6 +34,9 @@ pub struct GraspArgs {
     /// Write the cloud + gripper boxes as PLY (MeshLab, Open3D).
     #[arg(long)]
     pub ply: Option<PathBuf>,
+    /// Name of the input cloud's frame, written as the JSON's `frame_id` (e.g. a ROS tf frame).
+    #[arg(long, default_value = "world")]
+    pub frame_id: String,
     /// Multiply the input cloud's coordinates by this (e.g. 0.01 for a cloud in centimetres).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub scale: f32,
@@ -125,7 +128,7 @@ pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
         println!("note: {why}");
     }
     if let Some(p) = &a.out {
-        output::write_json(p, &r, &input)?;
+        output::write_json(p, &r, &input, &e.config().gripper, &a.frame_id)?;
         println!("wrote {}", p.display());
     }
     if let Some(p) = &a.image {
