@@ -74,10 +74,16 @@ pub fn score_colour(s: f32) -> [u8; 3] {
     }
 }
 
-/// World-frame corner boxes of a gripper at `g`'s pose and opening: (centre, half extents, axes).
+/// World-frame corners of the boxes of a gripper at `g`'s pose, fully open
+/// (the collision model's opening).
 pub fn gripper_boxes(cfg: &GripperConfig, g: &Grasp) -> Vec<[glam::Vec3; 8]> {
+    gripper_boxes_open(cfg, g, cfg.max_width)
+}
+
+/// World-frame corners of the boxes of a gripper at `g`'s pose with its
+/// fingers `opening` apart (the picture draws the predicted opening).
+pub fn gripper_boxes_open(cfg: &GripperConfig, g: &Grasp, opening: f32) -> Vec<[glam::Vec3; 8]> {
     let m = crate::geometry::se3::from_row_major(g.pose);
-    let opening = cfg.max_width;
     cfg.collision_boxes(opening)
         .into_iter()
         .map(|(p, c)| {

@@ -228,3 +228,53 @@ fn the_cli_starts_quietly_without_a_runtime_dir() {
     assert!(out.status.success(), "{err}");
     assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
 }
+
+/// Issue 32's picture: the top pairs in their rank colours in both views
+/// (left half and right half), the legend strip with every rank's swatch.
+#[test]
+fn the_picture_draws_the_top_pairs_in_rank_colours_in_both_views_with_a_legend() {
+    use partialbigrasp::io::render::RANK_COLOURS;
+    let d = tmp("picture");
+    let w = d.join("w");
+    let mut cfg = Config::small();
+    cfg.plane_res = 8;
+    write_model_dir(&w, &cfg, &random_weights(&cfg, 2)).unwrap();
+    // the visible faces of a 0.5 × 0.3 × 0.4 m box
+    let mut text = String::new();
+    for i in 0..1500 {
+        let (u, v) = ((i * 37 % 101) as f32 / 101.0, (i * 53 % 97) as f32 / 97.0);
+        let p = match i % 3 {
+            0 => [(u - 0.5) * 0.5, (v - 0.5) * 0.3, 0.4],
+            1 => [(u - 0.5) * 0.5, -0.15, v * 0.4],
+            _ => [0.25, (u - 0.5) * 0.3, v * 0.4],
+        };
+        text.push_str(&format!("{} {} {}\n", p[0], p[1], p[2]));
+    }
+    let cloud = d.join("box.xyz");
+    std::fs::write(&cloud, text).unwrap();
+    let png = d.join("pic.png");
+    let json = d.join("g.json");
+    let args = [
+        "grasp", "--cloud", cloud.to_str().unwrap(), "--weights", w.to_str().unwrap(), "--device", "cpu", "--refine", "none",
+        "--no-validation", "--threshold", "0", "--image", png.to_str().unwrap(), "--image-pairs", "3", "--out", json.to_str().unwrap(),
+    ];
+    let (code, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let n = doc["pairs"].as_array().unwrap().len();
+    assert!(n >= 3, "the scene gives at least 3 pairs ({n})");
+    let img = image::open(&png).unwrap().to_rgb8();
+    let (wd, ht) = img.dimensions();
+    let count = |c: [u8; 3], x0: u32, x1: u32, y0: u32, y1: u32| {
+        (y0..y1).flat_map(|y| (x0..x1).map(move |x| (x, y))).filter(|&(x, y)| img.get_pixel(x, y).0 == c).count()
+    };
+    let views_h = ht - 64;
+    for (rank, c) in RANK_COLOURS.iter().take(3).enumerate() {
+        assert!(count(*c, 0, wd / 2, 0, views_h) > 20, "rank {} colour in the left view", rank + 1);
+        assert!(count(*c, wd / 2, wd, 0, views_h) > 20, "rank {} colour in the right view", rank + 1);
+        assert!(count(*c, 0, wd, views_h, ht) >= 14 * 22, "rank {} swatch in the legend", rank + 1);
+    }
+    // only the top 3 are in colour: rank 4's colour is nowhere
+    assert_eq!(count(RANK_COLOURS[3], 0, wd, 0, ht), 0);
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -28,9 +28,12 @@ pub struct GraspArgs {
     /// Write the grasps JSON here.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Write a picture of the cloud and the pairs here (PNG).
+    /// Write a picture of the cloud and the best pairs here (PNG: camera or 3/4 view beside a top view, legend).
     #[arg(long)]
     pub image: Option<PathBuf>,
+    /// Pairs drawn in the picture, each in its own colour by rank (the rest as faint lines).
+    #[arg(long, default_value_t = 10)]
+    pub image_pairs: usize,
     /// Write the cloud + gripper boxes as PLY (MeshLab, Open3D).
     #[arg(long)]
     pub ply: Option<PathBuf>,
@@ -75,6 +78,15 @@ fn check_outputs(a: &GraspArgs) -> anyhow::Result<()> {
 pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
     check_outputs(&a)?;
     anyhow::ensure!(a.scale.is_finite() && a.scale > 0.0, "--scale {}: a positive number (0.01 turns centimetres into metres)", a.scale);
+    // the camera's position, where the input has one (the picture's first view looks from it)
+    let camera = match (a.demo, &a.camera) {
+        (true, _) => Some(crate::args::repo_path("weights/demo").join("camera.json")),
+        (false, Some(c)) => Some(c.clone()),
+        _ => None,
+    }
+    .and_then(|p| std::fs::read_to_string(p).ok())
+    .and_then(|t| rgbd::parse_camera(&t).ok())
+    .map(|c| c.cam_to_world.w_axis.truncate());
     let (mut pts, input) = if a.demo {
         demo_cloud()?
     } else if let Some(p) = &a.cloud {
@@ -132,7 +144,7 @@ pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
         println!("wrote {}", p.display());
     }
     if let Some(p) = &a.image {
-        render::render_png(p, &pts, &r, &e.config().gripper, 1024, 768)?;
+        render::render_png(p, &pts, &r, &e.config().gripper, 1600, 760, a.image_pairs, camera)?;
         println!("wrote {}", p.display());
     }
     if let Some(p) = &a.ply {
