@@ -105,3 +105,46 @@ fn merge_names_a_missing_shard_and_bad_shards_are_refused() {
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--recipe v1 fixes"));
     let _ = std::fs::remove_dir_all(&b);
 }
+
+/// The committed Slurm script (`tools/data/cluster/slurm-generate.sh`), run here
+/// as two array tasks through Slurm's own variables, then `merge`: the same
+/// dataset as one unsharded `generate`. The Kubernetes Job runs the same
+/// command line with its completion index (checked textually).
+#[test]
+fn the_slurm_array_script_run_as_two_tasks_equals_the_unsharded_run() {
+    let common = ["--objects", "4", "--views", "1", "--seed", "5", "--categories", "tray,box"];
+    let a = tmp("slurm-whole");
+    let b = tmp("slurm-array");
+    let (sa, sb) = (a.display().to_string(), b.display().to_string());
+    ok(&[&["generate", "--out", &sa, "--threads", "2"][..], &common].concat());
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("cluster/slurm-generate.sh");
+    for task in ["1", "0"] {
+        let o = Command::new("bash")
+            .arg(&script)
+            .arg(&sb)
+            .args(common)
+            .env("SLURM_ARRAY_TASK_ID", task)
+            .env("SLURM_ARRAY_TASK_COUNT", "2")
+            .env("SLURM_CPUS_PER_TASK", "1")
+            .env("PBG_DATA_BIN", env!("CARGO_BIN_EXE_partialbigrasp-data"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "task {task}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert!(b.join("shards/shard-0000-of-0002.json").exists() && b.join("shards/shard-0001-of-0002.json").exists());
+    ok(&["merge", "--out", &sb]);
+    let (fa, fb) = (files(&a), files(&b));
+    assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
+    for (k, v) in &fa {
+        assert!(v == &fb[k], "{k} differs between the Slurm array and the unsharded run");
+    }
+    assert_eq!(manifest(&a), manifest(&b));
+    // outside an array the script says what it needs
+    let o = Command::new("bash").arg(&script).arg(&sb).env_remove("SLURM_ARRAY_TASK_ID").output().unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("Slurm array"));
+    // the Kubernetes Job: an Indexed Job that shards by its completion index
+    let k8s = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("cluster/k8s-generate.yaml")).unwrap();
+    assert!(k8s.contains("completionMode: Indexed") && k8s.contains("--shard \"$JOB_COMPLETION_INDEX/$SHARDS\""));
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
