@@ -540,7 +540,9 @@ fn validate_unrefined_keeps_the_refined_pairs_that_also_pass_at_their_unrefined_
     crate::common::gpu();
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("weights/default");
     let cloud = demo_cloud();
-    let key = |p: &partialbigrasp::GraspPair| (p.a.contact_index, p.b.contact_index);
+    // a pair is its two contacts, in either order: the arm rule orders a and b by the centres' y,
+    // which refinement can swap
+    let key = |p: &partialbigrasp::GraspPair| (p.a.contact_index.min(p.b.contact_index), p.a.contact_index.max(p.b.contact_index));
     for dev in [DeviceChoice::Cpu, DeviceChoice::Gpu] {
         let e = Engine::new(&dir, dev).unwrap();
         let mut o = e.config().inference.clone();
