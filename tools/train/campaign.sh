@@ -16,8 +16,8 @@ cd "$(dirname "$0")/../.."
 OUT=${OUT:-weights/campaign}
 DATA=${DATA:-/work/data/partialbigrasp-v2}
 BIN=${BIN:-target/release/partialbigrasp-train}
-LOG=${LOG:-/tmp/partialbigrasp-campaign.log}
-PIDF=/tmp/partialbigrasp-campaign.pid
+LOG=${LOG:-/tmp/partialbigrasp-campaign-$(echo "$OUT" | tr / _).log}
+PIDF=${PIDF:-/tmp/partialbigrasp-campaign-$(echo "$OUT" | tr / _).pid}
 case "${1:-start}" in
 stop)
     if [ -f "$PIDF" ] && kill -0 "$(cat "$PIDF")" 2>/dev/null; then
@@ -44,8 +44,14 @@ if [ -f "$PIDF" ] && kill -0 "$(cat "$PIDF")" 2>/dev/null; then
     echo "the campaign is already running (pid $(cat "$PIDF"))" >&2
     exit 1
 fi
-[ -f "$DATA/dataset.json" ] || { echo "no dataset at $DATA (DATA=...): generate it first, see tools/data/README.md" >&2; exit 1; }
-[ -x "$BIN" ] || cargo build --release -p partialbigrasp-train
+# a fresh machine has neither the binaries nor the dataset (it lives outside the repository): the
+# background job below builds and generates them first (about 10 + 15 min on 2 cores), then trains
+PREP=()
+if [ ! -f "$DATA/dataset.json" ]; then
+    echo "no dataset at $DATA: the background job generates it first (--recipe v2, tools/data/README.md)"
+    PREP+=("cargo build --release -p partialbigrasp-data && nice -n 5 target/release/partialbigrasp-data generate --out '$DATA' --recipe v2 --threads 2")
+fi
+[ -x "$BIN" ] || PREP+=("cargo build --release -p partialbigrasp-train")
 R="$OUT/recipe.json"
 [ -f "$R" ] || { echo "no $R" >&2; exit 1; }
 get() { python3 -c "import json,sys; print(json.load(open('$R'))[sys.argv[1]])" "$1"; }
@@ -67,6 +73,10 @@ elif [ "$(get init)" != "None" ] && [ -n "$(get init)" ]; then
 fi
 mkdir -p "$OUT/logs"
 echo "$(date -u +%FT%TZ) start: $BIN ${ARGS[*]}" >> "$OUT/logs/sessions.log"
-nohup nice -n 10 "$BIN" "${ARGS[@]}" >> "$LOG" 2>&1 &
+Q=$(printf '%q ' "$BIN" "${ARGS[@]}")
+PRE=""
+for c in "${PREP[@]}"; do PRE+="$c && "; done
+# exec: the pid file names the trainer itself, so `stop` signals it (SIGTERM → checkpoint)
+nohup bash -c "${PRE}exec nice -n 10 $Q" >> "$LOG" 2>&1 &
 echo $! > "$PIDF"
 echo "campaign running (pid $!), log $LOG"

@@ -5,11 +5,18 @@ CPU-hours on a second axis: contact geometry (median contact and normal
 error, seen and hidden fingers, global and local field), IoU (seen and
 hidden), control-point error, graspability precision / recall, critic AP.
 
-    python3 tools/train/plot_campaign.py weights/campaign/logs/curve.csv docs/train/campaign.png
+    python3 tools/train/plot_campaign.py weights/campaign/logs/curve.csv docs/train/campaign.png \
+        --baseline docs/train/baseline_default_val96.json --offset 20000
+
+--offset adds the views the init had seen before the campaign (weights/default:
+5,000 steps of 4), so the x axis counts every view the model has seen;
+--baseline draws the init's own evaluation there (stars).
 
 Needs matplotlib (`pip install matplotlib`); not used by the tests.
 """
+import argparse
 import csv
+import json
 import math
 import sys
 
@@ -17,14 +24,16 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 
 
-def main(src, dst):
+def main(src, dst, baseline=None, offset=0.0):
     rows = list(csv.DictReader(open(src)))
+    base = json.load(open(baseline)) if baseline else None
     if not rows:
         sys.exit(f"{src}: no rows yet")
     f = lambda k: [float(r[k]) if r[k] not in ("", "nan") else math.nan for r in rows]
-    x = f("views_seen")
+    x = [v + offset for v in f("views_seen")]
     cpu = f("cpu_hours")
     panels = [
         ("contact error, median (mm)", [("contact_mm_global_seen", "global, seen"), ("contact_mm_global_hidden", "global, hidden"),
@@ -43,23 +52,33 @@ def main(src, dst):
     for ax, (title, cols, target) in zip(axes.flat, panels):
         for k, label in cols:
             if k in rows[0]:
-                ax.plot(x, f(k), marker="o", ms=3, label=label)
+                line, = ax.plot(x, f(k), marker="o", ms=3, label=label)
+                if base is not None and base.get(k) is not None and offset > 0:
+                    ax.plot([offset], [base[k]], marker="*", ms=9, color=line.get_color())
         if target is not None:
             ax.axhline(target, color="k", ls=":", lw=1, label=f"target {target:g}")
         ax.set_title(title)
         ax.set_xscale("log", base=2)
-        ax.set_xlabel("views seen (stage 1)")
+        ax.set_xlabel("views seen (stage 1)" + (" (stars: the init)" if base is not None else ""))
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
         top = ax.secondary_xaxis("top", functions=(lambda v: v, lambda v: v))
-        ticks = [x[i] for i in range(0, len(x), max(1, len(x) // 5))]
+        ticks = [x[i] for i in range(0, len(x), max(1, len(x) // 4))]
         top.set_xticks(ticks)
         top.set_xticklabels([f"{cpu[x.index(t)]:.1f}" for t in ticks], fontsize=7)
-        top.set_xlabel("CPU-hours", fontsize=8)
+        top.set_xlabel("CPU-hours of the campaign", fontsize=8)
+        for axis in (ax.xaxis, top.xaxis):
+            axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     fig.suptitle(f"stage-1 campaign, val: {len(rows)} evaluations, {x[-1]:.0f} views, {cpu[-1]:.2f} CPU-hours")
     fig.tight_layout()
     fig.savefig(dst, dpi=90)
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("csv")
+    ap.add_argument("png")
+    ap.add_argument("--baseline", help="metrics JSON of the init (partialbigrasp-train eval)")
+    ap.add_argument("--offset", type=float, default=0.0, help="views the init had seen")
+    a = ap.parse_args()
+    main(a.csv, a.png, a.baseline, a.offset)
