@@ -44,6 +44,7 @@ pub fn to_json(r: &GraspResult, input: &str, gripper: &GripperConfig, frame_id: 
         "units": "metres",
         "arms": ARM_RULE,
         "gripper": gripper,
+        "settings": r.settings,
         "device": r.device,
         "refine": r.refine,
         "pairing": r.pairing,

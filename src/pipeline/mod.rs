@@ -27,7 +27,7 @@ pub use fixed::{crop_chunk, CROP_CHUNK_MAX};
 pub use run::STAGES;
 
 pub use input::{resample, validate_cloud};
-pub use result::{Grasp, GraspPair, GraspResult, StageCounts};
+pub use result::{Grasp, GraspPair, GraspResult, Settings, StageCounts};
 
 use std::path::Path;
 use std::sync::Arc;
@@ -59,6 +59,7 @@ pub struct Engine {
     cfg: Config,
     dev: Dev,
     path: String,
+    weights_sha256: String,
 }
 
 impl Engine {
@@ -116,7 +117,18 @@ impl Engine {
                 (Dev::Cpu(net, fixed), "CPU reference path".to_string())
             }
         };
-        Ok(Self { cfg, dev, path })
+        let weights_sha256 = {
+            use sha2::Digest;
+            sha2::Sha256::digest(w.to_bytes()).iter().map(|b| format!("{b:02x}")).collect()
+        };
+        Ok(Self { cfg, dev, path, weights_sha256 })
+    }
+
+    /// SHA-256 (hex) of the weights as the engine holds them, serialized as
+    /// `model.safetensors` is written (`Weights::to_bytes`): for a model
+    /// directory this project wrote, `sha256sum model.safetensors`.
+    pub fn weights_sha256(&self) -> &str {
+        &self.weights_sha256
     }
 
     /// The model's config.
@@ -151,6 +163,11 @@ impl Engine {
         };
         r.device = self.path.clone();
         r.input_points = cloud.len();
+        r.settings = Some(Settings {
+            engine_version: env!("CARGO_PKG_VERSION").to_string(),
+            weights_sha256: self.weights_sha256.clone(),
+            inference: o.clone(),
+        });
         Ok(r)
     }
 

@@ -70,9 +70,24 @@ pub struct StageCounts {
     pub valid_pairs: usize,
 }
 
+/// What produced a result, so that it can be reproduced: the engine's version,
+/// the weights' identity and every effective inference setting (the seed among them).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Settings {
+    /// `CARGO_PKG_VERSION` of the engine.
+    pub engine_version: String,
+    /// [`crate::pipeline::Engine::weights_sha256`].
+    pub weights_sha256: String,
+    /// The inference settings the call ran with (the model's config.json with
+    /// the call's overrides applied).
+    pub inference: crate::model::config::InferenceConfig,
+}
+
 /// The pipeline's answer for one scene.
 #[derive(Clone, Debug, Serialize)]
 pub struct GraspResult {
+    /// What produced it (set by [`crate::pipeline::Engine::grasp`]).
+    pub settings: Option<Settings>,
     /// Pairs, best first.
     pub pairs: Vec<GraspPair>,
     /// Per-stage counts.

@@ -77,6 +77,7 @@ pub fn run<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, pts: &[[f32; 3]], distinc
             .collect()
     });
     Ok(GraspResult {
+        settings: None,
         reason: match (out.fallback, reason(out.pairs.len(), &out.counts, o, out.both_poses)) {
             (false, r) => r,
             (true, r) if out.pairs.is_empty() => {

@@ -263,6 +263,18 @@ fn the_picture_draws_the_top_pairs_in_rank_colours_in_both_views_with_a_legend()
     let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let n = doc["pairs"].as_array().unwrap().len();
     assert!(n >= 3, "the scene gives at least 3 pairs ({n})");
+    // the settings block: what reproduces the result
+    let st = &doc["settings"];
+    assert_eq!(st["engine_version"], env!("CARGO_PKG_VERSION"));
+    let sha = st["weights_sha256"].as_str().unwrap();
+    let file_sha: String = {
+        use sha2::Digest;
+        sha2::Sha256::digest(std::fs::read(w.join("model.safetensors")).unwrap()).iter().map(|b| format!("{b:02x}")).collect()
+    };
+    assert_eq!(sha, file_sha, "the weights' hash is sha256sum of the model file this project wrote");
+    assert_eq!(st["inference"]["refine"], "none", "the effective settings, the call's overrides applied");
+    assert_eq!(st["inference"]["grasp_threshold"], 0.0);
+    assert!(st["inference"]["seed"].is_u64());
     let img = image::open(&png).unwrap().to_rgb8();
     let (wd, ht) = img.dimensions();
     let count = |c: [u8; 3], x0: u32, x1: u32, y0: u32, y1: u32| {
