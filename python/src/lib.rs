@@ -275,10 +275,11 @@ impl Engine {
         &self.weights
     }
 
-    /// The model's `config.json` (JSON text), defaults of every setting.
+    /// The model's `config.json` as a dict: the network, the gripper and the
+    /// default of every inference setting.
     #[getter]
-    fn config(&self) -> &str {
-        &self.config_json
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("json")?.call_method1("loads", (self.config_json.as_str(),))
     }
 
     /// Grasp pairs for one partial cloud: `points` `(N, 3)` float32/float64 in
@@ -501,6 +502,27 @@ impl GraspResult {
     #[getter]
     fn cost_after<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         self.per_grasp(py, |g| g.cost_after)
+    }
+    /// `(M, 2)` max predicted occupancy at each gripper's outer (collision) points, refined pose.
+    #[getter]
+    fn max_outer_occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        self.per_grasp(py, |g| g.max_outer_occupancy)
+    }
+    /// `(M, 2)` max predicted occupancy at each gripper's inner (contact) points, refined pose.
+    #[getter]
+    fn max_inner_occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        self.per_grasp(py, |g| g.max_inner_occupancy)
+    }
+    /// `(M, 2)` observed points between each gripper's open fingers at its refined pose.
+    #[getter]
+    fn cloud_between<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        self.per_grasp(py, |g| g.cloud_between as f32)
+    }
+    /// `(M, 2)` int64 index of each grasp's contact in the resampled cloud.
+    #[getter]
+    fn contact_index<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let v: Vec<i64> = self.r.pairs.iter().flat_map(|p| [p.a.contact_index as i64, p.b.contact_index as i64]).collect();
+        Array::from_shape_vec((self.r.pairs.len(), 2), v).expect("M × 2").into_pyarray(py).into_any()
     }
     /// `(M, 2)` observed points inside each open gripper at its refined pose (a seen collision).
     #[getter]
