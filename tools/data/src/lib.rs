@@ -7,8 +7,11 @@
 //! SOCP force test (and a wrench-hull second opinion); [`views`] renders
 //! depth views; [`labels`] computes the per-view labels; [`dataset`] writes
 //! the files; [`plan`] says which objects a dataset (or one shard of it)
-//! holds; [`show`] draws a view with its labels.
+//! holds; [`show`] draws a view with its labels; [`contact`] measures where
+//! the fingers of predicted grasps land on a learned field against the solid
+//! (the trainer's and the evaluator's contact-geometry metric).
 
+pub mod contact;
 pub mod dataset;
 pub mod force;
 pub mod grasps;

@@ -300,6 +300,7 @@ fn eval_view(
     let mut cloud_hits = Vec::new();
     let mut contacts = Vec::new();
     let mut com_error_m = None;
+    let mut fingers = Vec::new();
     let mut valid_pairs = None;
     let mut fallback = None;
     let (pairs, timings, reason, dev): (Vec<(f32, Mat4, Mat4)>, _, _, String) = match engine {
@@ -314,6 +315,7 @@ fn eval_view(
             cost = r.pairs.iter().map(|p| [p.a.cost_before, p.a.cost_after, p.b.cost_before, p.b.cost_after]).collect();
             cloud_hits = r.pairs.iter().map(|p| [p.a.cloud_hits, p.a.cloud_between, p.b.cloud_hits, p.b.cloud_between]).collect();
             contacts = r.pairs.iter().map(|p| [p.a.contact_index, p.b.contact_index]).collect();
+            fingers = contact_fingers(e, opts, obj, cloud, &r)?;
             valid_pairs = Some(r.counts.valid_pairs);
             fallback = Some(r.fallback);
             com_error_m = r.com.as_ref().map(|c| ((c.xy[0] - obj.com.x) as f64).hypot((c.xy[1] - obj.com.y) as f64));
@@ -361,7 +363,51 @@ fn eval_view(
         com_error_m,
         valid_pairs,
         fallback,
+        fingers,
     })
+}
+
+/// The contact-geometry metric of a result's distinct grasps on the engine's
+/// global field (`Engine::occupancy`), against the object's solid; "seen" is
+/// within `SEEN_RADIUS` of the view's cloud.
+fn contact_fingers(
+    e: &Engine,
+    opts: Option<&InferenceConfig>,
+    obj: &Object,
+    cloud: &[[f32; 3]],
+    r: &partialbigrasp::GraspResult,
+) -> Result<Vec<partialbigrasp_eval::run::FingerRecord>> {
+    use partialbigrasp_data::contact::{measure_fingers, NearSet, SEEN_RADIUS};
+    let mut seen_idx = std::collections::BTreeSet::new();
+    let grasps: Vec<(glam::Mat3, glam::Vec3)> = r
+        .pairs
+        .iter()
+        .flat_map(|p| [&p.a, &p.b])
+        .filter(|g| seen_idx.insert(g.contact_index))
+        .map(|g| {
+            let m = from_row_major(g.pose);
+            (glam::Mat3::from_mat4(m), m.w_axis.truncate())
+        })
+        .collect();
+    if grasps.is_empty() {
+        return Ok(Vec::new());
+    }
+    let pts: Vec<glam::Vec3> = cloud.iter().map(|p| glam::Vec3::from(*p)).collect();
+    let near = NearSet::new(&pts, SEEN_RADIUS);
+    let err = std::cell::RefCell::new(None);
+    let field = |q: &[(usize, glam::Vec3)]| -> Vec<f32> {
+        let q: Vec<[f32; 3]> = q.iter().map(|(_, p)| p.to_array()).collect();
+        e.occupancy(cloud, &q, opts).unwrap_or_else(|x| {
+            *err.borrow_mut() = Some(x);
+            vec![-1.0; q.len()]
+        })
+    };
+    let g = &obj.gripper;
+    let f = measure_fingers(&grasps, g.depth, g.max_width, &obj.solid, &near, &field);
+    if let Some(x) = err.into_inner() {
+        anyhow::bail!("the contact metric's occupancy queries: {x}");
+    }
+    Ok(f.into_iter().map(Into::into).collect())
 }
 
 fn log(k: usize, total: usize, rec: &ViewRecord, elapsed: f64) {

@@ -59,6 +59,38 @@ pub struct Metrics {
     pub latency_s: f64,
     /// Total method + scoring wall time (s).
     pub wall_s: f64,
+    /// The contact-geometry metric on the engine's global field, fingers whose
+    /// true contact is seen / hidden (`partialbigrasp_data::contact`; model runs).
+    pub contact_seen: Option<ContactSummary>,
+    /// … hidden fingers.
+    pub contact_hidden: Option<ContactSummary>,
+}
+
+/// Medians and shares of the contact-geometry metric over a set of fingers.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct ContactSummary {
+    /// Fingers.
+    pub fingers: usize,
+    /// Median contact error (mm).
+    pub contact_mm_median: f32,
+    /// Share within 5 mm.
+    pub within_5mm: f32,
+    /// Median normal error (degrees), over the fingers where the field crosses.
+    pub normal_deg_median: f32,
+    /// Share within 15°.
+    pub within_15deg: f32,
+}
+
+fn contact_summary(rs: &[&ViewRecord], seen: bool) -> Option<ContactSummary> {
+    let f: Vec<partialbigrasp_data::contact::Finger> = rs.iter().flat_map(|r| r.fingers.iter().map(|&x| x.into())).collect();
+    let s = partialbigrasp_data::contact::summarize(&f, seen);
+    (s.n > 0).then_some(ContactSummary {
+        fingers: s.n,
+        contact_mm_median: s.contact_mm_median,
+        within_5mm: s.within_5mm,
+        normal_deg_median: s.normal_deg_median,
+        within_15deg: s.within_15deg,
+    })
 }
 
 /// Aggregates records.
@@ -94,6 +126,8 @@ pub fn metrics(rs: &[&ViewRecord]) -> Metrics {
         }),
         latency_s: if views > 0 { rs.iter().map(|r| r.latency_s).sum::<f64>() / views as f64 } else { 0.0 },
         wall_s: rs.iter().map(|r| r.latency_s + r.score_s).sum(),
+        contact_seen: contact_summary(rs, true),
+        contact_hidden: contact_summary(rs, false),
     }
 }
 

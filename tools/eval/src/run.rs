@@ -94,6 +94,34 @@ pub struct ViewRecord {
     /// pair passed validation at its refined poses; model runs only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fallback: Option<bool>,
+    /// The contact-geometry metric on the engine's global field
+    /// (`partialbigrasp_data::contact`): one entry per finger of each distinct
+    /// returned grasp whose closing line meets the solid (model runs only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fingers: Vec<FingerRecord>,
+}
+
+/// One finger of the contact-geometry metric.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+pub struct FingerRecord {
+    /// The true contact lies within 1 cm of an observed point.
+    pub seen: bool,
+    /// |field contact − true contact| along the closing line (mm; the whole opening when the field never crosses).
+    pub contact_mm: f32,
+    /// Angle between the field's and the true normal (degrees), where the field crosses.
+    pub normal_deg: Option<f32>,
+}
+
+impl From<partialbigrasp_data::contact::Finger> for FingerRecord {
+    fn from(f: partialbigrasp_data::contact::Finger) -> Self {
+        Self { seen: f.seen, contact_mm: 1000.0 * f.contact_err, normal_deg: f.normal_err }
+    }
+}
+
+impl From<FingerRecord> for partialbigrasp_data::contact::Finger {
+    fn from(f: FingerRecord) -> Self {
+        Self { seen: f.seen, contact_err: f.contact_mm / 1000.0, normal_err: f.normal_deg }
+    }
 }
 
 impl ViewRecord {

@@ -38,6 +38,7 @@ fn view(object: &str, pairs: Vec<PairRecord>) -> ViewRecord {
         com_error_m: None,
         valid_pairs: None,
         fallback: None,
+        fingers: Vec::new(),
     }
 }
 
@@ -233,4 +234,24 @@ fn the_goals_need_pairs_pc_at_most_30_below_refine_none_and_90_percent_of_views(
     assert!(!meets_goals(&row(95, 400, 31.0), &row(100, 500, 40.0), 100));
     // no pairs at all
     assert!(!meets_goals(&row(95, 0, 0.0), &none, 100));
+}
+
+#[test]
+fn the_contact_metric_pools_the_fingers_of_every_view_split_by_seen() {
+    use partialbigrasp_eval::run::FingerRecord;
+    let f = |seen, contact_mm, normal_deg| FingerRecord { seen, contact_mm, normal_deg };
+    let mut a = view("o1", vec![]);
+    a.fingers = vec![f(true, 2.0, Some(10.0)), f(true, 85.0, None), f(false, 30.0, Some(50.0))];
+    let mut b = view("o2", vec![]);
+    b.fingers = vec![f(true, 4.0, Some(20.0))];
+    let c = view("o3", vec![]); // a view without fingers (no model run) adds nothing
+    let m = partialbigrasp_eval::report::metrics(&[&a, &b, &c]);
+    let s = m.contact_seen.expect("seen fingers");
+    assert_eq!(s.fingers, 3);
+    assert!((s.contact_mm_median - 4.0).abs() < 1e-4, "{s:?}");
+    assert!((s.within_5mm - 2.0 / 3.0).abs() < 1e-6);
+    assert!((s.normal_deg_median - 15.0).abs() < 1e-4, "the two that cross");
+    let h = m.contact_hidden.expect("hidden fingers");
+    assert_eq!((h.fingers, h.contact_mm_median), (1, 30.0));
+    assert!(partialbigrasp_eval::report::metrics(&[&c]).contact_seen.is_none());
 }

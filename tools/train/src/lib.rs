@@ -12,7 +12,8 @@
 //! - [`fixture`]: the parity fixture the engine's test reads.
 #![warn(missing_docs)]
 
-pub mod contact;
+/// The contact-geometry metric's measurement (shared with the evaluator).
+pub use partialbigrasp_data::contact;
 pub mod curve;
 pub mod data;
 pub mod fixture;

@@ -11,9 +11,7 @@ use glam::Vec3;
 use partialbigrasp::model::config::Config;
 use serde::Serialize;
 
-use crate::contact::{
-    angle_deg, field_normal, first_crossing, grad_offsets, summarize, Finger, NearSet, Summary, GRAD_H, N_GRASPS, SEEN_RADIUS, STEP,
-};
+use crate::contact::{measure_fingers, summarize, Finger, NearSet, Summary, N_GRASPS, SEEN_RADIUS};
 use crate::data::{near_surface_query, Dataset, View};
 use partialbigrasp_data::solid::Solid;
 use crate::geom::pose_from_heads;
@@ -417,30 +415,21 @@ fn contact_fingers(
     order.sort_by(|&a, &b| l[b].total_cmp(&l[a]));
     order.truncate(N_GRASPS);
     let g = &cfg.gripper;
-    let len = g.max_width;
-    let steps = (len / STEP).round() as usize;
-    // the closing lines that meet the solid: (grasp, start, direction, true t, true normal, seen)
-    let mut lines = Vec::new();
-    let mut poses = Vec::new();
-    for (k, &i) in order.iter().enumerate() {
-        let pose = pose_from_heads(v.cloud[i], Vec3::from_slice(&ap[3 * i..]), Vec3::from_slice(&bs[3 * i..]), of[i], g.depth);
-        let centre = pose.t + g.depth * pose.r.y_axis;
-        let b = pose.r.x_axis;
-        for (start, dir) in [(centre + 0.5 * len * b, -b), (centre - 0.5 * len * b, b)] {
-            if let Some((t, nrm)) = solid.first_hit(start, dir, len) {
-                lines.push((k, start, dir, t, nrm, near.near(start + t * dir)));
-            }
-        }
-        poses.push(pose);
-    }
-    if lines.is_empty() {
-        return;
-    }
+    let poses: Vec<_> = order
+        .iter()
+        .map(|&i| pose_from_heads(v.cloud[i], Vec3::from_slice(&ap[3 * i..]), Vec3::from_slice(&bs[3 * i..]), of[i], g.depth))
+        .collect();
+    let grasps: Vec<(glam::Mat3, Vec3)> = poses.iter().map(|p| (p.r, p.t)).collect();
     // the two fields as functions of world points (with the grasp each belongs to)
     let global = |pts: &[(usize, Vec3)]| -> Vec<f32> {
         let q: Vec<[f32; 3]> = pts.iter().map(|(_, p)| ((*p - v.center) / cfg.scene_size).to_array()).collect();
         to_vec(model.global.decode(planes, &q, &vec![0; q.len()]))
     };
+    let gf = measure_fingers(&grasps, g.depth, g.max_width, solid, near, &global);
+    if gf.is_empty() {
+        return; // no closing line meets the solid (as before: no crop is drawn)
+    }
+    fg.extend(gf);
     let crops: Vec<_> = poses.iter().map(|p| make_crop(cfg, v, p, 0, rng)).collect();
     let lp = crate::model::local_encode(&model.local, cfg, &crops, planes, centers, cfg.local.residual, dev);
     let local = |pts: &[(usize, Vec3)]| -> Vec<f32> {
@@ -454,32 +443,7 @@ fn contact_fingers(
         let qb: Vec<usize> = pts.iter().map(|(k, _)| *k).collect();
         to_vec(model.local.decode(&lp, &q, &qb))
     };
-    let fields: [(&dyn Fn(&[(usize, Vec3)]) -> Vec<f32>, &mut Vec<Finger>); 2] = [(&global, fg), (&local, fl)];
-    for (field, out) in fields {
-        let samples: Vec<(usize, Vec3)> =
-            lines.iter().flat_map(|&(k, s, d, ..)| (0..=steps).map(move |j| (k, s + (j as f32 * STEP) * d))).collect();
-        let logits = field(&samples);
-        let hits: Vec<Option<f32>> = logits.chunks_exact(steps + 1).map(|c| first_crossing(c, STEP)).collect();
-        let grad_pts: Vec<(usize, Vec3)> = lines
-            .iter()
-            .zip(&hits)
-            .filter_map(|(&(k, s, d, ..), h)| h.map(|t| (k, s + t * d)))
-            .flat_map(|(k, p)| grad_offsets(GRAD_H).into_iter().map(move |o| (k, p + o)))
-            .collect();
-        let grads = if grad_pts.is_empty() { Vec::new() } else { field(&grad_pts) };
-        let mut gi = 0;
-        for (&(_, _, _, t_true, n_true, seen), h) in lines.iter().zip(&hits) {
-            let (contact_err, normal_err) = match h {
-                Some(t) => {
-                    let nf = field_normal(&grads[6 * gi..6 * gi + 6]);
-                    gi += 1;
-                    ((t - t_true).abs(), nf.map(|nf| angle_deg(nf, n_true)))
-                }
-                None => (len, None),
-            };
-            out.push(Finger { seen, contact_err, normal_err });
-        }
-    }
+    fl.extend(measure_fingers(&grasps, g.depth, g.max_width, solid, near, &local));
 }
 
 #[cfg(test)]

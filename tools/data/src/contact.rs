@@ -23,7 +23,9 @@
 
 use std::collections::HashMap;
 
-use glam::Vec3;
+use glam::{Mat3, Vec3};
+
+use crate::solid::Solid;
 
 /// Predicted grasps per view (the most graspable cloud points).
 pub const N_GRASPS: usize = 32;
@@ -160,6 +162,64 @@ pub fn summarize(f: &[Finger], which: bool) -> Summary {
     }
 }
 
+/// The fingers of grasps `(rotation [b, a, b×a], palm origin)` on one field:
+/// each finger closes along the baseline from `±max_width/2` at the grasp
+/// centre (`depth` along the approach) over the whole opening; the true
+/// contact is the first entry into `solid`, the field's the first logit > 0.
+/// `field` maps (grasp index, world point) to logits, so a per-grasp field
+/// (a local crop) can serve too. Lines that never meet the solid are left out.
+pub fn measure_fingers(
+    grasps: &[(Mat3, Vec3)],
+    depth: f32,
+    max_width: f32,
+    solid: &Solid,
+    near: &NearSet,
+    field: &dyn Fn(&[(usize, Vec3)]) -> Vec<f32>,
+) -> Vec<Finger> {
+    let len = max_width;
+    let steps = (len / STEP).round() as usize;
+    // (grasp, start, direction, true t, true normal, seen)
+    let mut lines = Vec::new();
+    for (k, (r, t)) in grasps.iter().enumerate() {
+        let centre = *t + depth * r.y_axis;
+        let b = r.x_axis;
+        for (start, dir) in [(centre + 0.5 * len * b, -b), (centre - 0.5 * len * b, b)] {
+            if let Some((tt, n)) = solid.first_hit(start, dir, len) {
+                lines.push((k, start, dir, tt, n, near.near(start + tt * dir)));
+            }
+        }
+    }
+    if lines.is_empty() {
+        return Vec::new();
+    }
+    let samples: Vec<(usize, Vec3)> = lines.iter().flat_map(|&(k, s, d, ..)| (0..=steps).map(move |j| (k, s + (j as f32 * STEP) * d))).collect();
+    let logits = field(&samples);
+    let hits: Vec<Option<f32>> = logits.chunks_exact(steps + 1).map(|c| first_crossing(c, STEP)).collect();
+    let grad_pts: Vec<(usize, Vec3)> = lines
+        .iter()
+        .zip(&hits)
+        .filter_map(|(&(k, s, d, ..), h)| h.map(|t| (k, s + t * d)))
+        .flat_map(|(k, p)| grad_offsets(GRAD_H).into_iter().map(move |o| (k, p + o)))
+        .collect();
+    let grads = if grad_pts.is_empty() { Vec::new() } else { field(&grad_pts) };
+    let mut gi = 0;
+    lines
+        .iter()
+        .zip(&hits)
+        .map(|(&(_, _, _, t_true, n_true, seen), h)| {
+            let (contact_err, normal_err) = match h {
+                Some(t) => {
+                    let nf = field_normal(&grads[6 * gi..6 * gi + 6]);
+                    gi += 1;
+                    ((t - t_true).abs(), nf.map(|nf| angle_deg(nf, n_true)))
+                }
+                None => (len, None),
+            };
+            Finger { seen, contact_err, normal_err }
+        })
+        .collect()
+}
+
 /// Angle between two unit vectors (degrees).
 pub fn angle_deg(a: Vec3, b: Vec3) -> f32 {
     a.dot(b).clamp(-1.0, 1.0).acos().to_degrees()
@@ -210,6 +270,33 @@ mod tests {
         assert!((h.contact_mm_median - 15.0).abs() < 1e-4);
         assert_eq!(h.within_5mm, 0.0);
         assert!(summarize(&[], true).contact_mm_median.is_nan());
+    }
+
+    #[test]
+    fn fingers_on_an_exact_field_have_no_error_and_an_offset_field_its_offset() {
+        // a 4 cm thick slab |x| ≤ 0.02 (a cuboid primitive), grasped across its thickness from above
+        let spec = crate::solid::PrimSpec::Cuboid { center: [0.0, 0.0, 0.2], half_extents: [0.02, 0.2, 0.2], rotation: [0.0, 0.0, 0.0, 1.0] };
+        let solid = Solid::from_prims(&[spec]).unwrap();
+        // b = x, a = −z (down), palm 0.13 m above the centre at z = 0.3
+        let r = Mat3::from_cols(Vec3::X, -Vec3::Z, Vec3::X.cross(-Vec3::Z));
+        let grasps = [(r, Vec3::new(0.0, 0.0, 0.43))];
+        let near = NearSet::new(&[Vec3::new(0.02, 0.0, 0.3)], SEEN_RADIUS);
+        let exact = |pts: &[(usize, Vec3)]| pts.iter().map(|(_, p)| 0.02 - p.x.abs()).collect::<Vec<f32>>();
+        let f = measure_fingers(&grasps, 0.13, 0.085, &solid, &near, &exact);
+        assert_eq!(f.len(), 2, "both fingers meet the slab");
+        assert_eq!(f.iter().filter(|x| x.seen).count(), 1, "the +x contact is near the observed point, the −x one is not");
+        for x in &f {
+            assert!(x.contact_err < 2e-4, "{x:?}");
+            assert!(x.normal_err.unwrap() < 0.5, "{x:?}");
+        }
+        // a field 3 mm too thin on each side: 3 mm contact error
+        let thin = |pts: &[(usize, Vec3)]| pts.iter().map(|(_, p)| 0.017 - p.x.abs()).collect::<Vec<f32>>();
+        for x in measure_fingers(&grasps, 0.13, 0.085, &solid, &near, &thin) {
+            assert!((x.contact_err - 0.003).abs() < 2e-4, "{x:?}");
+        }
+        // no occupied field at all: the whole opening
+        let empty = |pts: &[(usize, Vec3)]| vec![-1.0; pts.len()];
+        assert!(measure_fingers(&grasps, 0.13, 0.085, &solid, &near, &empty).iter().all(|x| x.contact_err == 0.085 && x.normal_err.is_none()));
     }
 
     #[test]
