@@ -125,12 +125,15 @@ pub struct Summary {
     pub normal_deg_median: f32,
     /// Share of those within [`WITHIN_DEG`].
     pub within_15deg: f32,
+    /// Share of the fingers on whose closing line the field has a surface at all
+    /// (the normal figures are over these).
+    pub crossing: f32,
 }
 
 impl Summary {
     /// No solid to measure against: every figure NaN.
     pub fn nan() -> Self {
-        Self { n: 0, contact_mm_median: f32::NAN, within_5mm: f32::NAN, normal_deg_median: f32::NAN, within_15deg: f32::NAN }
+        Self { n: 0, contact_mm_median: f32::NAN, within_5mm: f32::NAN, normal_deg_median: f32::NAN, within_15deg: f32::NAN, crossing: f32::NAN }
     }
 }
 
@@ -159,6 +162,7 @@ pub fn summarize(f: &[Finger], which: bool) -> Summary {
         within_5mm: share(&ce, WITHIN_M),
         normal_deg_median: median(ne.clone()),
         within_15deg: share(&ne, WITHIN_DEG),
+        crossing: if sel.is_empty() { f32::NAN } else { ne.len() as f32 / sel.len() as f32 },
     }
 }
 
@@ -265,6 +269,7 @@ mod tests {
         assert!((s.within_5mm - 2.0 / 3.0).abs() < 1e-6);
         assert!((s.normal_deg_median - 12.5).abs() < 1e-6, "even count: the mean of the middle two");
         assert!((s.within_15deg - 0.5).abs() < 1e-6);
+        assert!((s.crossing - 2.0 / 3.0).abs() < 1e-6, "two of the three seen fingers have a normal");
         let h = summarize(&fingers, false);
         assert_eq!(h.n, 2);
         assert!((h.contact_mm_median - 15.0).abs() < 1e-4);

@@ -79,6 +79,8 @@ pub struct ContactSummary {
     pub normal_deg_median: f32,
     /// Share within 15°.
     pub within_15deg: f32,
+    /// Share of the fingers whose line crosses the field's surface (the normals are over these).
+    pub crossing: f32,
 }
 
 fn contact_summary(rs: &[&ViewRecord], seen: bool) -> Option<ContactSummary> {
@@ -90,6 +92,7 @@ fn contact_summary(rs: &[&ViewRecord], seen: bool) -> Option<ContactSummary> {
         within_5mm: s.within_5mm,
         normal_deg_median: s.normal_deg_median,
         within_15deg: s.within_15deg,
+        crossing: s.crossing,
     })
 }
 

@@ -101,6 +101,15 @@ pub struct Metrics {
     pub normal_15deg_local_seen: f32,
     /// … hidden.
     pub normal_15deg_local_hidden: f32,
+    /// Share of the fingers whose closing line crosses the field's surface at all, global field, seen
+    /// (the normal figures are over these).
+    pub crossing_global_seen: f32,
+    /// … hidden.
+    pub crossing_global_hidden: f32,
+    /// … local field, seen.
+    pub crossing_local_seen: f32,
+    /// … local field, hidden.
+    pub crossing_local_hidden: f32,
 }
 
 fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
@@ -371,6 +380,10 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
         normal_15deg_global_hidden: gh.within_15deg,
         normal_15deg_local_seen: ls.within_15deg,
         normal_15deg_local_hidden: lh.within_15deg,
+        crossing_global_seen: gs.crossing,
+        crossing_global_hidden: gh.crossing,
+        crossing_local_seen: ls.crossing,
+        crossing_local_hidden: lh.crossing,
         views: nviews,
         occ_iou_global: og,
         occ_iou_local: ol,
