@@ -1390,16 +1390,20 @@ mod tests {
         let (straight, st_a) = run(&a, &cfg, &tc, &canon, &ds, m0.clone(), State::at_stage(1), None, &dev, &never).unwrap();
         // the same run stopped after step 4 of stage 1 (between periodic checkpoints), then resumed as a new
         // process would: the model and the optimizer state come back from the files only
-        let _ = std::fs::remove_dir_all(&b);
-        let (m0, _) = init_model(&cfg, 4, &dev);
-        let stop = AtomicBool::new(false);
-        let mut stopper = |_: &Model, s: &State| -> Result<()> {
-            if s.stage == 1 && s.step == 3 {
-                stop.store(true, Ordering::SeqCst);
-            }
-            Ok(())
+        // a fresh run into `b`, asked to stop by the hook at step 3's checkpoint: it ends after step 4
+        let interrupted = || -> anyhow::Error {
+            let _ = std::fs::remove_dir_all(&b);
+            let (m0, _) = init_model(&cfg, 4, &dev);
+            let stop = AtomicBool::new(false);
+            let mut stopper = |_: &Model, s: &State| -> Result<()> {
+                if s.stage == 1 && s.step == 3 {
+                    stop.store(true, Ordering::SeqCst);
+                }
+                Ok(())
+            };
+            run_with_hook(&b, &cfg, &tc, &canon, &ds, m0, State::at_stage(1), None, &dev, &stop, &mut stopper).err().unwrap()
         };
-        let err = run_with_hook(&b, &cfg, &tc, &canon, &ds, m0, State::at_stage(1), None, &dev, &stop, &mut stopper).err().unwrap();
+        let err = interrupted();
         assert_eq!(err.downcast_ref::<Interrupted>(), Some(&Interrupted { stage: 1, step: 4 }), "{err}");
         assert!(b.join("checkpoint/optim.bpk").exists(), "a mid-stage checkpoint holds the optimizer state");
         let saved: State = serde_json::from_str(&std::fs::read_to_string(b.join("checkpoint/state.json")).unwrap()).unwrap();
@@ -1418,16 +1422,7 @@ mod tests {
             assert_eq!(strip(&a.join(f)), strip(&b.join(f)), "{f}");
         }
         // without the optimizer state the resume is not exact (so the test above can see a difference)
-        let _ = std::fs::remove_dir_all(&b);
-        let (m0, _) = init_model(&cfg, 4, &dev);
-        let stop = AtomicBool::new(false);
-        let mut stopper = |_: &Model, s: &State| -> Result<()> {
-            if s.stage == 1 && s.step == 3 {
-                stop.store(true, Ordering::SeqCst);
-            }
-            Ok(())
-        };
-        let _ = run_with_hook(&b, &cfg, &tc, &canon, &ds, m0, State::at_stage(1), None, &dev, &stop, &mut stopper);
+        let _ = interrupted();
         std::fs::remove_file(b.join("checkpoint/optim.bpk")).unwrap();
         let saved: State = serde_json::from_str(&std::fs::read_to_string(b.join("checkpoint/state.json")).unwrap()).unwrap();
         let (_, m_ck, c_ck) = crate::weights_io::load_dir(&b.join("checkpoint"), &dev).unwrap();
