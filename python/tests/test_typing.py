@@ -63,4 +63,4 @@ def test_mypy_checks_user_code_against_the_stubs(tmp_path):
     assert ok.returncode == 0, ok.stdout + ok.stderr
     bad = mypy(tmp_path, "bad.py", BAD)
     assert bad.returncode == 1, bad.stdout + bad.stderr
-    assert '"sideways"' in bad.stdout and "frame_id" in bad.stdout, bad.stdout
+    assert "'sideways'" in bad.stdout and '"frame_id"' in bad.stdout, bad.stdout

@@ -363,7 +363,8 @@ fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, init: Option<&
     let metrics_path = out.join("metrics.json");
     let mut report: serde_json::Value =
         if resume && metrics_path.exists() { read_json(&metrics_path.display().to_string())? } else { json!({}) };
-    let (mut model, canon, mut st) = if resume && ck.join("state.json").exists() {
+    let resuming = resume && ck.join("state.json").exists();
+    let (mut model, canon, mut st) = if resuming {
         let (_, m, c) = load_dir(&ck, &dev)?;
         let st: State = read_json(&ck.join("state.json").display().to_string())?;
         eprintln!("resuming stage {} at step {}", st.stage, st.step);
@@ -375,7 +376,8 @@ fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, init: Option<&
         let (m, c) = init_model(cfg, tc.seed, &dev);
         (m, c, State::at_stage(1))
     };
-    if report.get("untrained").is_none() && init.is_none() {
+    // the seeded init's val metrics, once per run (not again on every resume)
+    if report.get("untrained").is_none() && init.is_none() && !resuming {
         let (m0, c0) = init_model(cfg, tc.seed, base);
         let met = evaluate(&m0, cfg, &c0, &val_ds, eval_views, base);
         eprintln!("untrained: {}", serde_json::to_string(&met)?);
