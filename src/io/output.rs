@@ -22,12 +22,12 @@ pub fn grasp_json(g: &Grasp, gripper: &GripperConfig) -> serde_json::Value {
     let m = crate::geometry::se3::from_row_major(g.pose);
     let (_, q, t) = m.to_scale_rotation_translation();
     let q = q.normalize();
-    let tcp = m.transform_point3(glam::Vec3::new(0.0, gripper.depth, 0.0));
+    let tcp = g.tcp(gripper.depth);
     let mut v = serde_json::to_value(g).expect("a grasp serializes");
     let o = v.as_object_mut().expect("a grasp is an object");
     o.insert("position".into(), json!(t.to_array()));
     o.insert("quaternion_xyzw".into(), json!([q.x, q.y, q.z, q.w]));
-    o.insert("tcp".into(), json!(tcp.to_array()));
+    o.insert("tcp".into(), json!(tcp));
     v
 }
 

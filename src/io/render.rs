@@ -152,9 +152,9 @@ fn line(img: &mut RgbImage, zbuf: &mut [f32], v: &View, a: (f32, f32, f32), b: (
     }
 }
 
-/// The grasp centre (TCP) in the world.
+/// The grasp centre (TCP) in the world ([`Grasp::tcp`]).
 fn tcp(g: &Grasp, gripper: &GripperConfig) -> Vec3 {
-    crate::geometry::se3::from_row_major(g.pose).transform_point3(Vec3::new(0.0, gripper.depth, 0.0))
+    Vec3::from(g.tcp(gripper.depth))
 }
 
 /// Render `cloud` and the best `top_k` pairs of `r` (best first) to a PNG of

@@ -142,11 +142,6 @@ pub fn reason(pairs: usize, c: &StageCounts, o: &InferenceConfig, both_poses: bo
     }
 }
 
-/// World y of a grasp's centre (the TCP, `depth` along the approach from the palm).
-pub fn tcp_y(g: &Grasp, depth: f32) -> f32 {
-    g.pose[1][3] + depth * g.pose[1][1]
-}
-
 /// Decode one pair record ([`pair`] layout). The arm rule (docs/grasps-json.md):
 /// `a` is the grasp whose centre has the smaller world y, the right arm of a
 /// robot that faces +x; the pair score is symmetric, so the order carries no
@@ -168,7 +163,7 @@ fn parse_pair(r: &[f32], depth: f32) -> GraspPair {
         }
     };
     let (a, b) = (grasp(0), grasp(1));
-    let (a, b) = if tcp_y(&a, depth) <= tcp_y(&b, depth) { (a, b) } else { (b, a) };
+    let (a, b) = if a.tcp(depth)[1] <= b.tcp(depth)[1] { (a, b) } else { (b, a) };
     GraspPair { score: r[pair::SCORE], a, b }
 }
 
@@ -190,7 +185,7 @@ mod tests {
         }
         let p = parse_pair(&r, 0.13);
         assert_eq!((p.a.contact_index, p.b.contact_index), (11, 10), "swapped: a has the smaller y");
-        assert!(tcp_y(&p.a, 0.13) < tcp_y(&p.b, 0.13));
+        assert!(p.a.tcp(0.13)[1] < p.b.tcp(0.13)[1]);
         assert_eq!(p.score, 0.7);
         // already in order: kept
         let q = parse_pair(&r.iter().enumerate().map(|(i, v)| if i == pair::POSE + 10 { -0.5 } else { *v }).collect::<Vec<_>>(), 0.13);

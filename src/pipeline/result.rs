@@ -27,6 +27,14 @@ pub struct Grasp {
     pub contact_index: usize,
 }
 
+impl Grasp {
+    /// The grasp centre (TCP) in the world: the palm origin plus `depth` along
+    /// the approach axis, i.e. the pose applied to the gripper point (0, depth, 0).
+    pub fn tcp(&self, depth: f32) -> [f32; 3] {
+        std::array::from_fn(|i| self.pose[i][3] + depth * self.pose[i][1])
+    }
+}
+
 /// The physics pair score's centre-of-mass estimate (`pairing = physics | both`).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct ComEstimate {
