@@ -99,6 +99,13 @@ pub struct TrainConfig {
     pub critic_batch: usize,
     /// Epoch mode stops after this many epochs without a better val per-view AP.
     pub critic_patience: usize,
+    /// Data-parallel shards per step (issue 30): the batch is split into
+    /// `threads` sub-batches of `batch / threads` views, each drawn from its
+    /// own RNG stream and run forward and backward on its own thread against a
+    /// fork of the model; their gradients are averaged in shard order, so a
+    /// step is deterministic whatever the thread timing. 1 = one thread, the
+    /// batch drawn exactly as before this option existed.
+    pub threads: usize,
 }
 
 impl Default for TrainConfig {
@@ -133,6 +140,7 @@ impl TrainConfig {
             critic_epochs: 0,
             critic_batch: 256,
             critic_patience: 3,
+            threads: 1,
         }
     }
     /// The v2 recipe (issue 11): four times the occupancy queries per encoder
@@ -175,6 +183,12 @@ impl TrainConfig {
     /// Checks the fields a JSON file may get wrong.
     pub fn validate(&self) -> Result<()> {
         anyhow::ensure!(self.batch >= 1, "batch must be ≥ 1");
+        anyhow::ensure!(
+            self.threads >= 1 && self.batch % self.threads == 0,
+            "threads {} must be ≥ 1 and divide batch {}",
+            self.threads,
+            self.batch
+        );
         anyhow::ensure!(
             matches!(self.lr_schedule.as_str(), "constant" | "cosine"),
             "lr_schedule {:?}: constant or cosine",
@@ -622,6 +636,7 @@ impl Frozen {
 pub fn batch_loss(
     stage: usize,
     step: usize,
+    shard: usize,
     model: &Model,
     frozen: &Frozen,
     cfg: &Config,
@@ -629,9 +644,10 @@ pub fn batch_loss(
     canon: &Canon,
     ds: &Dataset,
     dev: &Device,
-) -> (Option<Tensor<1>>, String) {
-    let mut rng = Rng::new(tc.seed, (stage as u64) << 32 | step as u64);
-    let vi: Vec<usize> = (0..tc.batch).map(|_| rng.below(ds.views.len())).collect();
+) -> (Option<Tensor<1>>, Vec<f32>) {
+    // shard 0's stream is the one every step used before shards existed
+    let mut rng = Rng::new(tc.seed, (shard as u64) << 56 | (stage as u64) << 32 | step as u64);
+    let vi: Vec<usize> = (0..tc.batch / tc.threads.max(1)).map(|_| rng.below(ds.views.len())).collect();
     let views: Vec<&View> = vi.iter().map(|&i| &ds.views[i]).collect();
     match stage {
         1 => {
@@ -654,16 +670,16 @@ pub fn batch_loss(
             let l = stage1_loss(model, cfg, tc, canon, ds, &views, &aug, &mut rng, dev);
             let p = l.parts;
             let v = scalar(&l.total);
-            (Some(l.total), format!("{v},{},{},{},{}", p[0], p[1], p[2], p[3]))
+            (Some(l.total), vec![v, p[0], p[1], p[2], p[3]])
         }
         2 => {
             let planes = frozen.planes(cfg, &vi, &views, dev);
             match stage2_loss(model, planes, cfg, tc, canon, ds, &views, &mut rng) {
                 Some((l, acc)) => {
                     let v = scalar(&l);
-                    (Some(l), format!("{v},{acc}"))
+                    (Some(l), vec![v, acc])
                 }
-                None => (None, String::new()),
+                None => (None, Vec::new()),
             }
         }
         _ => {
@@ -671,12 +687,88 @@ pub fn batch_loss(
             match stage3_loss(model, planes, cfg, tc, &views, &mut rng, dev) {
                 Some(l) => {
                     let v = scalar(&l);
-                    (Some(l), format!("{v}"))
+                    (Some(l), vec![v])
                 }
-                None => (None, String::new()),
+                None => (None, Vec::new()),
             }
         }
     }
+}
+
+/// `model` with fresh autodiff leaves: the same parameter ids and values,
+/// but its own graph, so that a shard's forward and backward on another
+/// thread neither merges with nor waits for the other shards' graphs.
+fn fork(model: &Model) -> Model {
+    struct Fork;
+    impl burn::module::ModuleMapper for Fork {
+        fn map_float<const D: usize>(&mut self, p: burn::module::Param<Tensor<D>>) -> burn::module::Param<Tensor<D>> {
+            let id = p.id;
+            let v = p.val();
+            let grad = v.is_require_grad();
+            let v = v.detach();
+            burn::module::Param::initialized(id, if grad { v.require_grad() } else { v })
+        }
+    }
+    model.clone().map(&mut Fork)
+}
+
+/// The gradients of step `step` and its CSV columns (loss first; `None`
+/// when no shard had anything to learn from). With `tc.threads` = 1 this is
+/// `batch_loss` and its backward; with more, each shard runs on its own
+/// thread against a [`fork`] of the model, its loss divided by the number of
+/// shards, and the gradients are summed in shard order (the mean of the
+/// shards' gradients; a shard with nothing to learn adds zero). The columns
+/// are the mean over the shards that had a loss.
+#[allow(clippy::too_many_arguments)]
+pub fn step_grads(
+    stage: usize,
+    step: usize,
+    model: &Model,
+    frozen: &Frozen,
+    cfg: &Config,
+    tc: &TrainConfig,
+    canon: &Canon,
+    ds: &Dataset,
+    dev: &Device,
+) -> (Option<GradientsParams>, Vec<f32>) {
+    let t = tc.threads.max(1);
+    if t == 1 {
+        let (loss, cols) = crate::profile::phase("forward + loss (all)", || batch_loss(stage, step, 0, model, frozen, cfg, tc, canon, ds, dev));
+        let grads = loss.map(|l| {
+            let g = crate::profile::phase("backward", || l.backward());
+            GradientsParams::from_grads(g, model)
+        });
+        return (grads, cols);
+    }
+    let shards: Vec<(Option<GradientsParams>, Vec<f32>)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..t)
+            .map(|k| {
+                s.spawn(move || {
+                    let m = fork(model);
+                    let (loss, cols) = batch_loss(stage, step, k, &m, frozen, cfg, tc, canon, ds, dev);
+                    (loss.map(|l| GradientsParams::from_grads((l / t as f32).backward(), &m)), cols)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))).collect()
+    });
+    let mut acc = burn::optim::GradientsAccumulator::<Model>::new();
+    let (mut sum, mut n) = (Vec::<f32>::new(), 0usize);
+    for (g, cols) in shards {
+        let Some(g) = g else { continue };
+        acc.accumulate(model, g);
+        if sum.is_empty() {
+            sum = vec![0.0; cols.len()];
+        }
+        for (a, c) in sum.iter_mut().zip(&cols) {
+            *a += c;
+        }
+        n += 1;
+    }
+    if n == 0 {
+        return (None, Vec::new());
+    }
+    (Some(acc.grads()), sum.into_iter().map(|a| a / n as f32).collect())
 }
 
 /// Training throughput of `stage`: `steps` optimiser steps (forward,
@@ -705,9 +797,7 @@ pub fn throughput(
             t0 = Instant::now();
             views = 0;
         }
-        if let (Some(loss), _) = crate::profile::phase("forward + loss (all)", || batch_loss(stage, step, &m, &frozen, cfg, tc, canon, ds, dev)) {
-            let g = crate::profile::phase("backward", || loss.backward());
-            let grads = GradientsParams::from_grads(g, &m);
+        if let (Some(grads), _) = step_grads(stage, step, &m, &frozen, cfg, tc, canon, ds, dev) {
             m = crate::profile::phase("Adam step", || optim.step(tc.lr_at(stage, step), m, grads));
         }
         views += tc.batch;
@@ -1050,14 +1140,14 @@ pub fn run_with_hook(
         // the running loss goes on from the checkpoint's (a resume logs what the uninterrupted run would)
         let mut run_loss: Option<f32> = (start > 0 && st.final_loss[stage - 1] != 0.0).then_some(st.final_loss[stage - 1]);
         for step in start..steps {
-            let (loss, line) = batch_loss(stage, step, &model, &frozen, cfg, tc, canon, ds, dev);
-            if let Some(loss) = loss {
-                let v = scalar(&loss);
+            let (grads, cols) = step_grads(stage, step, &model, &frozen, cfg, tc, canon, ds, dev);
+            if let Some(grads) = grads {
+                let v = cols[0];
                 run_loss = Some(match run_loss {
                     None => v,
                     Some(r) => 0.98 * r + 0.02 * v,
                 });
-                let grads = GradientsParams::from_grads(loss.backward(), &model);
+                let line = cols.iter().map(|c| c.to_string()).collect::<Vec<_>>().join(",");
                 model = optim.step(tc.lr_at(stage, step), model, grads);
                 let secs = base + t0.elapsed().as_secs_f64();
                 writeln!(csv, "{step},{line},{secs:.2}")?;
@@ -1377,12 +1467,18 @@ mod tests {
 
     #[test]
     fn an_interrupted_and_resumed_run_equals_the_uninterrupted_one_bit_for_bit() {
+        for threads in [1, 2] {
+            exact_resume(threads);
+        }
+    }
+
+    fn exact_resume(threads: usize) {
         let cfg = fixture_config();
         let dev = Device::flex().autodiff();
         let ds = tiny_dataset(&cfg);
         // stage 1 and stage 3 (the two per-step stages with an optimizer), two checkpoints inside stage 1
-        let tc = TrainConfig { steps: [7, 0, 3], batch: 2, ckpt_every: 3, ..TrainConfig::small() };
-        let dir = |k: &str| std::env::temp_dir().join(format!("pbg-exact-{k}-{}", std::process::id()));
+        let tc = TrainConfig { steps: [7, 0, 3], batch: 2, ckpt_every: 3, threads, ..TrainConfig::small() };
+        let dir = |k: &str| std::env::temp_dir().join(format!("pbg-exact-{k}-{threads}-{}", std::process::id()));
         let (a, b) = (dir("a"), dir("b"));
         let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
         let (m0, canon) = init_model(&cfg, 4, &dev);
@@ -1430,5 +1526,60 @@ mod tests {
         let (restarted, _) = run(&b, &cfg, &tc, &c_ck, &ds, m_ck, saved, None, &dev, &stop).unwrap();
         assert!(bits(&straight) != bits(&restarted), "a resume that restarts Adam must differ");
         let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
+    }
+
+    /// Every gradient `g` holds for `model`'s parameters, in visiting order.
+    fn grad_values(model: &Model, g: &GradientsParams) -> Vec<f32> {
+        struct V<'a>(&'a GradientsParams, Vec<f32>);
+        impl burn::module::ModuleVisitor for V<'_> {
+            fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
+                if let Some(t) = self.0.get::<D>(p.id) {
+                    self.1.extend(t.into_data().convert::<f32>().try_to_vec::<f32>().unwrap());
+                }
+            }
+        }
+        let mut v = V(g, Vec::new());
+        model.visit(&mut v);
+        v.1
+    }
+
+    /// `threads` = 2: each shard on its own thread against a fork of the
+    /// model gives the mean of the shards' gradients computed one after the
+    /// other on the model itself; the step is the same every time it runs;
+    /// and the shards are different draws (shard 0 is the one-thread batch's
+    /// stream).
+    #[test]
+    fn a_sharded_step_averages_its_shards_gradients_deterministically() {
+        let cfg = fixture_config();
+        let dev = Device::flex().autodiff();
+        let ds = tiny_dataset(&cfg);
+        let (model, canon) = init_model(&cfg, 4, &dev);
+        let tc = TrainConfig { batch: 2, threads: 2, yaw_aug: true, ..TrainConfig::small() };
+        tc.validate().unwrap();
+        let frozen = Frozen::new(&model, &cfg, &tc, 1, &ds, &dev);
+        let (g1, c1) = step_grads(1, 3, &model, &frozen, &cfg, &tc, &canon, &ds, &dev);
+        let (g2, c2) = step_grads(1, 3, &model, &frozen, &cfg, &tc, &canon, &ds, &dev);
+        let (v1, v2) = (grad_values(&model, &g1.unwrap()), grad_values(&model, &g2.unwrap()));
+        assert!(!v1.is_empty());
+        assert_eq!(v1.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), v2.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), "not deterministic");
+        assert_eq!(c1, c2);
+        // the same two shards one after the other, on the model itself
+        let mut acc = burn::optim::GradientsAccumulator::<Model>::new();
+        let mut cols = Vec::new();
+        for k in 0..2 {
+            let (l, c) = batch_loss(1, 3, k, &model, &frozen, &cfg, &tc, &canon, &ds, &dev);
+            acc.accumulate(&model, GradientsParams::from_grads((l.unwrap() / 2.0).backward(), &model));
+            cols.push(c);
+        }
+        assert_ne!(cols[0], cols[1], "the two shards drew the same batch");
+        let seq = grad_values(&model, &acc.grads());
+        assert_eq!(seq.len(), v1.len());
+        let scale = seq.iter().fold(0f32, |m, x| m.max(x.abs()));
+        let diff = seq.iter().zip(&v1).fold(0f32, |m, (a, b)| m.max((a - b).abs()));
+        assert!(diff <= 1e-5 * scale, "threaded vs sequential gradients differ by {diff} (scale {scale})");
+        let mean: Vec<f32> = cols[0].iter().zip(&cols[1]).map(|(a, b)| (a + b) / 2.0).collect();
+        assert_eq!(c1, mean, "the logged columns are the shards' mean");
+        // threads must divide the batch
+        assert!(TrainConfig { batch: 3, threads: 2, ..TrainConfig::small() }.validate().is_err());
     }
 }
