@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 /// Parallel-jaw gripper parameters (metres). Defaults follow DG16M's
 /// Robotiq-2F-85 (max opening 0.085 m) with SPEC §6's depth 0.13 m.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default)]
 pub struct GripperConfig {
     /// Maximum opening between the finger pads.

@@ -2,7 +2,8 @@
 //! cloud plus every gripper as coloured boxes (opens in MeshLab / Open3D).
 use std::path::Path;
 
-use serde_json::json;
+use schemars::JsonSchema;
+use serde::Serialize;
 
 use super::IoError;
 use crate::geometry::gripper::GripperConfig;
@@ -15,48 +16,142 @@ pub const SCHEMA: &str = "partialbigrasp.grasps/2";
 /// The arm rule of every pair ([`crate::pipeline::GraspPair`] order), as the JSON states it.
 pub const ARM_RULE: &str = "a is the grasp whose centre (tcp) has the smaller y in frame_id: the right arm of a robot facing +x; b the left";
 
-/// One grasp with what a robot needs beside the 4×4 pose: the palm position,
-/// its orientation as a unit quaternion `[x, y, z, w]` (ROS order; glam's
-/// matrix-to-quaternion), and the grasp centre (TCP) `depth` along the approach.
-pub fn grasp_json(g: &Grasp, gripper: &GripperConfig) -> serde_json::Value {
+/// One grasp as the JSON has it: the engine's [`Grasp`] fields, plus what a
+/// robot needs beside the 4×4 pose.
+#[derive(Serialize, JsonSchema)]
+#[schemars(deny_unknown_fields)]
+pub struct GraspOut {
+    /// The engine's grasp.
+    #[serde(flatten)]
+    pub grasp: Grasp,
+    /// The palm origin (the pose's translation), m.
+    pub position: [f32; 3],
+    /// The pose's rotation as a unit quaternion `[x, y, z, w]` (ROS order).
+    pub quaternion_xyzw: [f32; 4],
+    /// The grasp centre (TCP): the pose applied to the gripper point `(0, depth, 0)`, m.
+    pub tcp: [f32; 3],
+}
+
+/// One pair as the JSON has it.
+#[derive(Serialize, JsonSchema)]
+#[schemars(deny_unknown_fields)]
+pub struct PairOut {
+    /// The pair's score ([`crate::pipeline::GraspPair::score`]).
+    pub score: f32,
+    /// The right arm's grasp (smaller tcp y; [`ARM_RULE`]).
+    pub a: GraspOut,
+    /// The left arm's grasp.
+    pub b: GraspOut,
+}
+
+/// One timed stage.
+#[derive(Serialize, JsonSchema)]
+#[schemars(deny_unknown_fields)]
+pub struct StageTime {
+    /// Stage name (`total` when the stages were not timed one by one).
+    pub stage: String,
+    /// Wall time, s.
+    pub seconds: f64,
+}
+
+/// The grasps JSON document, schema [`SCHEMA`]; its JSON Schema is
+/// [`json_schema`], committed as `docs/grasps.schema.json`.
+#[derive(Serialize, JsonSchema)]
+#[schemars(deny_unknown_fields)]
+pub struct GraspsFile {
+    /// Always [`SCHEMA`].
+    pub schema: String,
+    /// The input (a file path, or `demo`).
+    pub input: String,
+    /// The frame of every pose: the input cloud's (`world` unless the caller names it).
+    pub frame_id: String,
+    /// The pose convention in words.
+    pub frame: String,
+    /// Always `metres`.
+    pub units: String,
+    /// Which grasp of a pair goes to which arm ([`ARM_RULE`]).
+    pub arms: String,
+    /// The gripper the grasps are for.
+    pub gripper: GripperConfig,
+    /// What produced the result: engine version, weights hash, effective inference settings.
+    pub settings: Option<crate::pipeline::Settings>,
+    /// What ran (adapter, or the CPU path).
+    pub device: String,
+    /// Refinement mode that ran.
+    pub refine: String,
+    /// Pairing mode that ran.
+    pub pairing: String,
+    /// The physics pair score's centre-of-mass estimate, when it ran.
+    pub com: Option<crate::pipeline::ComEstimate>,
+    /// Points in the input cloud.
+    pub input_points: usize,
+    /// Per-stage counts.
+    pub counts: crate::pipeline::StageCounts,
+    /// MPPI samples evaluated.
+    pub mppi_samples: usize,
+    /// Why fewer pairs than requested came out, or that they are the unrefined fallback.
+    pub reason: Option<String>,
+    /// The pairs are the unrefined fallback.
+    pub fallback: bool,
+    /// Wall time per stage.
+    pub timings_s: Vec<StageTime>,
+    /// Pairs, best first.
+    pub pairs: Vec<PairOut>,
+}
+
+/// One grasp with its palm position, orientation as a unit quaternion
+/// `[x, y, z, w]` (ROS order; glam's matrix-to-quaternion), and the grasp
+/// centre (TCP) `depth` along the approach.
+pub fn grasp_out(g: &Grasp, gripper: &GripperConfig) -> GraspOut {
     let m = crate::geometry::se3::from_row_major(g.pose);
     let (_, q, t) = m.to_scale_rotation_translation();
     let q = q.normalize();
-    let tcp = g.tcp(gripper.depth);
-    let mut v = serde_json::to_value(g).expect("a grasp serializes");
-    let o = v.as_object_mut().expect("a grasp is an object");
-    o.insert("position".into(), json!(t.to_array()));
-    o.insert("quaternion_xyzw".into(), json!([q.x, q.y, q.z, q.w]));
-    o.insert("tcp".into(), json!(tcp));
-    v
+    GraspOut { grasp: g.clone(), position: t.to_array(), quaternion_xyzw: [q.x, q.y, q.z, q.w], tcp: g.tcp(gripper.depth) }
 }
 
-/// The grasps JSON document for a result, in frame `frame_id` (the input
-/// cloud's frame; `world` unless the caller names it).
+/// [`grasp_out`] as a JSON value.
+pub fn grasp_json(g: &Grasp, gripper: &GripperConfig) -> serde_json::Value {
+    serde_json::to_value(grasp_out(g, gripper)).expect("a grasp serializes")
+}
+
+/// The grasps document for a result, in frame `frame_id`.
+pub fn document(r: &GraspResult, input: &str, gripper: &GripperConfig, frame_id: &str) -> GraspsFile {
+    GraspsFile {
+        schema: SCHEMA.into(),
+        input: input.into(),
+        frame_id: frame_id.into(),
+        frame: FRAME.into(),
+        units: "metres".into(),
+        arms: ARM_RULE.into(),
+        gripper: *gripper,
+        settings: r.settings.clone(),
+        device: r.device.clone(),
+        refine: r.refine.clone(),
+        pairing: r.pairing.clone(),
+        com: r.com.clone(),
+        input_points: r.input_points,
+        counts: r.counts.clone(),
+        mppi_samples: r.mppi_samples,
+        reason: r.reason.clone(),
+        fallback: r.fallback,
+        timings_s: r.timings.iter().map(|(k, v)| StageTime { stage: k.clone(), seconds: *v }).collect(),
+        pairs: r.pairs.iter().map(|p| PairOut { score: p.score, a: grasp_out(&p.a, gripper), b: grasp_out(&p.b, gripper) }).collect(),
+    }
+}
+
+/// The pose convention, as the JSON's `frame` states it.
+pub const FRAME: &str = "frame_id is the input cloud's frame (+z up); poses are 4x4 row-major gripper-to-frame, gripper frame x = baseline (closing), y = approach, z = x × y, origin at the palm; position = the palm origin, tcp = the grasp centre (0, depth, 0)";
+
+/// The grasps JSON document for a result ([`document`]) as a JSON value.
 pub fn to_json(r: &GraspResult, input: &str, gripper: &GripperConfig, frame_id: &str) -> serde_json::Value {
-    let pairs: Vec<serde_json::Value> =
-        r.pairs.iter().map(|p| json!({"score": p.score, "a": grasp_json(&p.a, gripper), "b": grasp_json(&p.b, gripper)})).collect();
-    json!({
-        "schema": SCHEMA,
-        "input": input,
-        "frame_id": frame_id,
-        "frame": "frame_id is the input cloud's frame (+z up); poses are 4x4 row-major gripper-to-frame, gripper frame x = baseline (closing), y = approach, z = x × y, origin at the palm; position = the palm origin, tcp = the grasp centre (0, depth, 0)",
-        "units": "metres",
-        "arms": ARM_RULE,
-        "gripper": gripper,
-        "settings": r.settings,
-        "device": r.device,
-        "refine": r.refine,
-        "pairing": r.pairing,
-        "com": r.com,
-        "input_points": r.input_points,
-        "counts": r.counts,
-        "mppi_samples": r.mppi_samples,
-        "reason": r.reason,
-        "fallback": r.fallback,
-        "timings_s": r.timings.iter().map(|(k, v)| json!({"stage": k, "seconds": v})).collect::<Vec<_>>(),
-        "pairs": pairs,
-    })
+    serde_json::to_value(document(r, input, gripper, frame_id)).expect("JSON serializes")
+}
+
+/// The JSON Schema (draft 2020-12) of [`GraspsFile`] as written: every field
+/// required, derived from the output types (schemars).
+pub fn json_schema() -> serde_json::Value {
+    let g = schemars::generate::SchemaSettings::draft2020_12().for_serialize().into_generator();
+    serde_json::to_value(g.into_root_schema_for::<GraspsFile>()).expect("schema serializes")
 }
 
 /// Write the grasps JSON ([`to_json`]).
@@ -139,6 +234,22 @@ pub fn write_ply(path: &Path, cloud: &[[f32; 3]], r: &GraspResult, cfg: &Gripper
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `docs/grasps.schema.json` is what the output types derive today.
+    #[test]
+    fn the_committed_schema_is_the_one_the_output_types_derive() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/grasps.schema.json");
+        let committed: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).expect("docs/grasps.schema.json")).unwrap();
+        assert!(
+            committed == json_schema(),
+            "docs/grasps.schema.json is stale: cargo run --release -- schema > docs/grasps.schema.json"
+        );
+        assert_eq!(committed["title"], "GraspsFile");
+        let req: Vec<&str> = committed["required"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+        for k in ["schema", "frame_id", "gripper", "settings", "pairs"] {
+            assert!(req.contains(&k), "{k} is required");
+        }
+    }
 
     #[test]
     fn a_grasp_carries_its_position_quaternion_and_centre() {

@@ -157,6 +157,47 @@ fn tcp(g: &Grasp, gripper: &GripperConfig) -> Vec3 {
     Vec3::from(g.tcp(gripper.depth))
 }
 
+/// One of the top pairs as every picture draws it (the PNG and the HTML
+/// page): its rank colour, the edges of both grippers at their predicted
+/// opening, and the grasp centres the joining line runs between.
+pub struct DrawnPair {
+    /// 0 = best.
+    pub rank: usize,
+    /// The pair's score.
+    pub score: f32,
+    /// [`RANK_COLOURS`] of the rank.
+    pub colour: [u8; 3],
+    /// World-frame segments of both grippers' boxes.
+    pub edges: Vec<[Vec3; 2]>,
+    /// Grasp centres of `a` and `b`.
+    pub tcps: [Vec3; 2],
+}
+
+/// The top `top_k` pairs of `r` as drawn (best first).
+pub fn drawn_pairs(r: &GraspResult, gripper: &GripperConfig, top_k: usize) -> Vec<DrawnPair> {
+    r.pairs
+        .iter()
+        .take(top_k)
+        .enumerate()
+        .map(|(rank, pair)| {
+            let mut edges = Vec::new();
+            for g in [&pair.a, &pair.b] {
+                let opening = g.width.clamp(0.005, gripper.max_width);
+                for corners in gripper_boxes_open(gripper, g, opening) {
+                    edges.extend(EDGES.iter().map(|e| [corners[e[0]], corners[e[1]]]));
+                }
+            }
+            DrawnPair {
+                rank,
+                score: pair.score,
+                colour: RANK_COLOURS[rank % RANK_COLOURS.len()],
+                edges,
+                tcps: [tcp(&pair.a, gripper), tcp(&pair.b, gripper)],
+            }
+        })
+        .collect()
+}
+
 /// Render `cloud` and the best `top_k` pairs of `r` (best first) to a PNG of
 /// `width × height` pixels: two views side by side and a legend strip.
 /// `camera` is the camera's position in the world when it is known (RGB-D
@@ -212,6 +253,7 @@ pub fn render(
     let mut zbuf = vec![f32::MAX; (width * height) as usize];
     let (zlo, zhi) = (lo.z, hi.z.max(lo.z + 1e-3));
     let k = top_k.min(r.pairs.len());
+    let drawn = drawn_pairs(r, gripper, k);
     for (v, name) in &views {
         for p in cloud {
             if let Some((x, y, z)) = v.project(Vec3::from(*p)) {
@@ -235,21 +277,14 @@ pub fn render(
             }
         }
         // the top k, worst of them first so the best is drawn on top
-        for rank in (0..k).rev() {
-            let pair = &r.pairs[rank];
-            let col = RANK_COLOURS[rank % RANK_COLOURS.len()];
-            for g in [&pair.a, &pair.b] {
-                let opening = g.width.clamp(0.005, gripper.max_width);
-                for corners in gripper_boxes_open(gripper, g, opening) {
-                    for e in EDGES {
-                        if let (Some(a), Some(b)) = (v.project(corners[e[0]]), v.project(corners[e[1]])) {
-                            line(&mut img, &mut zbuf, v, a, b, col, 2, 1.0);
-                        }
-                    }
+        for d in drawn.iter().rev() {
+            let (rank, col) = (d.rank, d.colour);
+            for e in &d.edges {
+                if let (Some(a), Some(b)) = (v.project(e[0]), v.project(e[1])) {
+                    line(&mut img, &mut zbuf, v, a, b, col, 2, 1.0);
                 }
             }
-            let (ca, cb) = (tcp(&pair.a, gripper), tcp(&pair.b, gripper));
-            if let (Some(a), Some(b)) = (v.project(ca), v.project(cb)) {
+            if let (Some(a), Some(b)) = (v.project(d.tcps[0]), v.project(d.tcps[1])) {
                 // the joining line is drawn over everything (its depth pulled to the front)
                 let front = |p: (f32, f32, f32)| (p.0, p.1, 0.0);
                 line(&mut img, &mut zbuf, v, front(a), front(b), col, 2, 0.9);

@@ -12,7 +12,7 @@ use crate::geometry::gripper::GripperConfig;
 
 /// Architecture of one encoder family (`global` or `local`): VN point encoder,
 /// U-Net and occupancy decoder. Both encoders share it except the plane resolution.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct NetConfig {
     /// VN hidden vector channels `h`.
@@ -45,7 +45,7 @@ impl Default for NetConfig {
 }
 
 /// Grasp generation module (SPEC §3.4).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct GraspConfig {
     /// Query points per contact (the first offset is 0).
@@ -65,7 +65,7 @@ impl Default for GraspConfig {
 }
 
 /// Dual-grasp critic (SPEC §3.5).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct CriticConfig {
     /// Query points in the gripper's closing region.
@@ -83,7 +83,7 @@ impl Default for CriticConfig {
 }
 
 /// Local encoder crop (SPEC §3.6).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct LocalConfig {
     /// Side of the crop cube (m).
@@ -107,7 +107,7 @@ impl Default for LocalConfig {
 }
 
 /// Where the local refinement scores its samples.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum LocalField {
     /// Every sample re-encodes its own crop (the paper, SPEC §5).
@@ -120,7 +120,7 @@ pub enum LocalField {
 }
 
 /// What the engine returns when no pair passes validation at its refined poses.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Fallback {
     /// Nothing (the paper): the result says why.
@@ -136,7 +136,7 @@ pub enum Fallback {
 }
 
 /// How candidate pairs are ranked (SPEC §4 step 4).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Pairing {
     /// The dual-grasp critic (the paper).
@@ -155,7 +155,7 @@ pub enum Pairing {
 
 /// The physics pair score: DG16M's force test on predicted contacts under a
 /// few centres of mass estimated from the decoded global occupancy.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PhysicsConfig {
     /// Object mass assumed by the force test (kg; DG16M: 6).
@@ -207,7 +207,7 @@ pub struct PhysicsConfig {
 }
 
 /// Where the physics pair score's centre-of-mass estimate comes from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum ComEstimateSource {
     /// The horizontal centre of the observed cloud's bounding box (the scene
@@ -220,7 +220,7 @@ pub enum ComEstimateSource {
 }
 
 /// Contacts of the physics pair score.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum PhysicsContacts {
     /// First occupied point from each finger along the closing line; the
@@ -258,7 +258,7 @@ impl Default for PhysicsConfig {
 }
 
 /// Which refinement runs (SPEC §4 ablations).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Refine {
     /// MPPI on the local occupancy (the method).
@@ -270,7 +270,7 @@ pub enum Refine {
 }
 
 /// Inference pipeline and MPPI settings (SPEC §4–5); overridable per call.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct InferenceConfig {
     /// Points after resampling.
@@ -398,7 +398,7 @@ impl Default for InferenceConfig {
 }
 
 /// The whole `config.json`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Config {
     /// Free-form name (e.g. "small").

@@ -27,7 +27,7 @@ pub use fixed::{crop_chunk, CROP_CHUNK_MAX};
 pub use run::STAGES;
 
 pub use input::{resample, validate_cloud};
-pub use result::{Grasp, GraspPair, GraspResult, Settings, StageCounts};
+pub use result::{ComEstimate, Grasp, GraspPair, GraspResult, Settings, StageCounts};
 
 use std::path::Path;
 use std::sync::Arc;

@@ -2,7 +2,7 @@
 use serde::Serialize;
 
 /// One refined grasp of a pair (world frame, SPEC §1 gripper frame).
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, PartialEq, schemars::JsonSchema)]
 pub struct Grasp {
     /// 4×4 row-major pose: columns of R are baseline, approach, baseline × approach; t at the palm.
     pub pose: [[f32; 4]; 4],
@@ -36,7 +36,7 @@ impl Grasp {
 }
 
 /// The physics pair score's centre-of-mass estimate (`pairing = physics | both`).
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, PartialEq, schemars::JsonSchema)]
 pub struct ComEstimate {
     /// Horizontal position (world x, y; m; its height does not matter to the force test).
     pub xy: [f32; 2],
@@ -50,7 +50,7 @@ pub struct ComEstimate {
 }
 
 /// A bimanual grasp pair.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, PartialEq, schemars::JsonSchema)]
 pub struct GraspPair {
     /// Pair score: the critic's symmetric score in [0, 1] (`pairing = critic`); the
     /// physics score (over the tested centres of mass, weighted: 1 where DG16M's
@@ -64,7 +64,7 @@ pub struct GraspPair {
 }
 
 /// How many items each stage kept.
-#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, PartialEq, schemars::JsonSchema)]
 pub struct StageCounts {
     /// Contacts with p_g above the threshold.
     pub graspable_contacts: usize,
@@ -80,7 +80,7 @@ pub struct StageCounts {
 
 /// What produced a result, so that it can be reproduced: the engine's version,
 /// the weights' identity and every effective inference setting (the seed among them).
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, PartialEq, schemars::JsonSchema)]
 pub struct Settings {
     /// `CARGO_PKG_VERSION` of the engine.
     pub engine_version: String,

@@ -254,15 +254,47 @@ fn the_picture_draws_the_top_pairs_in_rank_colours_in_both_views_with_a_legend()
     std::fs::write(&cloud, text).unwrap();
     let png = d.join("pic.png");
     let json = d.join("g.json");
+    let page = d.join("view.html");
     let args = [
         "grasp", "--cloud", cloud.to_str().unwrap(), "--weights", w.to_str().unwrap(), "--device", "cpu", "--refine", "none",
         "--no-validation", "--threshold", "0", "--image", png.to_str().unwrap(), "--image-pairs", "3", "--out", json.to_str().unwrap(),
+        "--html", page.to_str().unwrap(),
     ];
     let (code, err) = cli(&args);
     assert_eq!(code, 0, "{err}");
     let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let n = doc["pairs"].as_array().unwrap().len();
     assert!(n >= 3, "the scene gives at least 3 pairs ({n})");
+    // the file is valid against the committed schema, and the schema has teeth
+    let schema: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/grasps.schema.json")).unwrap()).unwrap();
+    let v = jsonschema::validator_for(&schema).expect("the schema compiles");
+    let errors: Vec<String> = v.iter_errors(&doc).map(|e| format!("{} at {}", e, e.instance_path())).collect();
+    assert!(errors.is_empty(), "the CLI's JSON fails its schema: {errors:?}");
+    for broken in [
+        {
+            let mut d = doc.clone();
+            d["pairs"][0]["a"].as_object_mut().unwrap().remove("quaternion_xyzw");
+            d
+        },
+        {
+            let mut d = doc.clone();
+            d["pairs"][0]["score"] = serde_json::json!("high");
+            d
+        },
+        {
+            let mut d = doc.clone();
+            d["pairs"][0]["b"]["grip"] = serde_json::json!(1);
+            d
+        },
+        {
+            let mut d = doc.clone();
+            d.as_object_mut().unwrap().remove("frame_id");
+            d
+        },
+    ] {
+        assert!(!v.is_valid(&broken), "a broken document passes the schema");
+    }
     // the settings block: what reproduces the result
     let st = &doc["settings"];
     assert_eq!(st["engine_version"], env!("CARGO_PKG_VERSION"));
@@ -288,5 +320,61 @@ fn the_picture_draws_the_top_pairs_in_rank_colours_in_both_views_with_a_legend()
     }
     // only the top 3 are in colour: rank 4's colour is nowhere
     assert_eq!(count(RANK_COLOURS[3], 0, wd, 0, ht), 0);
+    check_html_view(&page, &doc);
     let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The HTML view holds the cloud, the top 3 pairs (rank colours, both
+/// grippers' boxes, the centres the JSON has) and the rest as faint lines;
+/// and a headless Chromium runs its script to the end.
+fn check_html_view(page: &Path, doc: &serde_json::Value) {
+    use partialbigrasp::io::render::RANK_COLOURS;
+    let html = std::fs::read_to_string(page).unwrap();
+    let tag = r#"<script id="scene" type="application/json">"#;
+    let body = &html[html.find(tag).expect("the data block") + tag.len()..];
+    let data: serde_json::Value = serde_json::from_str(&body[..body.find("</script>").unwrap()]).unwrap();
+    let n = doc["pairs"].as_array().unwrap().len();
+    assert_eq!(data["points"].as_array().unwrap().len(), 3 * 1500, "every cloud point");
+    assert_eq!(data["total_pairs"], n);
+    let pairs = data["pairs"].as_array().unwrap();
+    assert_eq!(pairs.len(), 3, "--image-pairs 3");
+    let boxes = partialbigrasp::geometry::gripper::GripperConfig::default().collision_boxes(0.04).len();
+    for (k, p) in pairs.iter().enumerate() {
+        let c = RANK_COLOURS[k];
+        assert_eq!(p["colour"], format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2]));
+        assert_eq!(p["rank"], k + 1);
+        assert_eq!(p["edges"].as_array().unwrap().len(), 2 * boxes * 12 * 6, "both grippers' box edges");
+        for (j, arm) in ["a", "b"].iter().enumerate() {
+            for i in 0..3 {
+                let want = doc["pairs"][k][arm]["tcp"][i].as_f64().unwrap();
+                assert!((p["tcps"][j][i].as_f64().unwrap() - want).abs() < 1e-3, "pair {k} {arm}: the JSON's centre");
+            }
+        }
+    }
+    assert_eq!(data["faint"].as_array().unwrap().len(), 6 * (n - 3), "the other pairs as faint lines");
+    // the page in a browser: the script parses its data and draws to the end
+    if std::env::var_os("PARTIALBIGRASP_NO_BROWSER").is_some() {
+        eprintln!("SKIPPED (PARTIALBIGRASP_NO_BROWSER is set): the HTML view was not run in a browser");
+        return;
+    }
+    let browser = ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|b| Command::new(b).arg("--version").output().is_ok_and(|o| o.status.success()))
+        .expect("no chromium for the HTML view's test: apt-get install chromium (.ci/run does), or set PARTIALBIGRASP_NO_BROWSER=1 to skip it loudly");
+    let profile = page.with_file_name("chromium-profile");
+    let out = Command::new(browser)
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--virtual-time-budget=5000"])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg("--window-size=1200,900")
+        .arg("--dump-dom")
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let want = format!("drew 1500 points, 3 pairs in colour (");
+    assert!(dom.contains(&want), "the page's script did not finish: {}", &dom[..dom.len().min(400)]);
+    let faint = n - 3;
+    let segments = 3 * (2 * boxes * 12 + 1) + faint;
+    assert!(dom.contains(&format!("({segments} segments) of {n}")), "segments drawn: {}", &dom[dom.find("drew").unwrap()..][..120]);
+    assert_eq!(dom.matches(r#"class="pair""#).count(), 3, "three legend entries");
 }

@@ -223,8 +223,10 @@ pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
         o.palm_margin = v;
     }
     if c.no_validation {
-        o.max_outer_occ = f32::INFINITY;
-        o.min_inner_occ = f32::NEG_INFINITY;
+        // thresholds outside [0, 1] that every occupancy passes; finite, so that the
+        // settings block of the JSON states them (an infinity would be written as null)
+        o.max_outer_occ = 2.0;
+        o.min_inner_occ = -1.0;
         o.max_cloud_hits = None;
     }
     o

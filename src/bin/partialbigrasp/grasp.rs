@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use anyhow::bail;
 use clap::Args;
-use partialbigrasp::io::{cloud, output, render, rgbd};
+use partialbigrasp::io::{cloud, html, output, render, rgbd};
 
 use crate::args::{demo_cloud, device, engine, options, Common};
 
@@ -37,6 +37,9 @@ pub struct GraspArgs {
     /// Write the cloud + gripper boxes as PLY (MeshLab, Open3D).
     #[arg(long)]
     pub ply: Option<PathBuf>,
+    /// Write an interactive 3D view (one self-contained HTML file, any browser, offline): the cloud and the top --image-pairs pairs.
+    #[arg(long)]
+    pub html: Option<PathBuf>,
     /// Name of the input cloud's frame, written as the JSON's `frame_id` (e.g. a ROS tf frame).
     #[arg(long, default_value = "world")]
     pub frame_id: String,
@@ -60,7 +63,7 @@ pub enum OnOff {
 /// checked before any work, so a bad path fails in milliseconds and nothing
 /// computed is lost. An existing output is not touched until the run succeeds.
 fn check_outputs(a: &GraspArgs) -> anyhow::Result<()> {
-    for (flag, p) in [("--out", &a.out), ("--image", &a.image), ("--ply", &a.ply)] {
+    for (flag, p) in [("--out", &a.out), ("--image", &a.image), ("--ply", &a.ply), ("--html", &a.html)] {
         let Some(p) = p else { continue };
         anyhow::ensure!(!p.is_dir(), "{flag} {}: is a directory; give a file name", p.display());
         let dir = match p.parent() {
@@ -149,6 +152,10 @@ pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
     }
     if let Some(p) = &a.ply {
         output::write_ply(p, &pts, &r, &e.config().gripper)?;
+        println!("wrote {}", p.display());
+    }
+    if let Some(p) = &a.html {
+        html::write_html(p, &pts, &r, &e.config().gripper, a.image_pairs, &input, &a.frame_id)?;
         println!("wrote {}", p.display());
     }
     Ok(())

@@ -39,6 +39,9 @@ enum Cmd {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Print the JSON Schema of the grasps JSON (`--out`), derived from the
+    /// output types; committed as docs/grasps.schema.json.
+    Schema,
 }
 
 /// Mesa's GL and Vulkan drivers complain on stderr ("XDG_RUNTIME_DIR is
@@ -70,6 +73,10 @@ fn main() {
         Cmd::Grasp(a) => grasp::grasp(a),
         Cmd::Bench(a) => bench::bench(a),
         Cmd::RandomWeights { config, seed, out } => random(&config, seed, &out),
+        Cmd::Schema => {
+            println!("{}", serde_json::to_string_pretty(&partialbigrasp::io::output::json_schema()).expect("schema serializes"));
+            Ok(())
+        }
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");
