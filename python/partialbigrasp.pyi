@@ -119,6 +119,8 @@ class Engine:
         standoff: Optional[float] = None,
         fallback: Optional[_Fallback] = None,
         validate_unrefined: Optional[bool] = None,
+        units_check: bool = True,
+        **overrides: Any,
     ) -> GraspResult:
         """Grasp pairs for one partial cloud.
 
@@ -127,7 +129,13 @@ class Engine:
         points : array_like, shape (N, 3)
             float32/float64 points in a gravity-aligned world frame (+z up), metres.
         refine, seed, n_pairs, ... : optional
-            Override the model's settings for this call (see the package README).
+            Override the model's settings for this call: the keywords typed here
+            are the common ones; ``**overrides`` takes any key of
+            ``config["inference"]`` by its name (``physics={"iters": 32}``), the
+            same names, values and errors as the CLI's ``--set``
+            (:func:`setting_key` resolves a name).
+        units_check : bool
+            Refuse a cloud whose size says centimetres or millimetres (default).
 
         Returns
         -------
@@ -157,11 +165,15 @@ class Engine:
         standoff: Optional[float] = None,
         fallback: Optional[_Fallback] = None,
         validate_unrefined: Optional[bool] = None,
+        **overrides: Any,
     ) -> GraspResult:
         """Grasp pairs for one RGB-D view: `depth` (H, W) in depth units, `mask` (H, W) non-zero = object
         (or None), `intrinsics` 3×3, `cam_to_world` 4×4 row-major; the keywords as in `grasp`."""
     def occupancy(self, points: npt.ArrayLike, query: npt.ArrayLike, *, seed: Optional[int] = None) -> npt.NDArray[np.float32]:
         """Global occupancy logits `(Q,)` (> 0 is occupied) at world points `query` for the scene of `points`."""
+
+def setting_key(name: str) -> str:
+    """The dotted config key a keyword / ``--set`` name sets (``"mass"`` → ``"physics.mass"``); TypeError if none."""
 
 def demo_cloud() -> npt.NDArray[np.float32]:
     """The shipped demo scene as an `(N, 3)` world-frame cloud (m)."""

@@ -17,7 +17,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use engine::io::rgbd::{cloud_from_depth, Camera};
-use engine::model::config::{ComEstimateSource, Fallback, InferenceConfig, LocalField, Pairing, Refine};
+use engine::model::config::InferenceConfig;
 use engine::model::Weights;
 use engine::{Config, DeviceChoice};
 
@@ -113,103 +113,70 @@ fn matrix_of(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f32>>
     Ok(v)
 }
 
-/// A setting's value by its `config.json` name (the enums' serde names).
-fn choice<T: serde::de::DeserializeOwned>(what: &str, v: &str, allowed: &str) -> PyResult<T> {
-    serde_json::from_value(serde_json::Value::String(v.to_string()))
-        .map_err(|_| PyValueError::new_err(format!("{what} must be {allowed}, got {v:?}")))
+/// A keyword's value as the JSON the engine's override path reads: None →
+/// null, bool, int, finite float, str, and dicts / sequences of those.
+fn json_of(name: &str, v: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
+    use pyo3::types::{PyBool, PyString};
+    if v.is_none() {
+        return Ok(serde_json::Value::Null);
+    }
+    if let Ok(b) = v.cast::<PyBool>() {
+        return Ok(b.is_true().into());
+    }
+    if let Ok(s) = v.cast::<PyString>() {
+        return Ok(s.to_string().into());
+    }
+    if let Ok(i) = v.extract::<i64>() {
+        return Ok(i.into());
+    }
+    if let Ok(f) = v.extract::<f64>() {
+        if !f.is_finite() {
+            return Err(PyValueError::new_err(format!("{name} is {f}: settings are finite numbers")));
+        }
+        return Ok(f.into());
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        let mut m = serde_json::Map::new();
+        for (k, x) in d.iter() {
+            let k: String = k.extract().map_err(|_| PyTypeError::new_err(format!("{name}: keys must be strings")))?;
+            let sub = json_of(&format!("{name}.{k}"), &x)?;
+            m.insert(k, sub);
+        }
+        return Ok(m.into());
+    }
+    if let Ok(it) = v.try_iter() {
+        return it.map(|x| json_of(name, &x?)).collect::<PyResult<Vec<_>>>().map(Into::into);
+    }
+    Err(PyTypeError::new_err(format!("{name}: a number, a string, a bool, None, a dict or a sequence, got {}", v.get_type().name()?)))
 }
 
-/// The keywords of one `grasp` / `grasp_rgbd` call (None = the model's setting).
-struct Keywords<'a> {
-    refine: Option<&'a str>,
-    seed: Option<u64>,
-    n_pairs: Option<usize>,
-    max_outer: Option<f32>,
-    min_inner: Option<f32>,
-    validation: bool,
-    pairing: Option<&'a str>,
-    mass: Option<f32>,
-    com_estimate: Option<&'a str>,
-    local_field: Option<&'a str>,
-    max_cloud_hits: Option<i64>,
-    palm_margin: Option<f32>,
-    k_inner: Option<usize>,
-    standoff: Option<f32>,
-    fallback: Option<&'a str>,
-    validate_unrefined: Option<bool>,
-}
-
-/// One call's settings: the model's `config.json` defaults, overridden by the
-/// keywords. Ranges are the engine's to check (`validate_opts`), so its
-/// messages, which name the setting, reach Python unchanged.
-fn options(base: &InferenceConfig, k: &Keywords<'_>) -> PyResult<InferenceConfig> {
-    let mut o = base.clone();
-    if let Some(r) = k.refine {
-        o.refine = choice::<Refine>("refine", r, "'local', 'global' or 'none'")?;
-    }
-    if let Some(p) = k.pairing {
-        o.pairing = choice::<Pairing>("pairing", p, "'critic', 'physics', 'both' or 'learned'")?;
-    }
-    if let Some(c) = k.com_estimate {
-        o.physics.com_estimate = choice::<ComEstimateSource>("com_estimate", c, "'box' or 'occupancy'")?;
-    }
-    if let Some(f) = k.fallback {
-        o.fallback = choice::<Fallback>("fallback", f, "'none' or 'unrefined'")?;
-    }
-    if let Some(v) = k.validate_unrefined {
-        o.validate_unrefined = v;
-    }
-    if let Some(f) = k.local_field {
-        o.local_field = choice::<LocalField>("local_field", f, "'per_sample' or 'per_iteration'")?;
-    }
-    if let Some(s) = k.seed {
-        o.seed = s;
-    }
-    if let Some(n) = k.n_pairs {
-        if n == 0 {
-            return Err(PyValueError::new_err("n_pairs must be at least 1"));
+/// One call's settings: the model's `config.json` defaults with the call's
+/// keywords applied through the engine's one override path
+/// (`engine::model::overrides`: the names of config.json's `inference`
+/// block and its short names, the same values and errors as the CLI's
+/// `--set`). `validation=False` is the CLI's `--no-validation`. An unknown
+/// name is a TypeError, a value that does not fit a ValueError; ranges are
+/// the engine's to check (`validate_opts`), so its messages, which name the
+/// setting, reach Python unchanged.
+fn options(base: &InferenceConfig, kw: Option<&Bound<'_, PyDict>>) -> PyResult<InferenceConfig> {
+    use engine::model::overrides::{apply, no_validation, OverrideError};
+    let mut v = Vec::new();
+    for (k, val) in kw.map(|d| d.iter().collect::<Vec<_>>()).unwrap_or_default() {
+        let name: String = k.extract()?;
+        if name == "validation" {
+            let on: bool = val.extract().map_err(|_| PyTypeError::new_err("validation must be True or False"))?;
+            if !on {
+                v.extend(no_validation());
+            }
+            continue;
         }
-        o.n_pairs_out = n;
+        let j = json_of(&name, &val)?;
+        v.push((name, j));
     }
-    if let Some(m) = k.mass {
-        if !(m > 0.0 && m.is_finite()) {
-            return Err(PyValueError::new_err(format!("mass must be a positive number of kg, got {m}")));
-        }
-        o.physics.mass = m;
-    }
-    for (name, v) in [("max_outer", k.max_outer), ("min_inner", k.min_inner)] {
-        if v.is_some_and(|v| v.is_nan()) {
-            return Err(PyValueError::new_err(format!("{name} is NaN")));
-        }
-    }
-    if let Some(v) = k.max_outer {
-        o.max_outer_occ = v;
-    }
-    if let Some(v) = k.min_inner {
-        o.min_inner_occ = v;
-    }
-    match k.max_cloud_hits {
-        None => {}
-        Some(v) if v < 0 => o.max_cloud_hits = None,
-        Some(v) => {
-            o.max_cloud_hits = Some(u32::try_from(v).map_err(|_| PyValueError::new_err(format!("max_cloud_hits = {v} is too large")))?)
-        }
-    }
-    if let Some(v) = k.palm_margin {
-        o.palm_margin = v;
-    }
-    if let Some(v) = k.k_inner {
-        o.k_inner = v;
-    }
-    if let Some(v) = k.standoff {
-        o.standoff = v;
-    }
-    if !k.validation {
-        o.max_outer_occ = f32::INFINITY;
-        o.min_inner_occ = f32::NEG_INFINITY;
-        o.max_cloud_hits = None;
-    }
-    Ok(o)
+    apply(base, &v).map_err(|e| match e {
+        OverrideError::Unknown(m) => PyTypeError::new_err(m),
+        OverrideError::Value(m) => PyValueError::new_err(m),
+    })
 }
 
 /// The engine: weights loaded once, kept on the device.
@@ -283,64 +250,33 @@ impl Engine {
     }
 
     /// Grasp pairs for one partial cloud: `points` `(N, 3)` float32/float64 in
-    /// a gravity-aligned world frame (+z up), metres. Keywords override the
-    /// model's settings for this call: `refine` ('local' | 'global' | 'none'),
-    /// `seed`, `n_pairs`, `max_outer` / `min_inner` (validation thresholds),
-    /// `validation=False` (keep every refined pair), `pairing` ('critic' |
-    /// 'physics' | 'both' | 'learned'), `mass` (kg, for the physics score),
-    /// `com_estimate` ('box' | 'occupancy': the centre of mass it assumes), `local_field`,
-    /// `max_cloud_hits` (keep a grasp only if at most this many observed points
-    /// lie inside its open gripper; -1 = no cloud check), `palm_margin` (m: the
-    /// palm's box in the cloud check and cost reaches this far in front of the
-    /// palm face), `k_inner` (the contact term's K; 0 = N_inner / 4),
-    /// `standoff` (m: final poses backed off along their approach),
-    /// `fallback` ('none' | 'unrefined': when no refined pair passes
-    /// validation, return the pairs that pass it at their unrefined poses) and
-    /// `validate_unrefined` (keep a refined pair only if it also passes
-    /// validation at its unrefined poses).
-    #[pyo3(signature = (points, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, com_estimate = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None, fallback = None, validate_unrefined = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn grasp(
-        &self,
-        py: Python<'_>,
-        points: &Bound<'_, PyAny>,
-        refine: Option<&str>,
-        seed: Option<u64>,
-        n_pairs: Option<usize>,
-        max_outer: Option<f32>,
-        min_inner: Option<f32>,
-        validation: bool,
-        pairing: Option<&str>,
-        mass: Option<f32>,
-        com_estimate: Option<&str>,
-        local_field: Option<&str>,
-        max_cloud_hits: Option<i64>,
-        palm_margin: Option<f32>,
-        k_inner: Option<usize>,
-        standoff: Option<f32>,
-        fallback: Option<&str>,
-        validate_unrefined: Option<bool>,
-    ) -> PyResult<GraspResult> {
-        let k = Keywords {
-            refine,
-            seed,
-            n_pairs,
-            max_outer,
-            min_inner,
-            validation,
-            pairing,
-            mass,
-            com_estimate,
-            local_field,
-            max_cloud_hits,
-            palm_margin,
-            k_inner,
-            standoff,
-            fallback,
-            validate_unrefined,
-        };
-        let o = options(&self.defaults, &k)?;
+    /// a gravity-aligned world frame (+z up), metres. Keyword arguments
+    /// override the model's settings for this call: any key of the model's
+    /// ``config["inference"]`` by its name (``refine="none"``,
+    /// ``n_pairs_out=5``, ``physics={"mass": 8.0}``), or a short name
+    /// (``n_pairs``, ``threshold``, ``max_outer``, ``min_inner``, ``mass``,
+    /// ``com_estimate``), exactly as the CLI's ``--set``; ``max_cloud_hits=-1``
+    /// (or ``"off"``) turns the cloud check off, and ``validation=False`` keeps
+    /// every refined pair. An unknown name raises TypeError, a bad value
+    /// ValueError with the setting's name. A cloud whose size says
+    /// centimetres or millimetres raises ValueError naming the units
+    /// (``units_check=False`` takes it as metres).
+    #[pyo3(signature = (points, **overrides))]
+    fn grasp(&self, py: Python<'_>, points: &Bound<'_, PyAny>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<GraspResult> {
+        // `units_check=False` is the CLI's `--units-check off`, not an inference setting
+        let mut units_check = true;
+        if let Some(d) = overrides {
+            if let Some(v) = d.get_item("units_check")? {
+                units_check = v.extract().map_err(|_| PyTypeError::new_err("units_check must be True or False"))?;
+                d.del_item("units_check")?;
+            }
+        }
+        let o = options(&self.defaults, overrides)?;
         let cloud = points_of(points, "points")?;
+        if units_check {
+            engine::io::cloud::check_units_with(&cloud, |f| format!("rescale it (points * {f}), or pass units_check=False"))
+                .map_err(PyValueError::new_err)?;
+        }
         self.run(py, cloud, o, format!("numpy array ({} points)", points.len().unwrap_or(0)))
     }
 
@@ -370,8 +306,7 @@ impl Engine {
     /// (non-zero = the object) or None, `intrinsics` the 3×3 K matrix,
     /// `cam_to_world` the 4×4 camera-to-world transform (the world must be
     /// gravity-aligned, +z up). Keywords as for `grasp`.
-    #[pyo3(signature = (depth, mask, intrinsics, cam_to_world, depth_scale = 0.001, *, refine = None, seed = None, n_pairs = None, max_outer = None, min_inner = None, validation = true, pairing = None, mass = None, com_estimate = None, local_field = None, max_cloud_hits = None, palm_margin = None, k_inner = None, standoff = None, fallback = None, validate_unrefined = None))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (depth, mask, intrinsics, cam_to_world, depth_scale = 0.001, **overrides))]
     fn grasp_rgbd(
         &self,
         py: Python<'_>,
@@ -380,42 +315,9 @@ impl Engine {
         intrinsics: &Bound<'_, PyAny>,
         cam_to_world: &Bound<'_, PyAny>,
         depth_scale: f32,
-        refine: Option<&str>,
-        seed: Option<u64>,
-        n_pairs: Option<usize>,
-        max_outer: Option<f32>,
-        min_inner: Option<f32>,
-        validation: bool,
-        pairing: Option<&str>,
-        mass: Option<f32>,
-        com_estimate: Option<&str>,
-        local_field: Option<&str>,
-        max_cloud_hits: Option<i64>,
-        palm_margin: Option<f32>,
-        k_inner: Option<usize>,
-        standoff: Option<f32>,
-        fallback: Option<&str>,
-        validate_unrefined: Option<bool>,
+        overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<GraspResult> {
-        let k = Keywords {
-            refine,
-            seed,
-            n_pairs,
-            max_outer,
-            min_inner,
-            validation,
-            pairing,
-            mass,
-            com_estimate,
-            local_field,
-            max_cloud_hits,
-            palm_margin,
-            k_inner,
-            standoff,
-            fallback,
-            validate_unrefined,
-        };
-        let o = options(&self.defaults, &k)?;
+        let o = options(&self.defaults, overrides)?;
         let cloud = rgbd_cloud(depth, mask, intrinsics, cam_to_world, depth_scale)?;
         let n = cloud.len();
         self.run(py, cloud, o, format!("depth image ({n} masked points)"))
@@ -423,6 +325,20 @@ impl Engine {
 
     fn __repr__(&self) -> String {
         format!("partialbigrasp.Engine(weights={:?}, device={:?})", self.weights, self.device)
+    }
+}
+
+/// The dotted config key that a keyword (or a CLI `--set` name) sets, e.g.
+/// "mass" → "physics.mass"; TypeError when it names no setting.
+#[pyfunction]
+fn setting_key(name: &str) -> PyResult<String> {
+    use engine::model::overrides::{key_of, keys};
+    let key = key_of(name);
+    let all = keys(&InferenceConfig::default());
+    if all.contains(&key) || all.iter().any(|k| k.starts_with(&format!("{key}."))) {
+        Ok(key)
+    } else {
+        Err(PyTypeError::new_err(format!("unknown setting '{name}'; the settings are: {}", all.join(", "))))
     }
 }
 
@@ -644,6 +560,7 @@ fn read_image16<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAn
 fn partialbigrasp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Engine>()?;
     m.add_class::<GraspResult>()?;
+    m.add_function(wrap_pyfunction!(setting_key, m)?)?;
     m.add_function(wrap_pyfunction!(demo_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(read_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(read_image16, m)?)?;

@@ -356,3 +356,42 @@ def test_the_json_gives_a_robot_its_poses_arms_and_frame(engine, tmp_path):
         assert [first["orientation"][k] for k in "xyzw"] == doc["pairs"][0]["a"]["quaternion_xyzw"]
     else:  # ROS 2 installed
         assert msg.header.frame_id == "base_link" and len(msg.poses) == 2 * len(doc["pairs"])
+
+
+def test_any_setting_goes_through_the_one_override_path(engine):
+    """Issue 31: keywords are config.json's inference keys (or a short name), the same path as the CLI's --set."""
+    pts = box_cloud(5)
+    r = engine.grasp(pts, refine="none", n_pairs_out=3, physics={"iters": 8}, validation=False)
+    st = json.loads(r.to_json())["settings"]["inference"]
+    assert st["n_pairs_out"] == 3 and st["physics"]["iters"] == 8 and st["refine"] == "none"
+    assert st["max_outer_occ"] == 2.0 and st["min_inner_occ"] == -1.0 and st["max_cloud_hits"] is None
+    assert len(r) <= 3
+    with pytest.raises(TypeError, match="unknown setting 'n_pair'"):
+        engine.grasp(pts, n_pair=3)
+    with pytest.raises(ValueError, match="local_field"):
+        engine.grasp(pts, local_field="per-day")
+    assert pbg.setting_key("mass") == "physics.mass" and pbg.setting_key("physics") == "physics"
+    with pytest.raises(TypeError):
+        pbg.setting_key("masss")
+
+
+def test_the_stubs_typed_keywords_are_settings():
+    """The keywords the .pyi types by name must be names the override path knows (no drift)."""
+    import ast
+    import pathlib
+    stub = next(pathlib.Path(pbg.__file__).parent.glob("*.pyi"))
+    tree = ast.parse(stub.read_text())
+    eng = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Engine")
+    for fn in (n for n in eng.body if isinstance(n, ast.FunctionDef) and n.name in ("grasp", "grasp_rgbd")):
+        names = [a.arg for a in fn.args.kwonlyargs]
+        assert len(names) > 10 and fn.args.kwarg is not None
+        for name in names:
+            if name in ("validation", "units_check"):
+                continue
+            pbg.setting_key(name)
+
+
+def test_a_cloud_in_centimetres_is_refused_with_its_units(engine):
+    pts = box_cloud(5) * 100.0
+    with pytest.raises(ValueError, match=r"centimetres.*points \* 0.01.*units_check=False"):
+        engine.grasp(pts)

@@ -39,6 +39,12 @@ pub const MAX_SCENE_SIDE_M: f32 = 10.0;
 /// across, so a side up to 300 reads as centimetres (≤ 3 m) and a larger one as
 /// millimetres.
 pub fn check_units(pts: &[[f32; 3]]) -> Result<(), String> {
+    check_units_with(pts, |f| format!("rescale it with --scale {f}, or pass --units-check off"))
+}
+
+/// [`check_units`] with the caller's way to rescale or skip the check
+/// (`how(factor)`, e.g. the Python package's `points * 0.01` / `units_check=False`).
+pub fn check_units_with(pts: &[[f32; 3]], how: impl Fn(&str) -> String) -> Result<(), String> {
     let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
     for p in pts.iter().filter(|p| p.iter().all(|c| c.is_finite())) {
         for k in 0..3 {
@@ -53,7 +59,8 @@ pub fn check_units(pts: &[[f32; 3]]) -> Result<(), String> {
     let (units, scale) = if side <= 300.0 { ("centimetres", "0.01") } else { ("millimetres", "0.001") };
     Err(format!(
         "the cloud is {side:.1} units across, more than the {MAX_SCENE_SIDE_M} m a scene can be: it looks like {units}, and the engine \
-         works in metres; rescale it with --scale {scale} (Python: scale the array), or pass --units-check off if the scene really is that large"
+         works in metres; {} if the scene really is that large",
+        how(scale)
     ))
 }
 

@@ -112,10 +112,12 @@ impl Default for LocalConfig {
 pub enum LocalField {
     /// Every sample re-encodes its own crop (the paper, SPEC §5).
     #[default]
+    #[serde(alias = "per-sample")]
     PerSample,
     /// One crop per grasp per iteration, at the current mean `G·exp(μ)`; every
     /// sample's gripper points are moved into that crop's frame and scored in
     /// its field (about `samples`× fewer local encodes).
+    #[serde(alias = "per-iteration")]
     PerIteration,
 }
 

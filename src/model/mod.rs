@@ -4,6 +4,7 @@
 
 pub mod config;
 pub mod net;
+pub mod overrides;
 pub mod weights;
 
 pub use crate::backend::{Backend, CpuBackend, GpuBackend};

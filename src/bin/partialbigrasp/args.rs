@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use partialbigrasp::io::rgbd;
-use partialbigrasp::model::config::{ComEstimateSource, Fallback, InferenceConfig, LocalField, Pairing, Refine};
+use partialbigrasp::model::config::InferenceConfig;
 use partialbigrasp::{Config, DeviceChoice, Engine};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -14,125 +14,130 @@ pub enum Dev {
     Cpu,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-pub enum LocalFieldArg {
-    PerSample,
-    PerIteration,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum FallbackArg {
-    None,
-    Unrefined,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum PairingArg {
-    Critic,
-    Physics,
-    Both,
-    Learned,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum ComEstimateArg {
-    Box,
-    Occupancy,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum RefineArg {
-    Local,
-    Global,
-    None,
-}
-
+/// Model, device and every inference setting. The setting flags are
+/// shorthands for `--set KEY=VALUE` (the dotted keys of config.json's
+/// `inference` block, `partialbigrasp_settings` in the docs): each goes through
+/// the one override path ([`partialbigrasp::model::overrides::apply`]), so a
+/// flag, a `--set` and a Python keyword take the same values and give the same
+/// errors. Values are JSON or a bare word; negative numbers are accepted.
 #[derive(Args, Clone)]
 pub struct Common {
     /// Model directory (config.json + model.safetensors).
-    #[arg(long)]
+    #[arg(long, help_heading = "Model")]
     pub weights: Option<PathBuf>,
     /// Device: a wgpu adapter if any (auto), only a GPU adapter, or the CPU reference path.
-    #[arg(long, value_enum, default_value = "auto")]
+    #[arg(long, value_enum, default_value = "auto", help_heading = "Model")]
     pub device: Dev,
-    /// Refinement: local (the method), global decoder, or none.
-    #[arg(long, value_enum)]
-    pub refine: Option<RefineArg>,
-    /// Local refinement field: every sample re-encodes its crop (per-sample, the paper), or one
-    /// crop per grasp per iteration at the current mean (per-iteration, ~samples× fewer encodes).
-    #[arg(long, value_enum)]
-    pub local_field: Option<LocalFieldArg>,
-    /// When no pair passes validation after refinement: return nothing (none, the paper), or the
-    /// pairs that pass it at their unrefined poses (unrefined; the result says so).
-    #[arg(long, value_enum)]
-    pub fallback: Option<FallbackArg>,
-    /// After refinement, keep a pair only if it passes validation at its unrefined poses too
-    /// (it is still returned at its refined poses; default: the model's config.json).
-    #[arg(long)]
-    pub validate_unrefined: Option<bool>,
-    /// How candidate pairs are ranked: the critic (the paper), the physics pair
-    /// score (DG16M's force test on predicted contacts), their product, or the
-    /// learned pair ranker (needs ranker.safetensors in the model directory).
-    #[arg(long, value_enum)]
-    pub pairing: Option<PairingArg>,
-    /// Object mass (kg) the physics pair score assumes (default 6, DG16M's).
-    #[arg(long)]
-    pub mass: Option<f32>,
-    /// Centre-of-mass estimate of the physics score and the ranker: the observed
-    /// cloud's bounding-box centre (box) or the mean of the decoded occupancy (occupancy).
-    #[arg(long, value_enum)]
-    pub com_estimate: Option<ComEstimateArg>,
-    /// RNG seed (resampling, crops, MPPI).
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Pairs to return.
-    #[arg(long)]
-    pub n_pairs: Option<usize>,
-    /// MPPI samples per grasp per iteration.
-    #[arg(long)]
-    pub mppi_samples: Option<usize>,
-    /// MPPI iterations.
-    #[arg(long)]
-    pub mppi_iters: Option<usize>,
-    /// Graspability threshold.
-    #[arg(long)]
-    pub threshold: Option<f32>,
-    /// Validation: keep a grasp only if its max outer occupancy is below this (default: the model's
-    /// config.json; the paper's is 0.2, the shipped models' 0.2, calibrated on val).
-    #[arg(long)]
-    pub max_outer: Option<f32>,
-    /// Validation: keep a grasp only if its max inner occupancy is above this (default: the model's
-    /// config.json; the paper's is 0.7, the shipped models' 0.3, calibrated on val).
-    #[arg(long)]
-    pub min_inner: Option<f32>,
-    /// Validation by the observed cloud: keep a grasp only if at most this many input points lie
-    /// inside its open gripper (default: the model's config.json; "off" disables the check).
-    #[arg(long, value_parser = parse_cloud_hits)]
-    pub max_cloud_hits: Option<CloudHits>,
-    /// Grow the gripper's boxes by this much per side (m) for the cloud check (negative shrinks).
-    #[arg(long, allow_hyphen_values = true)]
-    pub cloud_margin: Option<f32>,
-    /// MPPI cost weight per observed point inside the gripper (0: the paper's cost).
-    #[arg(long)]
-    pub w_cloud: Option<f32>,
-    /// The palm's box in the cloud cost and check reaches this far (m) in front of the palm face
-    /// (default: the model's config.json, 0). 0.005 lowers collisions and FC together
-    /// (docs/eval/refine_depth_val_v2).
-    #[arg(long)]
-    pub palm_margin: Option<f32>,
-    /// Keep every refined pair (skip the occupancy and cloud validation of SPEC §4 step 6).
-    #[arg(long, conflicts_with_all = ["max_outer", "min_inner", "max_cloud_hits"])]
+    /// Any inference setting by its config.json name, e.g. `--set physics.iters=32 --set refine=none`
+    /// (repeatable; applied after the flags below).
+    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true, help_heading = "Settings")]
+    pub set: Vec<String>,
+    /// RNG seed (resampling, crops, MPPI) [`seed`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Settings")]
+    pub seed: Option<String>,
+    /// Pairs to return [`n_pairs_out`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Settings")]
+    pub n_pairs: Option<String>,
+    /// Graspability threshold [`grasp_threshold`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Settings")]
+    pub threshold: Option<String>,
+    /// How candidate pairs are ranked: critic (the paper), physics (DG16M's force test on
+    /// predicted contacts), both (their product), learned (ranker.safetensors) [`pairing`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Pairing")]
+    pub pairing: Option<String>,
+    /// Object mass (kg) the physics pair score assumes [`physics.mass`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Pairing")]
+    pub mass: Option<String>,
+    /// Centre-of-mass estimate: box (the observed cloud's bounding-box centre) or occupancy
+    /// (the mean of the decoded occupancy) [`physics.com_estimate`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Pairing")]
+    pub com_estimate: Option<String>,
+    /// Refinement: local (the method), global (the global decoder) or none [`refine`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Refinement")]
+    pub refine: Option<String>,
+    /// Local refinement field: per-sample (every sample re-encodes its crop, the paper) or
+    /// per-iteration (one crop per grasp per iteration at the current mean) [`local_field`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Refinement")]
+    pub local_field: Option<String>,
+    /// MPPI samples per grasp per iteration [`mppi_samples`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Refinement")]
+    pub mppi_samples: Option<String>,
+    /// MPPI iterations [`mppi_iters`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Refinement")]
+    pub mppi_iters: Option<String>,
+    /// MPPI cost weight per observed point inside the gripper (0: the paper's cost) [`w_cloud`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Refinement")]
+    pub w_cloud: Option<String>,
+    /// The contact term's K (0 = N_inner / 4) [`k_inner`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Refinement")]
+    pub k_inner: Option<String>,
+    /// Final poses backed off along their approach by this much (m) [`standoff`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Refinement")]
+    pub standoff: Option<String>,
+    /// Keep a grasp only if its max outer occupancy is below this (paper 0.2) [`max_outer_occ`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Validation")]
+    pub max_outer: Option<String>,
+    /// Keep a grasp only if its max inner occupancy is above this (paper 0.7) [`min_inner_occ`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Validation")]
+    pub min_inner: Option<String>,
+    /// Keep a grasp only if at most this many input points lie inside its open gripper
+    /// ("off" disables the check) [`max_cloud_hits`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Validation")]
+    pub max_cloud_hits: Option<String>,
+    /// Grow the gripper's boxes by this much per side (m) for the cloud check (negative shrinks) [`cloud_margin`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Validation")]
+    pub cloud_margin: Option<String>,
+    /// The palm's box in the cloud cost and check reaches this far (m) in front of the palm face [`palm_margin`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Validation")]
+    pub palm_margin: Option<String>,
+    /// When no pair passes validation after refinement: none (return nothing, the paper) or
+    /// unrefined (the pairs that pass at their unrefined poses; the result says so) [`fallback`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Validation")]
+    pub fallback: Option<String>,
+    /// After refinement, keep a pair only if it passes validation at its unrefined poses too [`validate_unrefined`].
+    #[arg(long, allow_hyphen_values = true, help_heading = "Validation")]
+    pub validate_unrefined: Option<String>,
+    /// Keep every refined pair (no occupancy or cloud validation, SPEC §4 step 6).
+    #[arg(long, conflicts_with_all = ["max_outer", "min_inner", "max_cloud_hits"], help_heading = "Validation")]
     pub no_validation: bool,
 }
 
-/// `--max-cloud-hits`: a count of points, or `off`.
-#[derive(Clone, Copy, Debug)]
-pub struct CloudHits(Option<u32>);
-
-fn parse_cloud_hits(s: &str) -> Result<CloudHits, String> {
-    match s {
-        "off" | "none" => Ok(CloudHits(None)),
-        _ => s.parse().map(|v| CloudHits(Some(v))).map_err(|_| format!("expected a count of points or \"off\", got {s:?}")),
+impl Common {
+    /// The overrides this command line asks for, in the order they apply:
+    /// the shorthand flags, `--no-validation`, then every `--set`.
+    pub fn overrides(&self) -> anyhow::Result<Vec<(String, serde_json::Value)>> {
+        use partialbigrasp::model::overrides::{no_validation, parse_assignment, parse_value};
+        let flags: [(&str, &Option<String>); 20] = [
+            ("seed", &self.seed),
+            ("n_pairs", &self.n_pairs),
+            ("threshold", &self.threshold),
+            ("pairing", &self.pairing),
+            ("mass", &self.mass),
+            ("com_estimate", &self.com_estimate),
+            ("refine", &self.refine),
+            ("local_field", &self.local_field),
+            ("mppi_samples", &self.mppi_samples),
+            ("mppi_iters", &self.mppi_iters),
+            ("w_cloud", &self.w_cloud),
+            ("k_inner", &self.k_inner),
+            ("standoff", &self.standoff),
+            ("max_outer", &self.max_outer),
+            ("min_inner", &self.min_inner),
+            ("max_cloud_hits", &self.max_cloud_hits),
+            ("cloud_margin", &self.cloud_margin),
+            ("palm_margin", &self.palm_margin),
+            ("fallback", &self.fallback),
+            ("validate_unrefined", &self.validate_unrefined),
+        ];
+        let mut v: Vec<(String, serde_json::Value)> =
+            flags.iter().filter_map(|(k, f)| f.as_ref().map(|s| (k.to_string(), parse_value(s)))).collect();
+        if self.no_validation {
+            v.extend(no_validation());
+        }
+        for s in &self.set {
+            v.push(parse_assignment(s).map_err(|e| anyhow::anyhow!("--set {e}"))?);
+        }
+        Ok(v)
     }
 }
 
@@ -148,88 +153,10 @@ pub fn weights_dir(c: &Common) -> PathBuf {
     c.weights.clone().unwrap_or_else(|| repo_path("weights/default"))
 }
 
-pub fn options(cfg: &Config, c: &Common) -> InferenceConfig {
-    let mut o = cfg.inference.clone();
-    if let Some(r) = c.refine {
-        o.refine = match r {
-            RefineArg::Local => Refine::Local,
-            RefineArg::Global => Refine::Global,
-            RefineArg::None => Refine::None,
-        };
-    }
-    if let Some(f) = c.local_field {
-        o.local_field = match f {
-            LocalFieldArg::PerSample => LocalField::PerSample,
-            LocalFieldArg::PerIteration => LocalField::PerIteration,
-        };
-    }
-    if let Some(v) = c.validate_unrefined {
-        o.validate_unrefined = v;
-    }
-    if let Some(f) = c.fallback {
-        o.fallback = match f {
-            FallbackArg::None => Fallback::None,
-            FallbackArg::Unrefined => Fallback::Unrefined,
-        };
-    }
-    if let Some(p) = c.pairing {
-        o.pairing = match p {
-            PairingArg::Critic => Pairing::Critic,
-            PairingArg::Physics => Pairing::Physics,
-            PairingArg::Both => Pairing::Both,
-            PairingArg::Learned => Pairing::Learned,
-        };
-    }
-    if let Some(m) = c.mass {
-        o.physics.mass = m;
-    }
-    if let Some(e) = c.com_estimate {
-        o.physics.com_estimate = match e {
-            ComEstimateArg::Box => ComEstimateSource::Box,
-            ComEstimateArg::Occupancy => ComEstimateSource::Occupancy,
-        };
-    }
-    if let Some(s) = c.seed {
-        o.seed = s;
-    }
-    if let Some(n) = c.n_pairs {
-        o.n_pairs_out = n;
-    }
-    if let Some(n) = c.mppi_samples {
-        o.mppi_samples = n;
-    }
-    if let Some(n) = c.mppi_iters {
-        o.mppi_iters = n;
-    }
-    if let Some(t) = c.threshold {
-        o.grasp_threshold = t;
-    }
-    if let Some(v) = c.max_outer {
-        o.max_outer_occ = v;
-    }
-    if let Some(v) = c.min_inner {
-        o.min_inner_occ = v;
-    }
-    if let Some(CloudHits(v)) = c.max_cloud_hits {
-        o.max_cloud_hits = v;
-    }
-    if let Some(v) = c.cloud_margin {
-        o.cloud_margin = v;
-    }
-    if let Some(v) = c.w_cloud {
-        o.w_cloud = v;
-    }
-    if let Some(v) = c.palm_margin {
-        o.palm_margin = v;
-    }
-    if c.no_validation {
-        // thresholds outside [0, 1] that every occupancy passes; finite, so that the
-        // settings block of the JSON states them (an infinity would be written as null)
-        o.max_outer_occ = 2.0;
-        o.min_inner_occ = -1.0;
-        o.max_cloud_hits = None;
-    }
-    o
+/// The model's settings with this command line's overrides applied; a bad
+/// name or value is an error that names it (`--n-pairs lots: …`).
+pub fn options(cfg: &Config, c: &Common) -> anyhow::Result<InferenceConfig> {
+    partialbigrasp::model::overrides::apply(&cfg.inference, &c.overrides()?).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 pub fn device(d: Dev) -> DeviceChoice {

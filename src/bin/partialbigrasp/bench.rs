@@ -207,7 +207,7 @@ fn print_table(doc: &Value) {
 pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
     let (pts, _) = demo_cloud()?;
     let (cfg, w) = model(&a.common)?;
-    let o = options(&cfg, &a.common);
+    let o = options(&cfg, &a.common)?;
     let dev = device(a.common.device);
     let timed_engine = Engine::with_device_timing(cfg.clone(), &w, dev)?;
     let engine = Engine::from_parts(cfg.clone(), &w, dev)?;

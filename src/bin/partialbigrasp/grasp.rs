@@ -11,43 +11,43 @@ use crate::args::{demo_cloud, device, engine, options, Common};
 #[derive(Args)]
 pub struct GraspArgs {
     /// Point cloud: .ply (ascii/binary), .npy (float32/float64, N×3), .pcd (ascii/binary) or x y z text (.xyz/.txt/.csv/.pts).
-    #[arg(long, conflicts_with_all = ["depth", "demo"])]
+    #[arg(long, conflicts_with_all = ["depth", "demo"], help_heading = "Input")]
     pub cloud: Option<PathBuf>,
     /// 16-bit depth PNG (needs --camera; --mask optional).
-    #[arg(long, requires = "camera", conflicts_with = "demo")]
+    #[arg(long, requires = "camera", conflicts_with = "demo", help_heading = "Input")]
     pub depth: Option<PathBuf>,
     /// Mask PNG, non-zero = object.
-    #[arg(long, requires = "depth")]
+    #[arg(long, requires = "depth", help_heading = "Input")]
     pub mask: Option<PathBuf>,
     /// Camera JSON: intrinsics, depth scale, cam_to_world.
-    #[arg(long, requires = "depth")]
+    #[arg(long, requires = "depth", help_heading = "Input")]
     pub camera: Option<PathBuf>,
     /// Run on the shipped demo scene (weights/demo: depth + mask + camera).
-    #[arg(long)]
+    #[arg(long, help_heading = "Input")]
     pub demo: bool,
     /// Write the grasps JSON here.
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub out: Option<PathBuf>,
     /// Write a picture of the cloud and the best pairs here (PNG: camera or 3/4 view beside a top view, legend).
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub image: Option<PathBuf>,
     /// Pairs drawn in the picture, each in its own colour by rank (the rest as faint lines).
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 10, help_heading = "Output")]
     pub image_pairs: usize,
     /// Write the cloud + gripper boxes as PLY (MeshLab, Open3D).
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub ply: Option<PathBuf>,
     /// Write an interactive 3D view (one self-contained HTML file, any browser, offline): the cloud and the top --image-pairs pairs.
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub html: Option<PathBuf>,
     /// Name of the input cloud's frame, written as the JSON's `frame_id` (e.g. a ROS tf frame).
-    #[arg(long, default_value = "world")]
+    #[arg(long, default_value = "world", help_heading = "Output")]
     pub frame_id: String,
     /// Multiply the input cloud's coordinates by this (e.g. 0.01 for a cloud in centimetres).
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true, help_heading = "Input")]
     pub scale: f32,
     /// Refuse a cloud whose size says centimetres or millimetres (on), or take it as metres (off).
-    #[arg(long, value_enum, default_value = "on")]
+    #[arg(long, value_enum, default_value = "on", help_heading = "Input")]
     pub units_check: OnOff,
     #[command(flatten)]
     pub common: Common,
@@ -107,7 +107,7 @@ pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
         cloud::check_units(&pts).map_err(|e| anyhow::anyhow!("{input}: {e}"))?;
     }
     let e = engine(&a.common, device(a.common.device))?;
-    let o = options(e.config(), &a.common);
+    let o = options(e.config(), &a.common)?;
     let t = Instant::now();
     let r = e.grasp(&pts, Some(&o))?;
     let dt = t.elapsed().as_secs_f64();

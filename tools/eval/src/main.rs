@@ -56,8 +56,8 @@ enum DeviceArg {
 struct MethodArgs {
     #[arg(long, value_enum, default_value = "model")]
     method: Method,
-    /// Model directory (config.json + model.safetensors).
-    #[arg(long, default_value = "weights/default")]
+    /// Model directory (config.json + model.safetensors); `--weights` as in `partialbigrasp grasp`.
+    #[arg(long, visible_alias = "weights", default_value = "weights/default")]
     model: PathBuf,
     #[arg(long, value_enum, default_value = "local")]
     refine: RefineArg,
@@ -104,8 +104,8 @@ struct ModelViews {
     data: PathBuf,
     #[arg(long, default_value = "test")]
     split: String,
-    /// Model directory.
-    #[arg(long, default_value = "weights/default")]
+    /// Model directory; `--weights` as in `partialbigrasp grasp`.
+    #[arg(long, visible_alias = "weights", default_value = "weights/default")]
     model: PathBuf,
     #[arg(long, value_enum, default_value = "cpu")]
     device: DeviceArg,
@@ -459,22 +459,13 @@ fn load_engine(
     Ok((engine, opts))
 }
 
-/// Applies `key=value` overrides (values parsed as JSON, else as strings).
+/// Applies `key=value` overrides through the engine's one override path
+/// (`partialbigrasp::model::overrides`: the same names, values and errors as
+/// the CLI's `--set` and the Python keywords).
 fn apply_overrides(o: InferenceConfig, set: &[String]) -> Result<InferenceConfig> {
-    let mut v = serde_json::to_value(&o)?;
-    for kv in set {
-        let Some((k, val)) = kv.split_once('=') else { bail!("--set {kv:?}: expected key=value") };
-        // dotted keys reach nested settings (physics.iters=64)
-        let mut slot = &mut v;
-        for part in k.split('.') {
-            match slot.get_mut(part) {
-                Some(s) => slot = s,
-                None => bail!("--set {k}: no such inference setting"),
-            }
-        }
-        *slot = serde_json::from_str(val).unwrap_or(serde_json::Value::String(val.to_string()));
-    }
-    serde_json::from_value(v).context("--set values")
+    use partialbigrasp::model::overrides::{apply, parse_assignment};
+    let v = set.iter().map(|s| parse_assignment(s).map_err(|e| anyhow::anyhow!("--set {e}"))).collect::<Result<Vec<_>>>()?;
+    apply(&o, &v).map_err(|e| anyhow::anyhow!("--set {e}"))
 }
 
 fn main() -> Result<()> {
