@@ -44,7 +44,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     }
     workgroupBarrier();
     let o = P.stride * m;
-    let t = vec3<f32>(poses[o + 9u], poses[o + 10u], poses[o + 11u]);
+    let t = vec3<f32>(poses[o + POSE_T], poses[o + POSE_T + 1u], poses[o + POSE_T + 2u]);
     var body = 0u;
     var seen = 0u;
     for (var i = lid; i < P.n; i = i + 64u) {

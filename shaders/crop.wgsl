@@ -26,13 +26,13 @@ struct Params {
 fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let k = wid.x + wid.y * nwg.x; // crop within the chunk
     let g = P.first + k;           // crop overall
-    let rb = 16u * g;
+    let rb = CROP_LEN * g;
     let r = mat3x3<f32>(
         vec3<f32>(rec[rb], rec[rb + 3u], rec[rb + 6u]),
         vec3<f32>(rec[rb + 1u], rec[rb + 4u], rec[rb + 7u]),
         vec3<f32>(rec[rb + 2u], rec[rb + 5u], rec[rb + 8u]));
-    let c = vec3<f32>(rec[rb + 9u], rec[rb + 10u], rec[rb + 11u]);
-    let size = rec[rb + 12u];
+    let c = vec3<f32>(rec[rb + CROP_CENTRE], rec[rb + CROP_CENTRE + 1u], rec[rb + CROP_CENTRE + 2u]);
+    let size = rec[rb + CROP_SIZE];
     let half = 0.5 * size;
     let chunk = (P.n + 255u) / 256u;
     let i0 = min(lid * chunk, P.n);
@@ -56,7 +56,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     }
     storageBarrier();
     workgroupBarrier();
-    let off = rng_unit(rng_u32(P.seed, u32(rec[rb + 15u]), 0x5eedu, 0u));
+    let off = rng_unit(rng_u32(P.seed, u32(rec[rb + CROP_KEY]), 0x5eedu, 0u));
     for (var j = lid; j < P.n_local; j = j + 256u) {
         var q = vec3<f32>(0.0);
         if (total > 0u) {
@@ -75,7 +75,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     if (lid == 0u) {
         counts[k] = f32(total);
     }
-    if (lid < 16u) {
-        rec_out[16u * k + lid] = rec[rb + lid];
+    if (lid < CROP_LEN) {
+        rec_out[CROP_LEN * k + lid] = rec[rb + lid];
     }
 }

@@ -58,11 +58,11 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     for (var e = 0u; e < 2u; e = e + 1u) {
         let u = u32(slots[3u * p + 1u + e]);
         let c = u32(uniq[u]);
-        for (var i = 0u; i < 12u; i = i + 1u) {
-            out[o + PAIR_POSE + 12u * e + i] = poses[12u * u + i];
+        for (var i = 0u; i < POSE_LEN; i = i + 1u) {
+            out[o + PAIR_POSE + POSE_LEN * e + i] = poses[POSE_LEN * u + i];
         }
-        out[o + PAIR_WIDTH + e] = min(2.0 * abs(cand[16u * c + 13u]), P.max_width);
-        out[o + PAIR_GRASPABILITY + e] = cand[16u * c + 12u];
+        out[o + PAIR_WIDTH + e] = min(2.0 * abs(cand[GRASP_LEN * c + GRASP_OFFSET]), P.max_width);
+        out[o + PAIR_GRASPABILITY + e] = cand[GRASP_LEN * c + GRASP_PG];
         out[o + PAIR_COST + 2u * e] = evals[4u * u];
         out[o + PAIR_COST + 2u * e + 1u] = evals[4u * (P.grasps + u)];
         out[o + PAIR_CANDIDATE + e] = f32(c);

@@ -25,7 +25,7 @@ fn main(@builtin(local_invocation_index) lid: u32) {
     var bi = 0xffffffffu;
     var valid = 0.0;
     for (var i = lid; i < P.n; i = i + 256u) {
-        let pg = records[16u * i + 12u];
+        let pg = records[GRASP_LEN * i + GRASP_PG];
         if (pg > P.thr) {
             dist[i] = 3.0e38;
             valid = valid + 1.0;

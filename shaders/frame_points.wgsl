@@ -29,14 +29,14 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     let j = i - e * P.nq;
     let u = e / P.samples;
     let q = vec3<f32>(pts[3u * j], pts[3u * j + 1u], pts[3u * j + 2u]);
-    let b = 12u * e;
+    let b = POSE_LEN * e;
     let w = vec3<f32>(
-        poses[b] * q.x + poses[b + 1u] * q.y + poses[b + 2u] * q.z + poses[b + 9u],
-        poses[b + 3u] * q.x + poses[b + 4u] * q.y + poses[b + 5u] * q.z + poses[b + 10u],
-        poses[b + 6u] * q.x + poses[b + 7u] * q.y + poses[b + 8u] * q.z + poses[b + 11u]);
-    let c = 16u * u;
-    let d = w - vec3<f32>(crops[c + 9u], crops[c + 10u], crops[c + 11u]);
-    let s = crops[c + 12u];
+        poses[b] * q.x + poses[b + 1u] * q.y + poses[b + 2u] * q.z + poses[b + POSE_T],
+        poses[b + 3u] * q.x + poses[b + 4u] * q.y + poses[b + 5u] * q.z + poses[b + POSE_T + 1u],
+        poses[b + 6u] * q.x + poses[b + 7u] * q.y + poses[b + 8u] * q.z + poses[b + POSE_T + 2u]);
+    let c = CROP_LEN * u;
+    let d = w - vec3<f32>(crops[c + CROP_CENTRE], crops[c + CROP_CENTRE + 1u], crops[c + CROP_CENTRE + 2u]);
+    let s = crops[c + CROP_SIZE];
     out[3u * i] = (crops[c] * d.x + crops[c + 3u] * d.y + crops[c + 6u] * d.z) / s;
     out[3u * i + 1u] = (crops[c + 1u] * d.x + crops[c + 4u] * d.y + crops[c + 7u] * d.z) / s;
     out[3u * i + 2u] = (crops[c + 2u] * d.x + crops[c + 5u] * d.y + crops[c + 8u] * d.z) / s;

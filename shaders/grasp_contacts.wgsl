@@ -44,8 +44,8 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     if (i >= P.k) {
         return;
     }
-    let o = 16u * i;
-    for (var j = 0u; j < 16u; j++) {
+    let o = CONTACT_LEN * i;
+    for (var j = 0u; j < CONTACT_LEN; j++) {
         contacts[o + j] = 0.0;
     }
     if (i >= u32(stats[STAT_CANDIDATES])) {
@@ -53,8 +53,8 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     }
     let s = P.samples;
     let base = s * i;
-    let r = 16u * i;
-    let hw = min(abs(cand[r + 13u]), P.half);
+    let r = GRASP_LEN * i;
+    let hw = min(abs(cand[r + GRASP_OFFSET]), P.half);
     var s0 = s;
     if (P.fallback != 2u) {
         for (var j = 0u; j < s; j++) {
@@ -89,14 +89,14 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
         }
     }
     let b = vec3<f32>(cand[r], cand[r + 3u], cand[r + 6u]);
-    let c = vec3<f32>(cand[r + 9u], cand[r + 10u], cand[r + 11u]) + P.depth * vec3<f32>(cand[r + 1u], cand[r + 4u], cand[r + 7u]);
+    let c = vec3<f32>(cand[r + GRASP_T], cand[r + GRASP_T + 1u], cand[r + GRASP_T + 2u]) + P.depth * vec3<f32>(cand[r + 1u], cand[r + 4u], cand[r + 7u]);
     let p0 = c + x0 * b;
     let p1 = c + x1 * b;
     for (var a = 0u; a < 3u; a++) {
-        contacts[o + a] = p0[a];
-        contacts[o + 3u + a] = -b[a];
-        contacts[o + 6u + a] = p1[a];
-        contacts[o + 9u + a] = b[a];
+        contacts[o + CONTACT_P0 + a] = p0[a];
+        contacts[o + CONTACT_N0 + a] = -b[a];
+        contacts[o + CONTACT_P1 + a] = p1[a];
+        contacts[o + CONTACT_N1 + a] = b[a];
     }
-    contacts[o + 12u] = 1.0;
+    contacts[o + CONTACT_VALID] = 1.0;
 }

@@ -32,7 +32,7 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     let z = cross(b, a);
     let c = vec3<f32>(contacts[3u * i], contacts[3u * i + 1u], contacts[3u * i + 2u]);
     let t = c - o * b - P.depth * a;
-    let r = 16u * i;
+    let r = GRASP_LEN * i;
     out[r] = b.x;
     out[r + 1u] = a.x;
     out[r + 2u] = z.x;
@@ -42,11 +42,11 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     out[r + 6u] = b.z;
     out[r + 7u] = a.z;
     out[r + 8u] = z.z;
-    out[r + 9u] = t.x;
-    out[r + 10u] = t.y;
-    out[r + 11u] = t.z;
-    out[r + 12u] = 1.0 / (1.0 + exp(-logit));
-    out[r + 13u] = o;
-    out[r + 14u] = logit;
-    out[r + 15u] = 0.0;
+    out[r + GRASP_T] = t.x;
+    out[r + GRASP_T + 1u] = t.y;
+    out[r + GRASP_T + 2u] = t.z;
+    out[r + GRASP_PG] = 1.0 / (1.0 + exp(-logit));
+    out[r + GRASP_OFFSET] = o;
+    out[r + GRASP_LOGIT] = logit;
+    out[r + GRASP_LEN - 1u] = 0.0;
 }

@@ -42,13 +42,13 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     } else if (pl == 1u) {
         ln = vec3<f32>(a, bb, 0.0);
     }
-    let cb = k * 16u;
-    let pm = ln * crops[cb + 12u];
+    let cb = k * CROP_LEN;
+    let pm = ln * crops[cb + CROP_SIZE];
     let w = vec3<f32>(
-        crops[cb + 0u] * pm.x + crops[cb + 1u] * pm.y + crops[cb + 2u] * pm.z + crops[cb + 9u],
-        crops[cb + 3u] * pm.x + crops[cb + 4u] * pm.y + crops[cb + 5u] * pm.z + crops[cb + 10u],
-        crops[cb + 6u] * pm.x + crops[cb + 7u] * pm.y + crops[cb + 8u] * pm.z + crops[cb + 11u]);
-    let s = u32(crops[cb + 13u]);
+        crops[cb + 0u] * pm.x + crops[cb + 1u] * pm.y + crops[cb + 2u] * pm.z + crops[cb + CROP_CENTRE],
+        crops[cb + 3u] * pm.x + crops[cb + 4u] * pm.y + crops[cb + 5u] * pm.z + crops[cb + CROP_CENTRE + 1u],
+        crops[cb + 6u] * pm.x + crops[cb + 7u] * pm.y + crops[cb + 8u] * pm.z + crops[cb + CROP_CENTRE + 2u]);
+    let s = u32(crops[cb + CROP_SCENE]);
     let g = (w - vec3<f32>(scenes[4u * s], scenes[4u * s + 1u], scenes[4u * s + 2u])) / scenes[4u * s + 3u];
     let rg2 = P.res_g * P.res_g;
     let t0 = bilinear_taps(plane_uv(g, 0u), P.res_g);

@@ -82,12 +82,12 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
             xi[d] = 0.0;
         }
     }
-    let b = 16u * u;
+    let b = GRASP_LEN * u;
     var rg = mat3x3<f32>(
         vec3<f32>(base[b], base[b + 3u], base[b + 6u]),
         vec3<f32>(base[b + 1u], base[b + 4u], base[b + 7u]),
         vec3<f32>(base[b + 2u], base[b + 5u], base[b + 8u]));
-    var tg = vec3<f32>(base[b + 9u], base[b + 10u], base[b + 11u]);
+    var tg = vec3<f32>(base[b + GRASP_T], base[b + GRASP_T + 1u], base[b + GRASP_T + 2u]);
     if (f32(u) >= stats[STAT_UNIQUE]) {
         rg = mat3x3<f32>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
         tg = vec3<f32>(1.0e4, 1.0e4, 1.0e4);
@@ -98,18 +98,18 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     for (var d = 0u; d < 6u; d = d + 1u) {
         xi_out[6u * e + d] = xi[d];
     }
-    let o = 12u * e;
-    let c = 16u * e;
+    let o = POSE_LEN * e;
+    let c = CROP_LEN * e;
     for (var i = 0u; i < 3u; i = i + 1u) {
         for (var j = 0u; j < 3u; j = j + 1u) {
             pose_out[o + 3u * i + j] = r[j][i];
             crop_out[c + 3u * i + j] = r[j][i];
         }
-        pose_out[o + 9u + i] = t[i];
-        crop_out[c + 9u + i] = t[i] + P.d_crop * r[1][i];
+        pose_out[o + POSE_T + i] = t[i];
+        crop_out[c + CROP_CENTRE + i] = t[i] + P.d_crop * r[1][i];
     }
-    crop_out[c + 12u] = P.crop_size;
-    crop_out[c + 13u] = 0.0;
-    crop_out[c + 14u] = 0.0;
-    crop_out[c + 15u] = f32(key);
+    crop_out[c + CROP_SIZE] = P.crop_size;
+    crop_out[c + CROP_SCENE] = 0.0;
+    crop_out[c + CROP_KEY - 1u] = 0.0;
+    crop_out[c + CROP_KEY] = f32(key);
 }

@@ -195,14 +195,14 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
         score[q] = -1.0;
         return;
     }
-    let bi = 16u * u32(pairs[2u * q]);
-    let bj = 16u * u32(pairs[2u * q + 1u]);
+    let bi = CONTACT_LEN * u32(pairs[2u * q]);
+    let bj = CONTACT_LEN * u32(pairs[2u * q + 1u]);
     var s = 0.0;
-    if (contacts[bi + 12u] >= 0.5 && contacts[bj + 12u] >= 0.5) {
-        let p = array<vec3<f32>, 4>(vec_at(bi), vec_at(bi + 6u), vec_at(bj), vec_at(bj + 6u));
+    if (contacts[bi + CONTACT_VALID] >= 0.5 && contacts[bj + CONTACT_VALID] >= 0.5) {
+        let p = array<vec3<f32>, 4>(vec_at(bi + CONTACT_P0), vec_at(bi + CONTACT_P1), vec_at(bj + CONTACT_P0), vec_at(bj + CONTACT_P1));
         let e = array<vec3<f32>, 4>(
-            -normalize(vec_at(bi + 3u)), -normalize(vec_at(bi + 9u)),
-            -normalize(vec_at(bj + 3u)), -normalize(vec_at(bj + 9u)));
+            -normalize(vec_at(bi + CONTACT_N0)), -normalize(vec_at(bi + CONTACT_N1)),
+            -normalize(vec_at(bj + CONTACT_N0)), -normalize(vec_at(bj + CONTACT_N1)));
         for (var k = 0u; k < P.ncom; k++) {
             let cm = vec3<f32>(coms[4u * k], coms[4u * k + 1u], coms[4u * k + 2u]);
             let over = residual(p, e, cm) - P.tau * P.weight;

@@ -36,11 +36,11 @@ struct G {
 }
 
 fn load(i: u32) -> G {
-    let o = 16u * i;
+    let o = GRASP_LEN * i;
     let b = vec3<f32>(rec[o], rec[o + 3u], rec[o + 6u]);
     let a = vec3<f32>(rec[o + 1u], rec[o + 4u], rec[o + 7u]);
-    let t = vec3<f32>(rec[o + 9u], rec[o + 10u], rec[o + 11u]);
-    return G(t + P.depth * a, b, a, min(2.0 * abs(rec[o + 13u]), P.max_width), rec[o + 12u]);
+    let t = vec3<f32>(rec[o + GRASP_T], rec[o + GRASP_T + 1u], rec[o + GRASP_T + 2u]);
+    return G(t + P.depth * a, b, a, min(2.0 * abs(rec[o + GRASP_OFFSET]), P.max_width), rec[o + GRASP_PG]);
 }
 
 fn logit(ga: G, gb: G, s: f32) -> f32 {

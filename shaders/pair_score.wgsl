@@ -19,8 +19,8 @@ struct Params {
 @group(0) @binding(5) var<storage, read_write> score: array<f32>;
 
 fn centre(g: u32) -> vec3<f32> {
-    let b = 16u * g;
-    return vec3<f32>(rec[b + 9u], rec[b + 10u], rec[b + 11u]) + P.depth * vec3<f32>(rec[b + 1u], rec[b + 4u], rec[b + 7u]);
+    let b = GRASP_LEN * g;
+    return vec3<f32>(rec[b + GRASP_T], rec[b + GRASP_T + 1u], rec[b + GRASP_T + 2u]) + P.depth * vec3<f32>(rec[b + 1u], rec[b + 4u], rec[b + 7u]);
 }
 
 @compute @workgroup_size(256)

@@ -31,9 +31,9 @@ fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: v
     if (P.mode == 0u) {
         let b = P.stride * i;
         w = vec3<f32>(
-            poses[b] * q.x + poses[b + 1u] * q.y + poses[b + 2u] * q.z + poses[b + 9u],
-            poses[b + 3u] * q.x + poses[b + 4u] * q.y + poses[b + 5u] * q.z + poses[b + 10u],
-            poses[b + 6u] * q.x + poses[b + 7u] * q.y + poses[b + 8u] * q.z + poses[b + 11u]);
+            poses[b] * q.x + poses[b + 1u] * q.y + poses[b + 2u] * q.z + poses[b + POSE_T],
+            poses[b + 3u] * q.x + poses[b + 4u] * q.y + poses[b + 5u] * q.z + poses[b + POSE_T + 1u],
+            poses[b + 6u] * q.x + poses[b + 7u] * q.y + poses[b + 8u] * q.z + poses[b + POSE_T + 2u]);
     } else {
         w = q + vec3<f32>(poses[3u * i], poses[3u * i + 1u], poses[3u * i + 2u]);
     }

@@ -69,9 +69,9 @@ registry! {
     ScatterMax => "scatter_max", [], ["cell_max", "gather"], c::scatter_max::BINDINGS;
     ScatterMean => "scatter_mean", [], ["main"], c::scatter_max::MEAN_BINDINGS;
     TriplaneQuery => "triplane_query", [TRIPLANE, BILINEAR], ["main"], c::triplane_query::TriplaneQueryParams::BINDINGS;
-    LocalResidual => "local_residual", [TRIPLANE, BILINEAR], ["main"], c::local_residual::LocalResidualParams::BINDINGS;
-    PosePoints => "pose_points", [], ["main"], c::pose_points::PosePointsParams::BINDINGS;
-    GraspPose => "grasp_pose", [], ["main"], c::grasp_pose::GraspPoseParams::BINDINGS;
+    LocalResidual => "local_residual", [LAYOUT, TRIPLANE, BILINEAR], ["main"], c::local_residual::LocalResidualParams::BINDINGS;
+    PosePoints => "pose_points", [LAYOUT], ["main"], c::pose_points::PosePointsParams::BINDINGS;
+    GraspPose => "grasp_pose", [LAYOUT], ["main"], c::grasp_pose::GraspPoseParams::BINDINGS;
     CriticPairs => "critic_pairs", [], ["main"], c::critic_pairs::CriticPairsParams::BINDINGS;
     Fps => "fps", [LAYOUT, ARGMAX], ["main"], c::fps::FpsParams::BINDINGS;
     GatherRows => "gather_rows", [], ["main"], c::gather_rows::GatherRowsParams::BINDINGS;
@@ -79,17 +79,17 @@ registry! {
     TopK => "topk", [LAYOUT, ARGMAX], ["main"], c::topk::TopKParams::BINDINGS;
     Unique => "unique", [LAYOUT], ["main"], c::unique::UniqueParams::BINDINGS;
     MppiSample => "mppi_sample", [LAYOUT, RNG, SE3], ["main"], c::mppi_sample::MppiSampleParams::BINDINGS;
-    Crop => "crop", [RNG, SCAN], ["main"], c::crop::BINDINGS;
+    Crop => "crop", [LAYOUT, RNG, SCAN], ["main"], c::crop::BINDINGS;
     CropMask => "crop_mask", [], ["main"], c::crop_mask::CropMaskParams::BINDINGS;
     MppiCost => "mppi_cost", [], ["main"], c::mppi_cost::MppiCostParams::BINDINGS;
     MppiUpdate => "mppi_update", [LAYOUT], ["main"], c::mppi_update::MppiUpdateParams::BINDINGS;
     FinalPairs => "final_pairs", [LAYOUT], ["main"], c::final_pairs::FinalPairsParams::BINDINGS;
-    FramePoints => "frame_points", [], ["main"], c::frame_points::FramePointsParams::BINDINGS;
-    PairPhysics => "pair_physics", [], ["main"], c::pair_physics::PairPhysicsParams::BINDINGS;
+    FramePoints => "frame_points", [LAYOUT], ["main"], c::frame_points::FramePointsParams::BINDINGS;
+    PairPhysics => "pair_physics", [LAYOUT], ["main"], c::pair_physics::PairPhysicsParams::BINDINGS;
     GraspContacts => "grasp_contacts", [LAYOUT], ["main"], c::grasp_contacts::GraspContactsParams::BINDINGS;
     OccupancyCom => "occupancy_com", [LAYOUT], ["main"], c::occupancy_com::OccupancyComParams::BINDINGS;
-    CloudHits => "cloud_hits", [], ["main"], c::cloud_hits::CloudHitsParams::BINDINGS;
-    PairRank => "pair_rank", [], ["main"], c::pair_rank::PairRankParams::BINDINGS;
+    CloudHits => "cloud_hits", [LAYOUT], ["main"], c::cloud_hits::CloudHitsParams::BINDINGS;
+    PairRank => "pair_rank", [LAYOUT], ["main"], c::pair_rank::PairRankParams::BINDINGS;
 }
 
 impl Shader {

@@ -26,3 +26,25 @@ const MODE_ZERO: u32 = 2u;
 const MODE_SAMPLE_THEN_ZERO: u32 = 3u;
 // Selections per launch of topk.wgsl.
 const TOPK_CHUNK: u32 = 128u;
+// A rigid pose: R row-major (9), t (3).
+const POSE_T: u32 = 9u;
+const POSE_LEN: u32 = 12u;
+// Grasp record of the grasp heads: pose (R 9, t 3), p_g, offset, logit, unused.
+const GRASP_T: u32 = 9u;
+const GRASP_PG: u32 = 12u;
+const GRASP_OFFSET: u32 = 13u;
+const GRASP_LOGIT: u32 = 14u;
+const GRASP_LEN: u32 = 16u;
+// Crop record: R (9), centre (3), size, scene index, unused, subsampling key.
+const CROP_CENTRE: u32 = 9u;
+const CROP_SIZE: u32 = 12u;
+const CROP_SCENE: u32 = 13u;
+const CROP_KEY: u32 = 15u;
+const CROP_LEN: u32 = 16u;
+// A grasp's finger contacts: p0, n0, p1, n1 (3 each), valid.
+const CONTACT_P0: u32 = 0u;
+const CONTACT_N0: u32 = 3u;
+const CONTACT_P1: u32 = 6u;
+const CONTACT_N1: u32 = 9u;
+const CONTACT_VALID: u32 = 12u;
+const CONTACT_LEN: u32 = 16u;

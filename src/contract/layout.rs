@@ -1,5 +1,6 @@
 //! Layouts the pipeline kernels share, named once: the slots of the per-scene
-//! stats buffer and the 40-float output record of a grasp pair. The same
+//! stats buffer, the records of a pose, a grasp, a crop and a grasp's
+//! contacts, and the 44-float output record of a grasp pair. The same
 //! numbers are WGSL constants in `shaders/common/layout.wgsl`
 //! (`tests/engine/shaders.rs` checks that the two agree).
 
@@ -49,6 +50,67 @@ pub mod pair {
     pub const LEN: usize = 44;
 }
 
+/// A rigid pose `[pose::LEN]` f32: R row-major (9), then t (3).
+pub mod pose {
+    /// Rotation, row-major, 9 floats.
+    pub const R: usize = 0;
+    /// Translation, 3 floats.
+    pub const T: usize = 9;
+    /// Floats per pose.
+    pub const LEN: usize = 12;
+}
+
+/// One grasp record of the grasp heads (`shaders/grasp_pose.wgsl`), `[grasp::LEN]` f32:
+/// the gripper frame's pose (SPEC §1: R's columns baseline, approach, their cross
+/// product; t at the palm), then the head outputs.
+pub mod grasp {
+    /// Rotation, row-major (9).
+    pub const R: usize = 0;
+    /// Palm position (3).
+    pub const T: usize = 9;
+    /// Graspability p_g = sigmoid(logit).
+    pub const GRASPABILITY: usize = 12;
+    /// Signed offset (m) from the contact to the grasp centre along the baseline (the width is 2|offset|).
+    pub const OFFSET: usize = 13;
+    /// Graspability logit.
+    pub const LOGIT: usize = 14;
+    /// Floats per record (the last one unused).
+    pub const LEN: usize = 16;
+}
+
+/// One crop record of the local encoder (`shaders/crop.wgsl`, `mppi_sample.wgsl`,
+/// `local_residual.wgsl`), `[crop::LEN]` f32.
+pub mod crop {
+    /// Crop frame rotation, row-major (9).
+    pub const R: usize = 0;
+    /// Crop centre (3).
+    pub const CENTRE: usize = 9;
+    /// Side of the crop cube (m).
+    pub const SIZE: usize = 12;
+    /// Index of the scene the crop belongs to.
+    pub const SCENE: usize = 13;
+    /// Key of the crop's point-subsampling stream.
+    pub const KEY: usize = 15;
+    /// Floats per record.
+    pub const LEN: usize = 16;
+}
+
+/// One grasp's finger contacts (`shaders/grasp_contacts.wgsl`), `[contact::LEN]` f32.
+pub mod contact {
+    /// First finger's contact point (3).
+    pub const P0: usize = 0;
+    /// Its outward normal (3).
+    pub const N0: usize = 3;
+    /// Second finger's contact point (3).
+    pub const P1: usize = 6;
+    /// Its outward normal (3).
+    pub const N1: usize = 9;
+    /// 1 when the contacts are valid, else 0.
+    pub const VALID: usize = 12;
+    /// Floats per record.
+    pub const LEN: usize = 16;
+}
+
 /// MPPI sampling modes of `shaders/mppi_sample.wgsl`.
 pub mod sample_mode {
     /// ξ = μ + L z: random samples around the mean.
@@ -88,4 +150,22 @@ pub const WGSL_MIRROR: &[(&str, usize)] = &[
     ("MODE_ZERO", sample_mode::ZERO as usize),
     ("MODE_SAMPLE_THEN_ZERO", sample_mode::SAMPLE_THEN_ZERO as usize),
     ("TOPK_CHUNK", TOPK_CHUNK as usize),
+    ("POSE_T", pose::T),
+    ("POSE_LEN", pose::LEN),
+    ("GRASP_T", grasp::T),
+    ("GRASP_PG", grasp::GRASPABILITY),
+    ("GRASP_OFFSET", grasp::OFFSET),
+    ("GRASP_LOGIT", grasp::LOGIT),
+    ("GRASP_LEN", grasp::LEN),
+    ("CROP_CENTRE", crop::CENTRE),
+    ("CROP_SIZE", crop::SIZE),
+    ("CROP_SCENE", crop::SCENE),
+    ("CROP_KEY", crop::KEY),
+    ("CROP_LEN", crop::LEN),
+    ("CONTACT_P0", contact::P0),
+    ("CONTACT_N0", contact::N0),
+    ("CONTACT_P1", contact::P1),
+    ("CONTACT_N1", contact::N1),
+    ("CONTACT_VALID", contact::VALID),
+    ("CONTACT_LEN", contact::LEN),
 ];

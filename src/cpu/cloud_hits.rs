@@ -1,5 +1,6 @@
 //! CPU reference of `shaders/cloud_hits.wgsl`.
 pub use crate::contract::cloud_hits::{CloudHitsParams, BOX};
+use crate::contract::layout::pose;
 
 /// Points of `cloud` inside each pose's body boxes and closing region; see the shader.
 pub fn forward(p: &CloudHitsParams, poses: &[f32], cloud: &[f32], boxes: &[f32], hits: &mut [f32], cost: &mut [f32]) {
@@ -9,10 +10,10 @@ pub fn forward(p: &CloudHitsParams, poses: &[f32], cloud: &[f32], boxes: &[f32],
         (0..3).all(|a| (q[a] - c[a]).abs() <= c[3 + a])
     };
     for m in 0..p.m as usize {
-        let r = &poses[s * m..s * m + 12];
+        let r = &poses[s * m..s * m + pose::LEN];
         let (mut body, mut seen) = (0u32, 0u32);
         for pt in cloud[..3 * p.n as usize].chunks_exact(3) {
-            let d = [pt[0] - r[9], pt[1] - r[10], pt[2] - r[11]];
+            let d = [pt[0] - r[pose::T], pt[1] - r[pose::T + 1], pt[2] - r[pose::T + 2]];
             let q: [f32; 3] = std::array::from_fn(|a| r[a] * d[0] + r[3 + a] * d[1] + r[6 + a] * d[2]);
             body += (0..p.nb as usize).any(|b| inside(b, q)) as u32;
             seen += inside(p.nb as usize, q) as u32;

@@ -1,5 +1,6 @@
 //! CPU reference of `shaders/crop.wgsl`.
 use super::mppi_sample::pose_of;
+use crate::contract::layout::crop;
 pub use crate::contract::crop::CropParams;
 use crate::contract::rng::{rng_u32, rng_unit};
 
@@ -8,14 +9,14 @@ pub fn forward(p: &CropParams, crops: usize, cloud: &[f32], rec: &[f32], pts: &m
     let (n, nl) = (p.n as usize, p.n_local as usize);
     for k in 0..crops {
         let g = p.first as usize + k;
-        let rb = &rec[16 * g..16 * g + 16];
+        let rb = &rec[crop::LEN * g..crop::LEN * (g + 1)];
         let (r, c) = pose_of(rb);
-        let size = rb[12];
+        let size = rb[crop::SIZE];
         let rt = r.transpose();
         let local = |i: usize| rt * (glam::Vec3::new(cloud[3 * i], cloud[3 * i + 1], cloud[3 * i + 2]) - c);
         let inside: Vec<usize> = (0..n).filter(|&i| local(i).abs().max_element() <= 0.5 * size).collect();
         let total = inside.len();
-        let off = rng_unit(rng_u32(p.seed, rb[15] as u32, 0x5eed, 0));
+        let off = rng_unit(rng_u32(p.seed, rb[crop::KEY] as u32, 0x5eed, 0));
         for j in 0..nl {
             let q = if total == 0 {
                 glam::Vec3::ZERO
@@ -27,6 +28,6 @@ pub fn forward(p: &CropParams, crops: usize, cloud: &[f32], rec: &[f32], pts: &m
             pts[3 * (k * nl + j)..3 * (k * nl + j) + 3].copy_from_slice(&q.to_array());
         }
         counts[k] = total as f32;
-        rec_out[16 * k..16 * k + 16].copy_from_slice(rb);
+        rec_out[crop::LEN * k..crop::LEN * (k + 1)].copy_from_slice(rb);
     }
 }

@@ -1,6 +1,7 @@
 //! CPU reference of `shaders/final_pairs.wgsl`.
 pub use crate::contract::final_pairs::FinalPairsParams;
-use crate::contract::layout::pair::{CLOUD, LEN};
+use crate::contract::layout::pair::{CANDIDATE, CLOUD, COST, GRASPABILITY, LEN, OCCUPANCY, POSE, SCORE, WIDTH};
+use crate::contract::layout::{grasp, pose};
 
 /// Output records and validated scores; see the shader for the layout.
 pub fn forward(
@@ -28,15 +29,15 @@ pub fn forward(
         for e in 0..2 {
             let u = slots[3 * q + 1 + e] as usize;
             let c = uniq[u] as usize;
-            o[12 * e..12 * e + 12].copy_from_slice(&poses[12 * u..12 * u + 12]);
-            o[24 + e] = (2.0 * cand[16 * c + 13].abs()).min(p.max_width);
-            o[26 + e] = cand[16 * c + 12];
-            o[29 + 2 * e] = evals[4 * u];
+            o[POSE + pose::LEN * e..POSE + pose::LEN * (e + 1)].copy_from_slice(&poses[pose::LEN * u..pose::LEN * (u + 1)]);
+            o[WIDTH + e] = (2.0 * cand[grasp::LEN * c + grasp::OFFSET].abs()).min(p.max_width);
+            o[GRASPABILITY + e] = cand[grasp::LEN * c + grasp::GRASPABILITY];
+            o[COST + 2 * e] = evals[4 * u];
             let a = &evals[4 * (ug + u)..4 * (ug + u) + 4];
-            o[30 + 2 * e] = a[0];
-            o[33 + e] = c as f32;
-            o[35 + 2 * e] = a[1];
-            o[36 + 2 * e] = a[2];
+            o[COST + 2 * e + 1] = a[0];
+            o[CANDIDATE + e] = c as f32;
+            o[OCCUPANCY + 2 * e] = a[1];
+            o[OCCUPANCY + 2 * e + 1] = a[2];
             o[CLOUD + 2 * e] = hits[2 * u];
             o[CLOUD + 2 * e + 1] = hits[2 * u + 1];
             if !(a[1] < p.max_outer && a[2] > p.min_inner) {
@@ -57,7 +58,7 @@ pub fn forward(
             }
         }
         let sc = scores[s as usize];
-        o[28] = sc;
+        o[SCORE] = sc;
         fscore[q] = if ok || p.validate == 0 { sc } else { -1.0 };
     }
 }

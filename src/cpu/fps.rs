@@ -1,5 +1,6 @@
 //! CPU reference of `shaders/fps.wgsl`.
 pub use crate::contract::fps::FpsParams;
+use crate::contract::layout::grasp;
 
 /// Threshold + farthest-point sampling; writes `cand [k]`, `stats[0..2]`.
 pub fn forward(p: &FpsParams, records: &[f32], contacts: &[f32], cand: &mut [f32], stats: &mut [f32]) {
@@ -8,7 +9,7 @@ pub fn forward(p: &FpsParams, records: &[f32], contacts: &[f32], cand: &mut [f32
     let (mut bv, mut bi) = (-1f32, usize::MAX);
     let mut valid = 0usize;
     for i in 0..n {
-        let pg = records[16 * i + 12];
+        let pg = records[grasp::LEN * i + grasp::GRASPABILITY];
         if pg > p.thr {
             dist[i] = 3.0e38;
             valid += 1;

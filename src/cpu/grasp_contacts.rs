@@ -1,5 +1,6 @@
 //! CPU reference of `shaders/grasp_contacts.wgsl`.
 pub use crate::contract::grasp_contacts::GraspContactsParams;
+use crate::contract::layout::{contact, grasp};
 use crate::contract::layout::stats as slot;
 
 /// Where each finger, closing from `centre ∓ half·b`, first meets occupancy
@@ -12,16 +13,17 @@ pub fn forward(p: &GraspContactsParams, cand: &[f32], occ: &[f32], stats: &[f32]
     let nc = stats[slot::CANDIDATES] as usize;
     let step = 1.0 / (s.max(2) - 1) as f32;
     for i in 0..k {
-        let out = &mut contacts[16 * i..16 * i + 16];
+        let out = &mut contacts[contact::LEN * i..contact::LEN * (i + 1)];
         out.fill(0.0);
         if i >= nc {
             continue;
         }
-        let r = &cand[16 * i..16 * i + 16];
+        let r = &cand[grasp::LEN * i..grasp::LEN * (i + 1)];
         let o = &occ[s * i..s * i + s];
         let b = [r[0], r[3], r[6]];
-        let c = [r[9] + p.depth * r[1], r[10] + p.depth * r[4], r[11] + p.depth * r[7]];
-        let hw = (r[13].abs()).min(p.half);
+        let t = grasp::T;
+        let c = [r[t] + p.depth * r[1], r[t + 1] + p.depth * r[4], r[t + 2] + p.depth * r[7]];
+        let hw = (r[grasp::OFFSET].abs()).min(p.half);
         let s0 = if p.fallback == 2 { None } else { (0..s).find(|&j| o[j] > p.thr) };
         let (x0, x1) = match s0 {
             None if p.fallback == 0 => continue,
@@ -38,11 +40,11 @@ pub fn forward(p: &GraspContactsParams, cand: &[f32], occ: &[f32], stats: &[f32]
             }
         };
         for a in 0..3 {
-            out[a] = c[a] + x0 * b[a];
-            out[3 + a] = -b[a];
-            out[6 + a] = c[a] + x1 * b[a];
-            out[9 + a] = b[a];
+            out[contact::P0 + a] = c[a] + x0 * b[a];
+            out[contact::N0 + a] = -b[a];
+            out[contact::P1 + a] = c[a] + x1 * b[a];
+            out[contact::N1 + a] = b[a];
         }
-        out[12] = 1.0;
+        out[contact::VALID] = 1.0;
     }
 }

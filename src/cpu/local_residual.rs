@@ -1,5 +1,6 @@
 //! CPU reference of `shaders/local_residual.wgsl` (SPEC §3.6).
 use super::plane_index::PLANE_PAD;
+use crate::contract::layout;
 use super::triplane_query::{sample3, taps3};
 pub use crate::contract::local_residual::LocalResidualParams;
 
@@ -14,10 +15,10 @@ pub fn cell_world(crop: &[f32], pl: usize, i: usize, j: usize, res_l: usize) -> 
         1 => [a, b, 0.0],
         _ => [0.0, a, b],
     };
-    let pm = ln.map(|v| v * crop[12]);
+    let pm = ln.map(|v| v * crop[layout::crop::SIZE]);
     let mut w = [0f32; 3];
     for r in 0..3 {
-        w[r] = crop[3 * r] * pm[0] + crop[3 * r + 1] * pm[1] + crop[3 * r + 2] * pm[2] + crop[9 + r];
+        w[r] = crop[3 * r] * pm[0] + crop[3 * r + 1] * pm[1] + crop[3 * r + 2] * pm[2] + crop[layout::crop::CENTRE + r];
     }
     w
 }
@@ -27,8 +28,8 @@ pub fn forward(p: &LocalResidualParams, crops: &[f32], scenes: &[f32], global: &
     let (rl, rg, nc) = (p.res_l as usize, p.res_g as usize, p.c as usize);
     let (rl2, rg2) = (rl * rl, rg * rg);
     for k in 0..p.crops as usize {
-        let crop = &crops[16 * k..16 * k + 16];
-        let s = crop[13] as usize;
+        let crop = &crops[layout::crop::LEN * k..layout::crop::LEN * (k + 1)];
+        let s = crop[layout::crop::SCENE] as usize;
         let sc = &scenes[4 * s..4 * s + 4];
         let gp = &global[s * 3 * nc * rg2..(s + 1) * 3 * nc * rg2];
         for pl in 0..3 {

@@ -1,5 +1,6 @@
 //! CPU reference of `shaders/mppi_sample.wgsl` (and its SE(3) exponential).
 use crate::contract::layout::{self, sample_mode};
+use crate::contract::layout::{crop, grasp, pose};
 pub use crate::contract::mppi_sample::MppiSampleParams;
 use crate::contract::rng::rng_normal;
 use glam::{Mat3, Vec3};
@@ -22,7 +23,7 @@ pub fn se3_exp(rho: Vec3, phi: Vec3) -> (Mat3, Vec3) {
 
 /// Row-major 3×3 + t record → (R, t).
 pub fn pose_of(b: &[f32]) -> (Mat3, Vec3) {
-    (Mat3::from_cols_array(&[b[0], b[3], b[6], b[1], b[4], b[7], b[2], b[5], b[8]]), Vec3::new(b[9], b[10], b[11]))
+    (Mat3::from_cols_array(&[b[0], b[3], b[6], b[1], b[4], b[7], b[2], b[5], b[8]]), Vec3::from_slice(&b[pose::T..pose::T + 3]))
 }
 
 /// Samples, poses and crop records; see the shader.
@@ -73,7 +74,7 @@ pub fn forward(
         } else if p.mode == sample_mode::MEAN {
             xi.copy_from_slice(&mu[6 * u..6 * u + 6]);
         }
-        let (mut rg, mut tg) = pose_of(&base[16 * u..16 * u + 12]);
+        let (mut rg, mut tg) = pose_of(&base[grasp::LEN * u..grasp::LEN * u + pose::LEN]);
         if u as f32 >= stats[layout::stats::UNIQUE] {
             rg = Mat3::IDENTITY;
             tg = Vec3::splat(1.0e4);
@@ -83,14 +84,14 @@ pub fn forward(
         let t = rg * tx + tg - r.y_axis * p.standoff;
         xi_out[6 * e..6 * e + 6].copy_from_slice(&xi);
         let rm = r.transpose().to_cols_array(); // row-major
-        pose_out[12 * e..12 * e + 9].copy_from_slice(&rm);
-        pose_out[12 * e + 9..12 * e + 12].copy_from_slice(&t.to_array());
-        let c = &mut crop_out[16 * e..16 * e + 16];
-        c[..9].copy_from_slice(&rm);
+        pose_out[pose::LEN * e..pose::LEN * e + pose::T].copy_from_slice(&rm);
+        pose_out[pose::LEN * e + pose::T..pose::LEN * (e + 1)].copy_from_slice(&t.to_array());
+        let c = &mut crop_out[crop::LEN * e..crop::LEN * (e + 1)];
+        c[crop::R..crop::CENTRE].copy_from_slice(&rm);
         let cc = t + r.y_axis * p.d_crop;
-        c[9..12].copy_from_slice(&cc.to_array());
-        c[12] = p.crop_size;
-        c[13..15].fill(0.0);
-        c[15] = key as f32;
+        c[crop::CENTRE..crop::CENTRE + 3].copy_from_slice(&cc.to_array());
+        c[crop::SIZE] = p.crop_size;
+        c[crop::SCENE..crop::KEY].fill(0.0);
+        c[crop::KEY] = key as f32;
     }
 }

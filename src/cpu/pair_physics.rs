@@ -15,6 +15,7 @@
 //! any unit `u`, `u·w_ext − Σ F_max‖P_K(−Wᵢᵀu)‖` bounds the distance from below;
 //! at `u ∝ A⁻¹r` it is [`Solve::lower`], and > 0 proves the pair cannot hold.
 pub use crate::contract::pair_physics::{mode, PairPhysicsParams, CONTACT_RECORD};
+use crate::contract::layout::contact;
 
 type V = [f32; 3];
 
@@ -202,12 +203,12 @@ pub fn solve(p: &[V; 4], n: &[V; 4], c: V, prm: &PairPhysicsParams) -> Solve {
 /// Weighted share of the centres of mass under which the pair holds (softened by `soft`);
 /// 0 when either grasp has no contact (`valid` slot 12 < ½).
 pub fn share(prm: &PairPhysicsParams, ci: &[f32], cj: &[f32], coms: &[f32]) -> f32 {
-    if ci[12] < 0.5 || cj[12] < 0.5 {
+    if ci[contact::VALID] < 0.5 || cj[contact::VALID] < 0.5 {
         return 0.0;
     }
     let v = |r: &[f32], o: usize| -> V { [r[o], r[o + 1], r[o + 2]] };
-    let p = [v(ci, 0), v(ci, 6), v(cj, 0), v(cj, 6)];
-    let n = [v(ci, 3), v(ci, 9), v(cj, 3), v(cj, 9)];
+    let p = [v(ci, contact::P0), v(ci, contact::P1), v(cj, contact::P0), v(cj, contact::P1)];
+    let n = [v(ci, contact::N0), v(ci, contact::N1), v(cj, contact::N0), v(cj, contact::N1)];
     let mut s = 0.0;
     for k in 0..prm.ncom as usize {
         let c = &coms[4 * k..4 * k + 4];

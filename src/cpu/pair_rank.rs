@@ -3,6 +3,7 @@
 //! in numpy, and a fixture test compares the two) and its MLP, averaged over
 //! both orders of the pair.
 pub use crate::contract::pair_rank::{PairRankParams, FEATURES, MAX_HIDDEN};
+use crate::contract::layout::grasp;
 
 type V = [f32; 3];
 
@@ -33,11 +34,11 @@ impl RankGrasp {
     pub fn from_record(r: &[f32], depth: f32, max_width: f32) -> Self {
         let (b, a) = ([r[0], r[3], r[6]], [r[1], r[4], r[7]]);
         RankGrasp {
-            centre: [r[9] + depth * a[0], r[10] + depth * a[1], r[11] + depth * a[2]],
+            centre: [r[grasp::T] + depth * a[0], r[grasp::T + 1] + depth * a[1], r[grasp::T + 2] + depth * a[2]],
             baseline: b,
             approach: a,
-            width: (2.0 * r[13].abs()).min(max_width),
-            graspability: r[12],
+            width: (2.0 * r[grasp::OFFSET].abs()).min(max_width),
+            graspability: r[grasp::GRASPABILITY],
         }
     }
 }
@@ -124,8 +125,8 @@ pub fn forward(p: &PairRankParams, pairs: &[f32], rec: &[f32], phys: &[f32], com
             continue;
         }
         let (i, j) = (pairs[2 * q] as usize, pairs[2 * q + 1] as usize);
-        let a = RankGrasp::from_record(&rec[16 * i..16 * i + 16], p.depth, p.max_width);
-        let b = RankGrasp::from_record(&rec[16 * j..16 * j + 16], p.depth, p.max_width);
+        let a = RankGrasp::from_record(&rec[grasp::LEN * i..grasp::LEN * (i + 1)], p.depth, p.max_width);
+        let b = RankGrasp::from_record(&rec[grasp::LEN * j..grasp::LEN * (j + 1)], p.depth, p.max_width);
         let l0 = logit(&features(&a, &b, s, com), weights, h);
         let l1 = logit(&features(&b, &a, s, com), weights, h);
         score[q] = 0.5 * (sig(l0) + sig(l1));

@@ -1,5 +1,6 @@
 //! CPU reference of `shaders/pair_score.wgsl`.
 pub use crate::contract::pair_score::PairScoreParams;
+use crate::contract::layout::grasp;
 
 fn sig(v: f32) -> f32 {
     1.0 / (1.0 + (-v).exp())
@@ -8,10 +9,10 @@ fn sig(v: f32) -> f32 {
 /// Symmetric scores of unordered pairs, −1 when invalid or too close.
 pub fn forward(p: &PairScoreParams, logits: &[f32], pairs: &[f32], rec: &[f32], stats: &[f32], score: &mut [f32]) {
     let centre = |g: usize| -> [f32; 3] {
-        let b = &rec[16 * g..16 * g + 16];
-        [b[9] + p.depth * b[1], b[10] + p.depth * b[4], b[11] + p.depth * b[7]]
+        let b = &rec[grasp::LEN * g..grasp::LEN * (g + 1)];
+        [b[grasp::T] + p.depth * b[1], b[grasp::T + 1] + p.depth * b[4], b[grasp::T + 2] + p.depth * b[7]]
     };
-    let nc = stats[1] as usize;
+    let nc = stats[crate::contract::layout::stats::CANDIDATES] as usize;
     for q in 0..p.pairs as usize {
         let (i, j) = (pairs[2 * q] as usize, pairs[2 * q + 1] as usize);
         score[q] = -1.0;

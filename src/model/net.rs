@@ -260,8 +260,6 @@ impl<B: Backend> Net<B> {
     }
 }
 
-/// One grasp record of [`Net::grasp_heads`]: 16 floats per contact.
-pub const GRASP_RECORD: usize = 16;
 
 impl<B: Backend> Net<B> {
     fn triplane_feats(&self, planes: &B::T, pts: &B::T, q: usize) -> Result<B::T> {

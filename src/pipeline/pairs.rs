@@ -14,7 +14,7 @@ use crate::contract::{
 };
 use crate::error::{Error, Result};
 use crate::model::config::{ComEstimateSource, InferenceConfig, Pairing, PhysicsContacts};
-use crate::model::net::GRASP_RECORD;
+use crate::contract::layout::grasp::LEN as GRASP_RECORD;
 use crate::model::Family;
 use crate::model::Net;
 

@@ -130,6 +130,23 @@ fn the_cli_exits_non_zero_with_the_reason() {
     let (code, err) = cli(&["grasp", "--cloud", nan.to_str().unwrap(), "--weights", ws, "--device", "cpu", "--palm-margin", "0.2"]);
     assert_ne!(code, 0);
     assert!(err.contains("palm_margin = 0.2 m must be in [0, 0.05]"), "{err}");
+    // every setting goes through the one override path (issue 31): the error names the setting and
+    // the reason; a negative number reaches the engine's range check instead of clap's refusal
+    let t = tiny.to_str().unwrap();
+    for (extra, want) in [
+        (&["--n-pairs", "lots"][..], "n_pairs = \"lots\""),
+        (&["--set", "nonsense=1"], "unknown setting 'nonsense'"),
+        (&["--mass", "-1"], "physics.mass = -1 must be a positive number"),
+        (&["--refine", "fast"], "unknown variant `fast`"),
+        (&["--set", "physics.iters"], "expected key=value"),
+        (&["--set", "n_pairs_out=0"], "n_pairs_out"),
+    ] {
+        let mut args = vec!["grasp", "--cloud", t, "--weights", ws, "--device", "cpu"];
+        args.extend_from_slice(extra);
+        let (code, err) = cli(&args);
+        assert_ne!(code, 0);
+        assert!(err.contains(want), "{extra:?}: {err}");
+    }
     let (code, err) = cli(&["grasp", "--cloud", "/nonexistent/cloud.ply", "--weights", ws]);
     assert_ne!(code, 0);
     assert!(err.contains("/nonexistent/cloud.ply"), "{err}");

@@ -147,3 +147,33 @@ fn shared_layouts_mirror_their_wgsl_constants() {
     }
     assert_eq!(wgsl.len(), WGSL_MIRROR.len(), "layout.wgsl has constants the Rust mirror lacks: {wgsl:?}");
 }
+
+/// Issue 31: the pose, grasp, crop, contact and pair records are read and
+/// written through the layout module's names (`src/contract/layout.rs`,
+/// `shaders/common/layout.wgsl`). No shader or CPU twin spells a record's
+/// stride or one of its field offsets as a number.
+#[test]
+fn no_shader_or_twin_spells_a_record_offset_as_a_number() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut seen = 0;
+    for (dir, ext, pats) in [
+        ("shaders", "wgsl", &["16u * ", "12u * ", "+ 12u]", "+ 13u]", "+ 14u]", "+ 15u]", "+ 9u]", "+ 9u + "][..]),
+        ("src/cpu", "rs", &["16 * ", "12 * ", "[12]", "[13]", "[14]", "[15]", "+ 12]", "+ 13]", "[9 + ", "[24 + ", "[26 + ", "[29 + "][..]),
+    ] {
+        for e in std::fs::read_dir(root.join(dir)).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_none_or(|x| x != ext) {
+                continue;
+            }
+            let text = std::fs::read_to_string(&p).unwrap();
+            seen += 1;
+            for (n, line) in text.lines().enumerate() {
+                let code = line.split("//").next().unwrap_or("");
+                for pat in pats {
+                    assert!(!code.contains(pat), "{}:{}: `{pat}` — name the record field (contract::layout): {line}", p.display(), n + 1);
+                }
+            }
+        }
+    }
+    assert!(seen > 50, "scanned only {seen} files");
+}
