@@ -11,7 +11,7 @@ if [ ! -x "$VENV/bin/python" ]; then
     "$PY" -m venv "$VENV"
 fi
 "$VENV/bin/python" -m pip install -q --upgrade pip
-"$VENV/bin/python" -m pip install -q numpy pytest mypy
+"$VENV/bin/python" -m pip install -q numpy pytest mypy numpydoc
 "$VENV/bin/python" -m pip install -q ./python
 [ -x target/release/partialbigrasp ] || cargo build --release --bin partialbigrasp
 # run from outside the source tree, so `import partialbigrasp` is the installed package

@@ -163,6 +163,11 @@ fn options(base: &InferenceConfig, kw: Option<&Bound<'_, PyDict>>) -> PyResult<I
     let mut v = Vec::new();
     for (k, val) in kw.map(|d| d.iter().collect::<Vec<_>>()).unwrap_or_default() {
         let name: String = k.extract()?;
+        if val.is_none() {
+            // None keeps the model's setting (as every keyword's default did); inside a dict
+            // (`physics={"com": None}`) it is JSON null
+            continue;
+        }
         if name == "validation" {
             let on: bool = val.extract().map_err(|_| PyTypeError::new_err("validation must be True or False"))?;
             if !on {
@@ -181,10 +186,21 @@ fn options(base: &InferenceConfig, kw: Option<&Bound<'_, PyDict>>) -> PyResult<I
 
 /// The engine: weights loaded once, kept on the device.
 ///
-/// `Engine(weights=None, device="auto")`: `weights` is a model directory
-/// (`config.json` + `model.safetensors`); `None` is the shipped default model.
-/// `device`: `"auto"` (a GPU adapter if any, else the CPU reference path, said
-/// on stderr), `"gpu"` (an adapter or an error) or `"cpu"`.
+/// Parameters
+/// ----------
+/// weights : str or os.PathLike, optional
+///     A model directory (``config.json`` + ``model.safetensors``); None is
+///     the shipped default model.
+/// device : {"auto", "gpu", "cpu"}
+///     ``"auto"``: a GPU adapter if any, else the CPU reference path (said on
+///     stderr); ``"gpu"``: an adapter or an error; ``"cpu"``: the CPU path.
+///
+/// Raises
+/// ------
+/// EngineError
+///     The model directory cannot be read, or no adapter for ``"gpu"``.
+/// ValueError
+///     An unknown ``device``.
 #[pyclass(frozen, module = "partialbigrasp")]
 struct Engine {
     inner: Mutex<engine::Engine>,
@@ -249,18 +265,35 @@ impl Engine {
         py.import("json")?.call_method1("loads", (self.config_json.as_str(),))
     }
 
-    /// Grasp pairs for one partial cloud: `points` `(N, 3)` float32/float64 in
-    /// a gravity-aligned world frame (+z up), metres. Keyword arguments
-    /// override the model's settings for this call: any key of the model's
-    /// ``config["inference"]`` by its name (``refine="none"``,
-    /// ``n_pairs_out=5``, ``physics={"mass": 8.0}``), or a short name
-    /// (``n_pairs``, ``threshold``, ``max_outer``, ``min_inner``, ``mass``,
-    /// ``com_estimate``), exactly as the CLI's ``--set``; ``max_cloud_hits=-1``
-    /// (or ``"off"``) turns the cloud check off, and ``validation=False`` keeps
-    /// every refined pair. An unknown name raises TypeError, a bad value
-    /// ValueError with the setting's name. A cloud whose size says
-    /// centimetres or millimetres raises ValueError naming the units
-    /// (``units_check=False`` takes it as metres).
+    /// Grasp pairs for one partial cloud.
+    ///
+    /// Parameters
+    /// ----------
+    /// points : numpy.ndarray, shape (N, 3)
+    ///     float32 or float64 points in a gravity-aligned world frame (+z up), metres.
+    /// **overrides
+    ///     The model's settings for this call: any key of
+    ///     ``config["inference"]`` by its name (``refine="none"``,
+    ///     ``n_pairs_out=5``, ``physics={"mass": 8.0}``) or a short name
+    ///     (``n_pairs``, ``threshold``, ``max_outer``, ``min_inner``, ``mass``,
+    ///     ``com_estimate``), exactly as the CLI's ``--set``.
+    ///     None keeps the model's setting. ``max_cloud_hits=-1`` (or ``"off"``)
+    ///     turns the cloud check off;
+    ///     ``validation=False`` keeps every refined pair; ``units_check=False``
+    ///     takes a cloud of any size as metres.
+    ///
+    /// Returns
+    /// -------
+    /// GraspResult
+    ///     The pairs, best first, and why there are fewer than asked for.
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     ``points`` is not a numpy array, or an override names no setting.
+    /// ValueError
+    ///     A bad cloud (shape, dtype, too few points, not finite, centimetres
+    ///     or millimetres) or a bad setting value; the message names it.
     #[pyo3(signature = (points, **overrides))]
     fn grasp(&self, py: Python<'_>, points: &Bound<'_, PyAny>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<GraspResult> {
         // `units_check=False` is the CLI's `--units-check off`, not an inference setting
@@ -280,9 +313,21 @@ impl Engine {
         self.run(py, cloud, o, format!("numpy array ({} points)", points.len().unwrap_or(0)))
     }
 
-    /// The completed shape: global occupancy logits `(Q,)` float32 (> 0 is
-    /// occupied) at world points `query` `(Q, 3)`, for the scene of the partial
-    /// cloud `points` `(N, 3)` (same frame, metres; resampled with `seed` as `grasp` does).
+    /// The completed shape: the global field's occupancy logits at query points.
+    ///
+    /// Parameters
+    /// ----------
+    /// points : numpy.ndarray, shape (N, 3)
+    ///     The partial cloud (world frame, metres), resampled as ``grasp`` does.
+    /// query : numpy.ndarray, shape (Q, 3)
+    ///     World points to decode (same frame, metres).
+    /// seed : int, optional
+    ///     The resampling seed (default: the model's).
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape (Q,)
+    ///     float32 logits; > 0 is occupied.
     #[pyo3(signature = (points, query, *, seed = None))]
     fn occupancy<'py>(
         &self,
@@ -301,11 +346,26 @@ impl Engine {
         Ok(l.into_pyarray(py).into_any())
     }
 
-    /// Grasp pairs from a depth image: `depth` `(H, W)` in depth units (uint16
-    /// or float; × `depth_scale` → metres; 0 = no reading), `mask` `(H, W)`
-    /// (non-zero = the object) or None, `intrinsics` the 3×3 K matrix,
-    /// `cam_to_world` the 4×4 camera-to-world transform (the world must be
-    /// gravity-aligned, +z up). Keywords as for `grasp`.
+    /// Grasp pairs from one depth image.
+    ///
+    /// Parameters
+    /// ----------
+    /// depth : numpy.ndarray, shape (H, W)
+    ///     Depth in depth units (uint16 or float; 0 = no reading).
+    /// mask : numpy.ndarray, shape (H, W), or None
+    ///     Non-zero = the object.
+    /// intrinsics : numpy.ndarray, shape (3, 3)
+    ///     The camera matrix K.
+    /// cam_to_world : numpy.ndarray, shape (4, 4)
+    ///     Camera-to-world transform; the world must be gravity-aligned, +z up.
+    /// depth_scale : float
+    ///     Metres per depth unit (0.001 for millimetre depth).
+    /// **overrides
+    ///     Settings for this call, as for ``grasp``.
+    ///
+    /// Returns
+    /// -------
+    /// GraspResult
     #[pyo3(signature = (depth, mask, intrinsics, cam_to_world, depth_scale = 0.001, **overrides))]
     fn grasp_rgbd(
         &self,
@@ -328,8 +388,22 @@ impl Engine {
     }
 }
 
-/// The dotted config key that a keyword (or a CLI `--set` name) sets, e.g.
-/// "mass" → "physics.mass"; TypeError when it names no setting.
+/// The dotted config key that a keyword (or a CLI ``--set`` name) sets.
+///
+/// Parameters
+/// ----------
+/// name : str
+///     A setting's name or short name, e.g. ``"mass"``.
+///
+/// Returns
+/// -------
+/// str
+///     The dotted key, e.g. ``"physics.mass"``.
+///
+/// Raises
+/// ------
+/// TypeError
+///     The name is no setting (the message lists them).
 #[pyfunction]
 fn setting_key(name: &str) -> PyResult<String> {
     use engine::model::overrides::{key_of, keys};
@@ -496,8 +570,17 @@ impl GraspResult {
         }
         Array::from_shape_vec((self.r.pairs.len(), 2, nb, 8, 3), v).expect("M × 2 × B × 8 × 3").into_pyarray(py).into_any()
     }
-    /// The CLI's grasps JSON (schema `partialbigrasp.grasps/2`, docs/grasps-json.md), as text,
-    /// with `frame_id` naming the input cloud's frame (default `world`).
+    /// The CLI's grasps JSON (schema ``partialbigrasp.grasps/2``, docs/grasps-json.md).
+    ///
+    /// Parameters
+    /// ----------
+    /// frame_id : str
+    ///     The name of the input cloud's frame (e.g. a ROS tf frame).
+    ///
+    /// Returns
+    /// -------
+    /// str
+    ///     The document as JSON text.
     #[pyo3(signature = (frame_id = "world"))]
     fn to_json(&self, frame_id: &str) -> String {
         serde_json::to_string_pretty(&engine::io::output::to_json(&self.r, &self.input, &self.gripper, frame_id)).expect("JSON serializes")
@@ -518,7 +601,12 @@ impl GraspResult {
     }
 }
 
-/// The shipped demo scene (a crate seen by a depth camera) as an `(N, 3)` float32 cloud (world, m).
+/// The shipped demo scene: a crate seen by a depth camera.
+///
+/// Returns
+/// -------
+/// numpy.ndarray, shape (N, 3)
+///     float32 world-frame points, metres.
 #[pyfunction]
 fn demo_cloud<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
     let cam = engine::io::rgbd::parse_camera(DEMO_CAMERA).map_err(EngineError::new_err)?;
@@ -534,7 +622,22 @@ fn demo_cloud<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
     Ok(Array::from_shape_vec((n, 3), pts.into_iter().flatten().collect()).expect("N × 3").into_pyarray(py).into_any())
 }
 
-/// Read a point cloud file the CLI reads (PLY ascii/binary, NPY, "x y z" text) as `(N, 3)` float32.
+/// Read a point cloud file the CLI reads.
+///
+/// Parameters
+/// ----------
+/// path : str or os.PathLike
+///     A .ply (ascii/binary), .npy, .pcd (ascii/binary) or "x y z" text file.
+///
+/// Returns
+/// -------
+/// numpy.ndarray, shape (N, 3)
+///     float32 points.
+///
+/// Raises
+/// ------
+/// ValueError
+///     The file cannot be read; the message names the file and the reason.
 #[pyfunction]
 fn read_cloud<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>> {
     let pts = engine::io::cloud::read_cloud(&path).map_err(|e| PyValueError::new_err(e.to_string()))?;
@@ -542,8 +645,17 @@ fn read_cloud<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>
     Ok(Array::from_shape_vec((n, 3), pts.into_iter().flatten().collect()).expect("N × 3").into_pyarray(py).into_any())
 }
 
-/// Read a PNG (or any image the engine's reader decodes) as a `(H, W)` uint16
-/// array (16-bit depth in its units; 8-bit masks scaled by 257).
+/// Read a PNG (or any image the engine's reader decodes) as 16-bit values.
+///
+/// Parameters
+/// ----------
+/// path : str or os.PathLike
+///     The image file.
+///
+/// Returns
+/// -------
+/// numpy.ndarray, shape (H, W)
+///     uint16: 16-bit depth in its units; 8-bit images scaled by 257.
 #[pyfunction]
 fn read_image16<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>> {
     let img = image::ImageReader::open(&path)

@@ -395,3 +395,10 @@ def test_a_cloud_in_centimetres_is_refused_with_its_units(engine):
     pts = box_cloud(5) * 100.0
     with pytest.raises(ValueError, match=r"centimetres.*points \* 0.01.*units_check=False"):
         engine.grasp(pts)
+
+
+def test_none_keeps_the_models_setting(engine):
+    r = engine.grasp(box_cloud(5), refine="none", pairing=None, n_pairs=None, validation=False)
+    st = json.loads(r.to_json())["settings"]["inference"]
+    assert st["pairing"] == engine.config["inference"]["pairing"]
+    assert st["n_pairs_out"] == engine.config["inference"]["n_pairs_out"]

@@ -64,3 +64,31 @@ def test_mypy_checks_user_code_against_the_stubs(tmp_path):
     bad = mypy(tmp_path, "bad.py", BAD)
     assert bad.returncode == 1, bad.stdout + bad.stderr
     assert "'sideways'" in bad.stdout and '"frame_id"' in bad.stdout, bad.stdout
+
+
+def test_the_public_callables_have_numpydoc_docstrings():
+    """Every parameter of the public functions and methods is documented in a numpydoc
+    Parameters section, and what they return in a Returns section (numpydoc's own parser)."""
+    import inspect
+
+    import partialbigrasp as pbg
+    from numpydoc.docscrape import FunctionDoc
+
+    checked = 0
+    for obj, returns in [
+        (pbg.Engine.grasp, True), (pbg.Engine.grasp_rgbd, True), (pbg.Engine.occupancy, True),
+        (pbg.GraspResult.to_json, True), (pbg.setting_key, True), (pbg.demo_cloud, True),
+        (pbg.read_cloud, True), (pbg.read_image16, True),
+    ]:
+        doc = FunctionDoc(obj)
+        documented = {p.name.lstrip("*") for p in doc["Parameters"]}
+        for name, prm in inspect.signature(obj).parameters.items():
+            if name in ("self", "py"):
+                continue
+            assert name in documented, f"{obj.__qualname__}: parameter {name!r} is not in its Parameters section"
+        if returns:
+            assert doc["Returns"], f"{obj.__qualname__}: no Returns section"
+        checked += 1
+    doc = inspect.getdoc(pbg.Engine)
+    assert "Parameters\n----------" in doc and "device" in doc
+    assert checked == 8
