@@ -406,14 +406,7 @@ impl Engine {
 ///     The name is no setting (the message lists them).
 #[pyfunction]
 fn setting_key(name: &str) -> PyResult<String> {
-    use engine::model::overrides::{key_of, keys};
-    let key = key_of(name);
-    let all = keys(&InferenceConfig::default());
-    if all.contains(&key) || all.iter().any(|k| k.starts_with(&format!("{key}."))) {
-        Ok(key)
-    } else {
-        Err(PyTypeError::new_err(format!("unknown setting '{name}'; the settings are: {}", all.join(", "))))
-    }
+    engine::model::overrides::resolve(name).map_err(|e| PyTypeError::new_err(e.to_string()))
 }
 
 fn rgbd_cloud(

@@ -109,11 +109,6 @@ pub fn grasp_out(g: &Grasp, gripper: &GripperConfig) -> GraspOut {
     GraspOut { grasp: g.clone(), position: t.to_array(), quaternion_xyzw: [q.x, q.y, q.z, q.w], tcp: g.tcp(gripper.depth) }
 }
 
-/// [`grasp_out`] as a JSON value.
-pub fn grasp_json(g: &Grasp, gripper: &GripperConfig) -> serde_json::Value {
-    serde_json::to_value(grasp_out(g, gripper)).expect("a grasp serializes")
-}
-
 /// The grasps document for a result, in frame `frame_id`.
 pub fn document(r: &GraspResult, input: &str, gripper: &GripperConfig, frame_id: &str) -> GraspsFile {
     GraspsFile {
@@ -267,7 +262,7 @@ mod tests {
             contact_index: 7,
         };
         let gr = GripperConfig::default();
-        let v = grasp_json(&g, &gr);
+        let v = serde_json::to_value(grasp_out(&g, &gr)).unwrap();
         let f = |k: &str| -> Vec<f32> { v[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect() };
         assert_eq!(f("position"), [0.1, 0.2, 0.9]);
         let tcp = f("tcp");

@@ -94,6 +94,29 @@ pub fn keys(o: &InferenceConfig) -> Vec<String> {
     out
 }
 
+/// The refusal of a name that is no setting of `o`, with the list of them.
+fn unknown(name: &str, o: &InferenceConfig) -> OverrideError {
+    OverrideError::Unknown(format!(
+        "unknown setting '{name}'; the settings are: {} (and the short names {})",
+        keys(o).join(", "),
+        SHORTHANDS.iter().map(|(s, k)| format!("{s} = {k}")).collect::<Vec<_>>().join(", ")
+    ))
+}
+
+/// The dotted key that `name` sets ([`key_of`]): a leaf setting or a block
+/// (`physics`); [`OverrideError::Unknown`] when it names neither.
+pub fn resolve(name: &str) -> Result<String, OverrideError> {
+    let o = InferenceConfig::default();
+    let key = key_of(name);
+    let doc = serde_json::to_value(&o).expect("settings serialize");
+    let known = key.split('.').try_fold(&doc, |v, part| v.get(part)).is_some();
+    if known {
+        Ok(key)
+    } else {
+        Err(unknown(name, &o))
+    }
+}
+
 /// `o` with `overrides` applied in order. `name` may be a dotted key, a
 /// shorthand, or a block (`physics`) given an object, which is merged. An
 /// unknown name is refused with the list of settings; a value that does not
@@ -107,13 +130,7 @@ pub fn apply(o: &InferenceConfig, overrides: &[(String, Value)]) -> Result<Infer
         for part in key.split('.') {
             slot = match slot.get_mut(part) {
                 Some(s) => s,
-                None => {
-                    return Err(OverrideError::Unknown(format!(
-                        "unknown setting '{name}'; the settings are: {} (and the short names {})",
-                        keys(o).join(", "),
-                        SHORTHANDS.iter().map(|(s, k)| format!("{s} = {k}")).collect::<Vec<_>>().join(", ")
-                    )))
-                }
+                None => return Err(unknown(name, o)),
             };
         }
         let off = OFF_MEANS_NULL.contains(&key.as_str())
@@ -122,7 +139,7 @@ pub fn apply(o: &InferenceConfig, overrides: &[(String, Value)]) -> Result<Infer
             (Value::Object(m), Value::Object(new)) => {
                 for (k, v) in new {
                     if !m.contains_key(k) {
-                        return Err(OverrideError::Unknown(format!("unknown setting '{key}.{k}'; the settings are: {}", keys(o).join(", "))));
+                        return Err(unknown(&format!("{key}.{k}"), o));
                     }
                     m.insert(k.clone(), v.clone());
                 }
@@ -193,5 +210,8 @@ mod tests {
         let e = apply(&base, &[("physics".into(), serde_json::json!({"weight": 8}))]).unwrap_err();
         assert!(matches!(e, OverrideError::Unknown(_)), "{e}");
         assert!(parse_assignment("refine").is_err());
+        assert_eq!(resolve("mass").unwrap(), "physics.mass");
+        assert_eq!(resolve("physics").unwrap(), "physics");
+        assert!(matches!(resolve("masss"), Err(OverrideError::Unknown(_))));
     }
 }
