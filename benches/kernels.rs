@@ -10,7 +10,7 @@
 //! CPU adapter finishes in reasonable time (`BENCH_CROPS` overrides the batch).
 //!
 //! `cargo bench --bench kernels` prints a markdown table: per kernel, the FLOP or
-//! byte count of one call (from the kernel's contract, [`Contract::work`]), GPU
+//! byte count of one call (from the kernel's [`Kernel::work`]), GPU
 //! time and rate, CPU-reference time and rate, and the GPU/CPU ratio, plus a
 //! 512³ matmul through the `linear` kernel as the adapter's practical GEMM
 //! ceiling and the global / local encoders end to end (work counted by the
@@ -24,9 +24,11 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use partialbigrasp::backend::CountBackend;
-use partialbigrasp::contract::{Contract, Work};
-use partialbigrasp::cpu;
+use partialbigrasp::bufs;
 use partialbigrasp::gpu::{GpuContext, GpuTensor, Stream};
+use partialbigrasp::kernels::csr::{CsrClear, CsrLists, CsrParams};
+use partialbigrasp::kernels::scatter_max::ScatterMax;
+use partialbigrasp::kernels::scatter_mean::ScatterMean;
 use partialbigrasp::kernels::*;
 use partialbigrasp::model::rng::SplitMix64;
 use partialbigrasp::model::weights::random_weights;
@@ -109,8 +111,8 @@ impl Bench {
         (self.reps / 3).max(1)
     }
     /// Seconds per call of `f` recorded `reps` times on one stream (after a warm-up call).
-    fn time_gpu(&self, reps: usize, f: &dyn Fn(&Stream)) -> f64 {
-        let s = Stream::new(&self.ctx);
+    fn time_gpu(&self, reps: usize, f: &dyn Fn(&GpuBackend)) -> f64 {
+        let s = GpuBackend::new(&self.ctx);
         f(&s); // warm-up (pipeline creation)
         s.flush();
         self.ctx.sync();
@@ -238,9 +240,9 @@ fn ceiling(b: &Bench, rng: &mut SplitMix64) -> Vec<Row> {
     let (x, w, bias) = (rv(rng, n * n), rv(rng, n * n), rv(rng, n));
     let p = linear::LinearParams { rows: n as u32, fin: n as u32, fout: n as u32, flags: 0 };
     let (gx, gw, gb, gy) = (b.up(&x), b.up(&w), b.up(&bias), b.z(p.out_len()));
-    let g = b.time_gpu((b.reps / 2).max(1), &|s| linear::record(s, &p, &gx, &gw, &gb, &gx, &gy).unwrap());
+    let g = b.time_gpu((b.reps / 2).max(1), &|s| s.run(&p, bufs!(x: &gx, w: &gw, b: &gb, addend: &gx => y: &gy)).unwrap());
     let mut y = vec![0.0; p.out_len()];
-    let c = time_cpu(1, &mut || cpu::linear::forward(&p, &x, &w, &bias, None, &mut y));
+    let c = time_cpu(1, &mut || linear::forward(&p, &x, &w, &bias, None, &mut y));
     vec![Row::new("matmul ceiling (linear 512³)", "512×512×512", p.work(), Bound::Flops, g, c)]
 }
 
@@ -254,18 +256,18 @@ fn vn(b: &Bench, rng: &mut SplitMix64) -> Vec<Row> {
         let p = vn_linear::VnLinearParams { n: n as u32, cin: cin as u32, cout: cout as u32, add: 0 };
         let (x, w) = (rv(rng, n * cin * 3), rv(rng, cout * cin));
         let (gx, gw, gy) = (b.up(&x), b.up(&w), b.z(p.out_len()));
-        let g = b.time_gpu(b.reps, &|s| vn_linear::record(s, &p, &gx, &gw, &gx, &gy).unwrap());
+        let g = b.time_gpu(b.reps, &|s| s.run(&p, bufs!(x: &gx, w: &gw, addend: &gx => y: &gy)).unwrap());
         let mut y = vec![0.0; p.out_len()];
-        let c = time_cpu(b.cpu_reps(), &mut || cpu::vn_linear::forward(&p, &x, &w, None, &mut y));
+        let c = time_cpu(b.cpu_reps(), &mut || vn_linear::forward(&p, &x, &w, None, &mut y));
         rows.push(Row::new(format!("vn_linear fc_0 ({})", fam.tag), format!("n {n}, {cin}→{cout}"), p.work(), Bound::Flops, g, c));
     }
     let count = b.local.points() * 2 * h;
     let p = vn_leaky_relu::VnLeakyReluParams { count: count as u32, _p: [0; 3] };
     let (x, d) = (rv(rng, count * 3), rv(rng, count * 3));
     let (gx, gd, gy) = (b.up(&x), b.up(&d), b.z(count * 3));
-    let g = b.time_gpu(b.reps, &|s| vn_leaky_relu::record(s, &p, &gx, &gd, &gy).unwrap());
+    let g = b.time_gpu(b.reps, &|s| s.run(&p, bufs!(x: &gx, d: &gd => y: &gy)).unwrap());
     let mut y = vec![0.0; count * 3];
-    let c = time_cpu(b.cpu_reps(), &mut || cpu::vn_leaky_relu::forward(&x, &d, &mut y));
+    let c = time_cpu(b.cpu_reps(), &mut || vn_leaky_relu::forward(&x, &d, &mut y));
     rows.push(Row::new(format!("vn_leaky_relu act_0 ({})", b.local.tag), format!("{count} vectors"), p.work(), Bound::Bytes, g, c));
     rows
 }
@@ -283,30 +285,38 @@ fn scatter(b: &Bench, rng: &mut SplitMix64) -> Vec<Row> {
         let p_host = pts(rng, fam.points());
         let gp = b.up(&p_host);
         let g = b.time_gpu(b.reps, &|s| {
-            csr::build(s, &pp, &gp).unwrap();
+            s.cells(&pp, &gp).unwrap();
         });
-        let mut idx = vec![0u32; batch * 3 * n];
-        let c = time_cpu(b.cpu_reps(), &mut || cpu::plane_index::forward(&pp, &p_host, &mut idx));
+        let cb = CpuBackend;
+        let cp = cb.upload(&p_host).unwrap();
+        let c = time_cpu(b.cpu_reps(), &mut || {
+            cb.cells(&pp, &cp).unwrap();
+        });
+        let cells_work = CsrClear(CsrParams::new(pp.batch, pp.n, pp.res)).work() + pp.work() + CsrLists(CsrParams::new(pp.batch, pp.n, pp.res)).work();
         rows.push(Row::new(
             format!("plane_index + cell lists ({})", fam.tag),
             format!("{batch}×{n} pts, R {res}"),
-            pp.work(),
+            cells_work,
             Bound::Bytes,
             g,
             c,
         ));
 
-        let s0 = Stream::new(&b.ctx);
-        let cells = csr::build(&s0, &pp, &gp).unwrap();
+        let s0 = GpuBackend::new(&b.ctx);
+        let cells = s0.cells(&pp, &gp).unwrap();
         s0.sync();
+        let ccells = cb.cells(&pp, &cp).unwrap();
 
         let f = 3 * h;
         let sp = scatter_max::ScatterParams { n: n as u32, batch: batch as u32, res: res as u32, f: f as u32 };
         let feat = rv(rng, batch * n * f);
-        let (gf, out) = (b.up(&feat), b.z(sp.pooled_len()));
-        let g = b.time_gpu(b.reps, &|s| scatter_max::record(s, &cells, f as u32, &gf, &out).unwrap());
-        let mut y = vec![0.0; sp.pooled_len()];
-        let c = time_cpu(b.cpu_reps(), &mut || cpu::scatter_max::forward(&sp, &feat, &idx, &mut y));
+        let (gf, scratch, out) = (b.up(&feat), b.z(sp.planes_len()), b.z(sp.pooled_len()));
+        let (i, o, l) = (&cells.idx, &cells.offsets, &cells.list);
+        let g = b.time_gpu(b.reps, &|s| s.run(&ScatterMax(sp), bufs!(feat: &gf, idx: i, offsets: o, list: l => scratch: &scratch, pooled: &out)).unwrap());
+        let cf = cb.upload(&feat).unwrap();
+        let c = time_cpu(b.cpu_reps(), &mut || {
+            cb.scatter_max(&ccells, f, &cf).unwrap();
+        });
         rows.push(Row::new(
             format!("scatter_max pool + gather ({})", fam.tag),
             format!("{batch}×{n}×{f}, R {res}"),
@@ -319,9 +329,11 @@ fn scatter(b: &Bench, rng: &mut SplitMix64) -> Vec<Row> {
         let spm = scatter_max::ScatterParams { f: cd as u32, ..sp };
         let featm = rv(rng, batch * n * cd);
         let (gfm, outp) = (b.up(&featm), b.z(spm.planes_len()));
-        let g = b.time_gpu(b.reps, &|s| scatter_mean::record(s, &cells, cd as u32, &gfm, &outp).unwrap());
-        let mut y = vec![0.0; spm.planes_len()];
-        let c = time_cpu(b.cpu_reps(), &mut || cpu::scatter_mean::forward(&spm, &featm, &idx, &mut y));
+        let g = b.time_gpu(b.reps, &|s| s.run(&ScatterMean(spm), bufs!(feat: &gfm, offsets: o, list: l => planes: &outp)).unwrap());
+        let cfm = cb.upload(&featm).unwrap();
+        let c = time_cpu(b.cpu_reps(), &mut || {
+            cb.scatter_mean(&ccells, cd, &cfm).unwrap();
+        });
         rows.push(Row::new(
             format!("scatter_mean splat ({})", fam.tag),
             format!("{batch}×{n}×{cd} → R {res}"),
@@ -339,9 +351,9 @@ fn conv2d_row(b: &Bench, rng: &mut SplitMix64, name: String, p: conv2d::Conv2dPa
     let x = rv(rng, (p.batch * p.cin * p.h * p.w) as usize);
     let (w, bias) = (rv(rng, p.cout as usize * p.cin as usize * k * k), rv(rng, p.cout as usize));
     let (gx, gw, gb, gy) = (b.up(&x), b.up(&w), b.up(&bias), b.z(p.out_len()));
-    let g = b.time_gpu(b.reps, &|s| conv2d::record(s, &p, &gx, &gw, &gb, &gy).unwrap());
+    let g = b.time_gpu(b.reps, &|s| s.run(&p, bufs!(x: &gx, w: &gw, b: &gb => y: &gy)).unwrap());
     let mut y = vec![0.0; p.out_len()];
-    let c = time_cpu(b.cpu_reps(), &mut || cpu::conv2d::forward(&p, &x, &w, &bias, &mut y));
+    let c = time_cpu(b.cpu_reps(), &mut || conv2d::forward(&p, &x, &w, &bias, &mut y));
     let shape = format!("{}×{}→{} @{}²", p.batch, p.cin, p.cout, p.h);
     Row::new(name, shape, p.work(), Bound::Flops, g, c)
 }
@@ -388,9 +400,9 @@ fn unet(b: &Bench, rng: &mut SplitMix64) -> Vec<Row> {
     };
     let (x, w, bias) = (rv(rng, imgs * cin * hw * hw), rv(rng, cin * cout * 4), rv(rng, cout));
     let (gx, gw, gb, gy) = (b.up(&x), b.up(&w), b.up(&bias), b.z(p.out_len()));
-    let g = b.time_gpu(b.reps, &|s| conv_transpose::record(s, &p, &gx, &gw, &gb, &gy).unwrap());
+    let g = b.time_gpu(b.reps, &|s| s.run(&p, bufs!(x: &gx, w: &gw, b: &gb => y: &gy)).unwrap());
     let mut y = vec![0.0; p.out_len()];
-    let c = time_cpu(b.cpu_reps(), &mut || cpu::conv_transpose::forward(&p, &x, &w, &bias, &mut y));
+    let c = time_cpu(b.cpu_reps(), &mut || conv_transpose::forward(&p, &x, &w, &bias, &mut y));
     rows.push(Row::new(
         format!("conv_transpose 2×2 s2 ({})", b.local.tag),
         format!("{imgs}×{cin}→{cout} @{hw}²→{res}²"),
@@ -404,9 +416,9 @@ fn unet(b: &Bench, rng: &mut SplitMix64) -> Vec<Row> {
     let pm = max_pool::MaxPoolParams { planes: planes as u32, h: res as u32, w: res as u32, _pad: 0 };
     let xm = rv(rng, planes * res * res);
     let (gxm, gym) = (b.up(&xm), b.z(pm.out_len()));
-    let g = b.time_gpu(b.reps, &|s| max_pool::record(s, &pm, &gxm, &gym).unwrap());
+    let g = b.time_gpu(b.reps, &|s| s.run(&pm, bufs!(x: &gxm => y: &gym)).unwrap());
     let mut y = vec![0.0; pm.out_len()];
-    let c = time_cpu(b.cpu_reps(), &mut || cpu::max_pool::forward(&pm, &xm, &mut y));
+    let c = time_cpu(b.cpu_reps(), &mut || max_pool::forward(&pm, &xm, &mut y));
     rows.push(Row::new(
         format!("max_pool 2×2 ({})", b.local.tag),
         format!("{planes}×{res}² → {}²", res / 2),
@@ -420,9 +432,9 @@ fn unet(b: &Bench, rng: &mut SplitMix64) -> Vec<Row> {
     let pc = concat::ConcatParams { outer: imgs as u32, na: na as u32, nb: na as u32, _pad: 0 };
     let (a, bb) = (rv(rng, imgs * na), rv(rng, imgs * na));
     let (ga, gbb, gyc) = (b.up(&a), b.up(&bb), b.z(pc.out_len()));
-    let g = b.time_gpu(b.reps, &|s| concat::record(s, &pc, &ga, &gbb, &gyc).unwrap());
+    let g = b.time_gpu(b.reps, &|s| s.run(&pc, bufs!(a: &ga, b: &gbb => y: &gyc)).unwrap());
     let mut y = vec![0.0; pc.out_len()];
-    let c = time_cpu(b.cpu_reps(), &mut || cpu::concat::forward(&pc, &a, &bb, &mut y));
+    let c = time_cpu(b.cpu_reps(), &mut || concat::forward(&pc, &a, &bb, &mut y));
     rows.push(Row::new(format!("concat U-Net skip ({})", b.local.tag), format!("{imgs}×({na}+{na})"), pc.work(), Bound::Bytes, g, c));
     rows
 }
@@ -432,9 +444,9 @@ fn triplane_row(b: &Bench, rng: &mut SplitMix64, name: String, p: triplane_query
     let planes = rv(rng, batch * 3 * c * res * res);
     let pt = pts(rng, batch * q);
     let (gpl, gpt, gy) = (b.up(&planes), b.up(&pt), b.z(p.out_len()));
-    let g = b.time_gpu(b.reps, &|s| triplane_query::record(s, &p, &gpl, &gpt, &gy).unwrap());
+    let g = b.time_gpu(b.reps, &|s| s.run(&p, bufs!(planes: &gpl, pts: &gpt => out: &gy)).unwrap());
     let mut y = vec![0.0; p.out_len()];
-    let cc = time_cpu(b.cpu_reps(), &mut || cpu::triplane_query::forward(&p, &planes, &pt, &mut y));
+    let cc = time_cpu(b.cpu_reps(), &mut || triplane_query::forward(&p, &planes, &pt, &mut y));
     Row::new(name, format!("{batch}×{q} pts × {c} ch, R {res}"), p.work(), Bound::Flops, g, cc)
 }
 
@@ -444,10 +456,10 @@ fn linear_row(b: &Bench, rng: &mut SplitMix64, name: String, p: linear::LinearPa
     let add = if p.flags & linear::ADD != 0 { rv(rng, p.out_len()) } else { Vec::new() };
     let (gx, gw, gb, gy) = (b.up(&x), b.up(&w), b.up(&bias), b.z(p.out_len()));
     let ga = if add.is_empty() { None } else { Some(b.up(&add)) };
-    let g = b.time_gpu(b.reps, &|s| linear::record(s, &p, &gx, &gw, &gb, ga.as_ref().unwrap_or(&gx), &gy).unwrap());
+    let g = b.time_gpu(b.reps, &|s| s.run(&p, bufs!(x: &gx, w: &gw, b: &gb, addend: ga.as_ref().unwrap_or(&gx) => y: &gy)).unwrap());
     let mut y = vec![0.0; p.out_len()];
     let addend = (!add.is_empty()).then_some(add.as_slice());
-    let c = time_cpu(b.cpu_reps(), &mut || cpu::linear::forward(&p, &x, &w, &bias, addend, &mut y));
+    let c = time_cpu(b.cpu_reps(), &mut || linear::forward(&p, &x, &w, &bias, addend, &mut y));
     Row::new(name, format!("{r}×{fin}→{fout}"), p.work(), Bound::Flops, g, c)
 }
 
@@ -521,9 +533,9 @@ fn residual(b: &Bench, rng: &mut SplitMix64) -> Vec<Row> {
     let local = rv(rng, crops * 3 * c * rl * rl);
     let p = local_residual::LocalResidualParams { crops: crops as u32, res_l: rl as u32, c: c as u32, res_g: rg as u32 };
     let (gr, gs, gg, gl) = (b.up(&rec), b.up(&sc), b.up(&global), b.up(&local));
-    let g = b.time_gpu(b.reps, &|s| local_residual::record(s, &p, &gr, &gs, &gg, &gl).unwrap());
+    let g = b.time_gpu(b.reps, &|s| s.run(&p, bufs!(crops: &gr, scenes: &gs, global: &gg => local: &gl)).unwrap());
     let mut y = local.clone();
-    let cc = time_cpu(b.cpu_reps(), &mut || cpu::local_residual::forward(&p, &rec, &sc, &global, &mut y));
+    let cc = time_cpu(b.cpu_reps(), &mut || local_residual::forward(&p, &rec, &sc, &global, &mut y));
     vec![Row::new("local_residual", format!("{crops} crops, Rl {rl}, Rg {rg}, c {c}"), p.work(), Bound::Flops, g, cc)]
 }
 

@@ -109,6 +109,9 @@ pub enum Error {
     /// A file could not be read or written.
     #[error(transparent)]
     Io(#[from] IoError),
+    /// A kernel was run with buffers that are not its bindings (an engine bug).
+    #[error("internal error: {0}")]
+    Binding(String),
 }
 
 /// Result alias for the engine.

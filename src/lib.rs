@@ -2,8 +2,8 @@
 //!
 //! A wgpu compute engine for PartialBiGrasp (bimanual grasp pairs from one partial
 //! depth view). Every layer of the network runs as a hand-written WGSL kernel
-//! ([`kernels`], `shaders/`), with a plain-Rust twin in [`cpu`] that is both the
-//! test oracle and the fallback when no adapter exists.
+//! ([`kernels`], `shaders/`); each kernel's module also holds its plain-Rust
+//! twin, which is both the test oracle and the fallback when no adapter exists.
 //!
 //! Entry points:
 //! - [`gpu::GpuContext::from_env`]: pick an adapter (honours `WGPU_BACKEND`,
@@ -14,8 +14,6 @@
 #![warn(missing_docs)]
 
 pub mod backend;
-pub mod contract;
-pub mod cpu;
 pub mod error;
 pub mod geometry;
 pub mod gpu;
@@ -23,7 +21,6 @@ pub mod io;
 pub mod kernels;
 pub mod model;
 pub mod pipeline;
-pub mod shaders;
 
 pub use error::{Error, GpuError, ModelError, Result};
 pub use model::Config;

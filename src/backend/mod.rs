@@ -1,11 +1,12 @@
-//! The backend layer: the operations the network and the pipeline are composed
-//! of, on three implementations — [`CpuBackend`] (the [`crate::cpu`] references
-//! on host vectors), [`GpuBackend`] (the WGSL kernels, recorded on one
-//! [`Stream`](crate::gpu::Stream) and read back only when asked) and
-//! [`CountBackend`] (computes nothing, counts FLOPs and bytes from the kernel
-//! contracts). The network ([`crate::model::Net`]) and the pipeline stages are
-//! written once against [`Backend`]; output sizes, workgroups and work come from
-//! each kernel's contract in [`crate::contract`], so they are written once too.
+//! The backend layer: one generic [`Backend::run`] of any [`Kernel`] on three
+//! implementations — [`CpuBackend`] (runs the kernel's CPU twin on host
+//! vectors), [`GpuBackend`] (records the kernel's launches on one
+//! [`Stream`](crate::gpu::Stream), read back only when asked) and
+//! [`CountBackend`] (computes nothing, adds up the kernel's work). The network's
+//! ops below ([`Backend::vn_linear`], [`Backend::conv2d`], …) are written once,
+//! on top of `run`; so are the network ([`crate::model::Net`]) and the pipeline
+//! stages. Output sizes, launches and work come from each kernel's module in
+//! [`crate::kernels`].
 
 mod count;
 mod cpu;
@@ -15,74 +16,83 @@ pub use count::CountBackend;
 pub use cpu::{CpuBackend, CpuTensor};
 pub use gpu::GpuBackend;
 
-pub use crate::contract::Work;
-use crate::contract::{
-    cloud_hits::CloudHitsParams, grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::PairPhysicsParams,
-    pair_rank::PairRankParams,
-};
-use crate::contract::{
-    concat::ConcatParams, conv2d::Conv2dParams, conv_transpose::ConvTransposeParams, critic_pairs::CriticPairsParams,
-    grasp_pose::GraspPoseParams, linear::LinearParams, local_residual::LocalResidualParams, max_pool::MaxPoolParams,
-    plane_index::PlaneIndexParams, pose_points::PosePointsParams, triplane_query::TriplaneQueryParams, vn_linear::VnLinearParams,
-};
-use crate::contract::{
-    crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, frame_points::FramePointsParams,
-    gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
-    pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams,
-};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::gpu::Counts;
+pub use crate::kernels::Work;
+use crate::kernels::{
+    concat::ConcatParams,
+    conv2d::Conv2dParams,
+    conv_transpose::ConvTransposeParams,
+    critic_pairs::CriticPairsParams,
+    csr::{CsrClear, CsrLists, CsrParams},
+    grasp_pose::GraspPoseParams,
+    linear::{self, LinearParams},
+    local_residual::LocalResidualParams,
+    max_pool::MaxPoolParams,
+    plane_index::PlaneIndexParams,
+    pose_points::PosePointsParams,
+    scatter_max::{ScatterMax, ScatterParams},
+    scatter_mean::ScatterMean,
+    triplane_query::TriplaneQueryParams,
+    vn_leaky_relu::VnLeakyReluParams,
+    vn_linear::VnLinearParams,
+    Kernel,
+};
 
-/// A pipeline kernel with its params and buffers (shader order), for
-/// [`Backend::pipe`]. Outputs are written in place into buffers the caller
-/// allocated with [`Backend::alloc`]; no buffer may appear twice.
-#[allow(missing_docs)]
-pub enum PipeOp<'a, T> {
-    /// `shaders/fps.wgsl`
-    Fps { p: FpsParams, records: &'a T, contacts: &'a T, cand: &'a T, stats: &'a T, dist: &'a T },
-    /// `shaders/gather_rows.wgsl`
-    GatherRows { p: GatherRowsParams, src: &'a T, idx: &'a T, out: &'a T },
-    /// `shaders/pair_score.wgsl`
-    PairScore { p: PairScoreParams, logits: &'a T, pairs: &'a T, rec: &'a T, stats: &'a T, score: &'a T },
-    /// `shaders/grasp_contacts.wgsl`
-    GraspContacts { p: GraspContactsParams, cand: &'a T, occ: &'a T, stats: &'a T, contacts: &'a T },
-    /// `shaders/occupancy_com.wgsl`
-    OccupancyCom { p: OccupancyComParams, logits: &'a T, pts: &'a T, cloud: &'a T, scene: &'a T, coms: &'a T, stats: &'a T },
-    /// `shaders/pair_physics.wgsl`
-    PairPhysics { p: PairPhysicsParams, pairs: &'a T, contacts: &'a T, coms: &'a T, critic: &'a T, score: &'a T },
-    /// `shaders/pair_rank.wgsl`
-    PairRank { p: PairRankParams, pairs: &'a T, rec: &'a T, phys: &'a T, coms: &'a T, weights: &'a T, score: &'a T },
-    /// `shaders/topk.wgsl`
-    TopK { p: TopKParams, scores: &'a T, sel: &'a T, stats: &'a T, work: &'a T },
-    /// `shaders/unique.wgsl`
-    Unique { p: UniqueParams, sel: &'a T, pairs: &'a T, slots: &'a T, uniq: &'a T, stats: &'a T, map: &'a T },
-    /// `shaders/mppi_sample.wgsl`
-    MppiSample { p: MppiSampleParams, base: &'a T, mu: &'a T, sigma: &'a T, stats: &'a T, xi: &'a T, pose: &'a T, crop: &'a T },
-    /// `shaders/crop.wgsl` over `crops` crops.
-    Crop { p: CropParams, crops: usize, cloud: &'a T, rec: &'a T, scratch: &'a T, pts: &'a T, counts: &'a T, rec_out: &'a T },
-    /// `shaders/crop_mask.wgsl`
-    CropMask { p: CropMaskParams, counts: &'a T, planes: &'a T },
-    /// `shaders/mppi_cost.wgsl`
-    MppiCost { p: MppiCostParams, logits: &'a T, xi: &'a T, cost: &'a T },
-    /// `shaders/mppi_update.wgsl`
-    MppiUpdate { p: MppiUpdateParams, cost: &'a T, xi: &'a T, stats: &'a T, mu: &'a T, sigma: &'a T },
-    /// `shaders/frame_points.wgsl`
-    FramePoints { p: FramePointsParams, poses: &'a T, crops: &'a T, pts: &'a T, out: &'a T },
-    /// `shaders/cloud_hits.wgsl`
-    CloudHits { p: CloudHitsParams, poses: &'a T, cloud: &'a T, boxes: &'a T, hits: &'a T, cost: &'a T },
-    /// `shaders/final_pairs.wgsl`
-    FinalPairs {
-        p: FinalPairsParams,
-        slots: &'a T,
-        scores: &'a T,
-        poses: &'a T,
-        cand: &'a T,
-        uniq: &'a T,
-        evals: &'a T,
-        hits: &'a T,
-        out: &'a T,
-        fscore: &'a T,
-    },
+/// The buffers of one [`Backend::run`], by binding name, in binding order:
+/// built with [`bufs!`](crate::bufs) and checked against the kernel's
+/// [`Kernel::BINDINGS`] before any work.
+pub struct Bufs<'a, T> {
+    /// Read-only buffers.
+    pub read: &'a [(&'static str, &'a T)],
+    /// Read-write buffers.
+    pub write: &'a [(&'static str, &'a T)],
+}
+
+impl<T> Bufs<'_, T> {
+    /// The buffers, read-only first, once their names are the kernel's bindings.
+    pub fn checked<K: Kernel>(&self) -> Result<Vec<&T>> {
+        let names = |v: &[(&'static str, &T)]| v.iter().map(|b| b.0).collect::<Vec<_>>();
+        let b = K::BINDINGS;
+        if names(self.read) != b.read || names(self.write) != b.write {
+            return Err(Error::Binding(format!(
+                "{} binds {:?} => {:?}, but was given {:?} => {:?}",
+                K::SHADER.stem(),
+                b.read,
+                b.write,
+                names(self.read),
+                names(self.write)
+            )));
+        }
+        Ok(self.read.iter().chain(self.write).map(|b| b.1).collect())
+    }
+}
+
+/// The buffers of a [`Backend::run`]: `bufs!(x, w: &wt => y: &out)` names each
+/// buffer by its binding (`name` alone uses the variable of that name), the
+/// read-only ones before `=>`.
+#[macro_export]
+macro_rules! bufs {
+    (@e $n:ident : $e:expr) => { $e };
+    (@e $n:ident) => { $n };
+    ($($rn:ident $(: $re:expr)?),* => $($wn:ident $(: $we:expr)?),* $(,)?) => {
+        $crate::backend::Bufs {
+            read: &[$((stringify!($rn), $crate::bufs!(@e $rn $(: $re)?))),*],
+            write: &[$((stringify!($wn), $crate::bufs!(@e $wn $(: $we)?))),*],
+        }
+    };
+}
+
+/// The cell ids and cell → point lists of a point set on its planes.
+pub struct Cells<T> {
+    /// `[batch][3][n]` global cell id of each point on each plane (`u32` bits).
+    pub idx: T,
+    /// `[T + 1]` start of each cell's list.
+    pub offsets: T,
+    /// `[batch·3·n]` point indices (within their batch element), ascending per cell.
+    pub list: T,
+    /// The shape they were built for.
+    pub p: PlaneIndexParams,
 }
 
 /// A device the network runs on. Tensors are flat f32 buffers; shapes travel in
@@ -90,8 +100,6 @@ pub enum PipeOp<'a, T> {
 pub trait Backend {
     /// Tensor handle.
     type T;
-    /// Cell indices (and, on the GPU, cell lists) of a point set on its planes.
-    type Cells;
     /// Human-readable name of what runs.
     fn name(&self) -> String;
     /// Upload host data.
@@ -102,40 +110,12 @@ pub trait Backend {
     fn read_many(&self, ts: &[&Self::T]) -> Result<Vec<Vec<f32>>> {
         ts.iter().map(|t| self.read(t)).collect()
     }
-    /// [`crate::kernels::vn_linear`].
-    fn vn_linear(&self, p: &VnLinearParams, x: &Self::T, w: &Self::T, add: Option<&Self::T>) -> Result<Self::T>;
-    /// [`crate::kernels::vn_leaky_relu`] over `count` vector channels.
-    fn vn_leaky_relu(&self, count: usize, x: &Self::T, d: &Self::T) -> Result<Self::T>;
-    /// [`crate::kernels::plane_index`] (+ cell lists on the GPU).
-    fn cells(&self, p: &PlaneIndexParams, pts: &Self::T) -> Result<Self::Cells>;
-    /// [`crate::kernels::scatter_max`]: `[batch][n][f]` → pooled, same shape.
-    fn scatter_max(&self, cells: &Self::Cells, f: usize, feat: &Self::T) -> Result<Self::T>;
-    /// [`crate::kernels::scatter_mean`]: `[batch][n][f]` → `[batch][3][f][R][R]`.
-    fn scatter_mean(&self, cells: &Self::Cells, f: usize, feat: &Self::T) -> Result<Self::T>;
-    /// [`crate::kernels::conv2d`].
-    fn conv2d(&self, p: &Conv2dParams, x: &Self::T, w: &Self::T, b: &Self::T) -> Result<Self::T>;
-    /// [`crate::kernels::max_pool`].
-    fn max_pool(&self, p: &MaxPoolParams, x: &Self::T) -> Result<Self::T>;
-    /// [`crate::kernels::conv_transpose`].
-    fn conv_transpose(&self, p: &ConvTransposeParams, x: &Self::T, w: &Self::T, b: &Self::T) -> Result<Self::T>;
-    /// [`crate::kernels::concat`].
-    fn concat(&self, p: &ConcatParams, a: &Self::T, b: &Self::T) -> Result<Self::T>;
-    /// [`crate::kernels::triplane_query`].
-    fn triplane_query(&self, p: &TriplaneQueryParams, planes: &Self::T, pts: &Self::T) -> Result<Self::T>;
-    /// [`crate::kernels::linear`].
-    fn linear(&self, p: &LinearParams, x: &Self::T, w: &Self::T, b: &Self::T, add: Option<&Self::T>) -> Result<Self::T>;
-    /// [`crate::kernels::local_residual`], in place on `local`.
-    fn local_residual(&self, p: &LocalResidualParams, crops: &Self::T, scenes: &Self::T, global: &Self::T, local: &Self::T) -> Result<()>;
-    /// [`crate::kernels::pose_points`].
-    fn pose_points(&self, p: &PosePointsParams, poses: &Self::T, pts: &Self::T, scene: &Self::T) -> Result<Self::T>;
-    /// [`crate::kernels::grasp_pose`].
-    fn grasp_pose(&self, p: &GraspPoseParams, contacts: &Self::T, heads: &Self::T) -> Result<Self::T>;
-    /// [`crate::kernels::critic_pairs`].
-    fn critic_pairs(&self, p: &CriticPairsParams, pairs: &Self::T, u: &Self::T, v: &Self::T) -> Result<Self::T>;
-    /// A zero-filled tensor of `n` elements.
+    /// A tensor of `n` elements for a kernel to write (zero on the CPU, pooled
+    /// and undefined on the GPU: every kernel writes its whole output).
     fn alloc(&self, n: usize) -> Result<Self::T>;
-    /// Run one pipeline kernel in place.
-    fn pipe(&self, op: PipeOp<'_, Self::T>) -> Result<()>;
+    /// Run one kernel: its buffers by binding name ([`bufs!`](crate::bufs)),
+    /// outputs written in place; no buffer may be written and bound twice.
+    fn run<K: Kernel>(&self, k: &K, bufs: Bufs<'_, Self::T>) -> Result<()>;
     /// Submit recorded work and wait (GPU); nothing on the CPU. For stage timings.
     fn sync(&self) {}
     /// Submit recorded work without waiting (GPU); nothing on the CPU.
@@ -156,30 +136,106 @@ pub trait Backend {
     fn device_times(&self) -> Option<Vec<(String, f64)>> {
         None
     }
-}
 
-impl<T> PipeOp<'_, T> {
-    /// FLOPs and bytes of the op, from its kernel's contract.
-    pub fn work(&self) -> Work {
-        use crate::contract::Contract;
-        match self {
-            PipeOp::Fps { p, .. } => p.work(),
-            PipeOp::GatherRows { p, .. } => p.work(),
-            PipeOp::PairScore { p, .. } => p.work(),
-            PipeOp::GraspContacts { p, .. } => p.work(),
-            PipeOp::OccupancyCom { p, .. } => p.work(),
-            PipeOp::PairPhysics { p, .. } => p.work(),
-            PipeOp::PairRank { p, .. } => p.work(),
-            PipeOp::TopK { p, .. } => p.work(),
-            PipeOp::Unique { p, .. } => p.work(),
-            PipeOp::MppiSample { p, .. } => p.work(),
-            PipeOp::Crop { p, crops, .. } => p.work(*crops),
-            PipeOp::CropMask { p, .. } => p.work(),
-            PipeOp::MppiCost { p, .. } => p.work(),
-            PipeOp::MppiUpdate { p, .. } => p.work(),
-            PipeOp::FramePoints { p, .. } => p.work(),
-            PipeOp::CloudHits { p, .. } => p.work(),
-            PipeOp::FinalPairs { p, .. } => p.work(),
-        }
+    // ---- the network's ops, written once on top of `run` ----
+
+    /// [`crate::kernels::vn_linear`]: `y = W x (+ add)`.
+    fn vn_linear(&self, p: &VnLinearParams, x: &Self::T, w: &Self::T, add: Option<&Self::T>) -> Result<Self::T> {
+        let y = self.alloc(p.out_len())?;
+        let p = VnLinearParams { add: add.is_some() as u32, ..*p };
+        self.run(&p, bufs!(x, w, addend: add.unwrap_or(x) => y: &y))?;
+        Ok(y)
+    }
+    /// [`crate::kernels::vn_leaky_relu`] over `count` vector channels.
+    fn vn_leaky_relu(&self, count: usize, x: &Self::T, d: &Self::T) -> Result<Self::T> {
+        let y = self.alloc(count * 3)?;
+        self.run(&VnLeakyReluParams { count: count as u32, _p: [0; 3] }, bufs!(x, d => y: &y))?;
+        Ok(y)
+    }
+    /// [`crate::kernels::plane_index`] and [`crate::kernels::csr`]: each point's
+    /// cell on each plane and the per-cell point lists.
+    fn cells(&self, p: &PlaneIndexParams, pts: &Self::T) -> Result<Cells<Self::T>> {
+        let cp = CsrParams::new(p.batch, p.n, p.res);
+        let (idx, counts) = (self.alloc(cp.entries as usize)?, self.alloc(cp.total as usize)?);
+        let (offsets, sums, list) = (self.alloc(cp.total as usize + 1)?, self.alloc(cp.nblocks as usize)?, self.alloc(cp.entries as usize)?);
+        let (idx_, counts_) = (&idx, &counts);
+        self.run(&CsrClear(cp), bufs!(idx: idx_ => counts: counts_, offsets: &offsets, sums: &sums, list: &list))?;
+        self.run(p, bufs!(pts => idx: idx_, counts: counts_))?;
+        self.run(&CsrLists(cp), bufs!(idx: idx_ => counts: counts_, offsets: &offsets, sums: &sums, list: &list))?;
+        Ok(Cells { idx, offsets, list, p: *p })
+    }
+    /// [`crate::kernels::scatter_max`]: `[batch][n][f]` → pooled, same shape.
+    fn scatter_max(&self, cells: &Cells<Self::T>, f: usize, feat: &Self::T) -> Result<Self::T> {
+        let p = ScatterParams::on(&cells.p, f);
+        let (scratch, pooled) = (self.alloc(p.planes_len())?, self.alloc(p.pooled_len())?);
+        let c = cells;
+        self.run(&ScatterMax(p), bufs!(feat, idx: &c.idx, offsets: &c.offsets, list: &c.list => scratch: &scratch, pooled: &pooled))?;
+        Ok(pooled)
+    }
+    /// [`crate::kernels::scatter_mean`]: `[batch][n][f]` → `[batch][3][f][R][R]`.
+    fn scatter_mean(&self, cells: &Cells<Self::T>, f: usize, feat: &Self::T) -> Result<Self::T> {
+        let p = ScatterParams::on(&cells.p, f);
+        let planes = self.alloc(p.planes_len())?;
+        self.run(&ScatterMean(p), bufs!(feat, offsets: &cells.offsets, list: &cells.list => planes: &planes))?;
+        Ok(planes)
+    }
+    /// [`crate::kernels::conv2d`].
+    fn conv2d(&self, p: &Conv2dParams, x: &Self::T, w: &Self::T, b: &Self::T) -> Result<Self::T> {
+        let y = self.alloc(p.out_len())?;
+        self.run(p, bufs!(x, w, b => y: &y))?;
+        Ok(y)
+    }
+    /// [`crate::kernels::max_pool`].
+    fn max_pool(&self, p: &MaxPoolParams, x: &Self::T) -> Result<Self::T> {
+        let y = self.alloc(p.out_len())?;
+        self.run(p, bufs!(x => y: &y))?;
+        Ok(y)
+    }
+    /// [`crate::kernels::conv_transpose`].
+    fn conv_transpose(&self, p: &ConvTransposeParams, x: &Self::T, w: &Self::T, b: &Self::T) -> Result<Self::T> {
+        let y = self.alloc(p.out_len())?;
+        self.run(p, bufs!(x, w, b => y: &y))?;
+        Ok(y)
+    }
+    /// [`crate::kernels::concat`].
+    fn concat(&self, p: &ConcatParams, a: &Self::T, b: &Self::T) -> Result<Self::T> {
+        let y = self.alloc(p.out_len())?;
+        self.run(p, bufs!(a, b => y: &y))?;
+        Ok(y)
+    }
+    /// [`crate::kernels::triplane_query`].
+    fn triplane_query(&self, p: &TriplaneQueryParams, planes: &Self::T, pts: &Self::T) -> Result<Self::T> {
+        let out = self.alloc(p.out_len())?;
+        self.run(p, bufs!(planes, pts => out: &out))?;
+        Ok(out)
+    }
+    /// [`crate::kernels::linear`]: `y = act(W act(x) + b) (+ add)`.
+    fn linear(&self, p: &LinearParams, x: &Self::T, w: &Self::T, b: &Self::T, add: Option<&Self::T>) -> Result<Self::T> {
+        let y = self.alloc(p.out_len())?;
+        let flags = if add.is_some() { p.flags | linear::ADD } else { p.flags & !linear::ADD };
+        self.run(&LinearParams { flags, ..*p }, bufs!(x, w, b, addend: add.unwrap_or(x) => y: &y))?;
+        Ok(y)
+    }
+    /// [`crate::kernels::local_residual`], in place on `local`.
+    fn local_residual(&self, p: &LocalResidualParams, crops: &Self::T, scenes: &Self::T, global: &Self::T, local: &Self::T) -> Result<()> {
+        self.run(p, bufs!(crops, scenes, global => local))
+    }
+    /// [`crate::kernels::pose_points`].
+    fn pose_points(&self, p: &PosePointsParams, poses: &Self::T, pts: &Self::T, scene: &Self::T) -> Result<Self::T> {
+        let out = self.alloc(p.out_len())?;
+        self.run(p, bufs!(poses, pts, scene => out: &out))?;
+        Ok(out)
+    }
+    /// [`crate::kernels::grasp_pose`].
+    fn grasp_pose(&self, p: &GraspPoseParams, contacts: &Self::T, heads: &Self::T) -> Result<Self::T> {
+        let out = self.alloc(p.out_len())?;
+        self.run(p, bufs!(contacts, heads => out: &out))?;
+        Ok(out)
+    }
+    /// [`crate::kernels::critic_pairs`].
+    fn critic_pairs(&self, p: &CriticPairsParams, pairs: &Self::T, u: &Self::T, v: &Self::T) -> Result<Self::T> {
+        let h = self.alloc(p.out_len())?;
+        self.run(p, bufs!(pairs, u, v => h: &h))?;
+        Ok(h)
     }
 }

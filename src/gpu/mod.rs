@@ -6,7 +6,7 @@ pub mod context;
 pub mod pipeline;
 pub mod stream;
 
-pub use crate::contract::split_groups;
+pub use crate::kernels::split_groups;
 pub use buffer::GpuTensor;
 pub use context::{list_adapters, AdapterSummary, Counts, GpuContext};
 pub use stream::Stream;

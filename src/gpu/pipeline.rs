@@ -3,13 +3,13 @@
 //! Every kernel uses one bind group: binding 0 is the `Params` uniform (a slot
 //! of the stream's uniform ring, bound with a dynamic offset), then the
 //! read-only storage buffers, then the read-write ones, in the order the shader
-//! declares them ([`crate::shaders::Shader::layout`]).
+//! declares them ([`crate::kernels::Shader::layout`]).
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use crate::error::GpuError;
-use crate::shaders::Shader;
+use crate::kernels::Shader;
 
 /// A compiled pipeline and the layout of its single bind group.
 pub struct Kernel {

@@ -21,12 +21,11 @@ use std::sync::Arc;
 
 use bytemuck::Pod;
 
-use crate::contract::{Contract, MAX_GROUPS};
+use crate::kernels::{self as k, Shader, MAX_GROUPS};
 use crate::error::GpuError;
 use crate::gpu::buffer::{BufferPool, GpuTensor, USAGE};
 use crate::gpu::context::GpuContext;
 use crate::gpu::pipeline::Kernel;
-use crate::shaders::Shader;
 
 /// Params slots in one stream's uniform ring (a submission holds at most this many dispatches).
 pub const RING_SLOTS: u64 = 1024;
@@ -194,10 +193,13 @@ impl Stream {
         t.labels.clear();
     }
 
-    /// Record one launch of a kernel described by its [`Contract`]: `bufs` in
-    /// the binding order of `P::BINDINGS`, workgroups from `p.groups()`.
-    pub fn launch<P: Contract>(&self, p: &P, bufs: &[&GpuTensor]) -> Result<(), GpuError> {
-        self.dispatch(P::SHADER, "main", p, bufs, p.groups())
+    /// Record every launch of a kernel ([`k::Kernel::launches`]), with `bufs` in
+    /// the binding order of `K::BINDINGS`.
+    pub fn run<K: k::Kernel>(&self, kernel: &K, bufs: &[&GpuTensor]) -> Result<(), GpuError> {
+        for l in kernel.launches() {
+            self.dispatch(K::SHADER, l.entry, &l.params, bufs, l.groups)?;
+        }
+        Ok(())
     }
 
     /// Record one dispatch of `shader::entry` with `params` as the uniform and

@@ -1,46 +1,112 @@
-//! Cell → point lists for the scatter kernels (`shaders/csr.wgsl`), built on the
-//! device from [`super::plane_index`]'s output. GPU-only plumbing: its result is
-//! checked through the scatter kernels' parity with the CPU reference.
-pub use crate::contract::csr::*;
-use crate::error::GpuError;
-use crate::gpu::{GpuTensor, Stream};
-use crate::shaders::Shader;
+//! Cell → point lists for the scatter kernels (`shaders/csr.wgsl`), built from
+//! [`super::plane_index`]'s cell ids and counts: [`CsrClear`] zeroes the counts
+//! before plane_index adds to them, [`CsrLists`] scans them into offsets, fills
+//! the lists and sorts each one, so every list is in point order and the scatter
+//! results are deterministic. `u32` data travels as the bits of `f32` tensors
+//! ([`super::as_u32`]).
+use super::{as_u32, as_u32_mut, f, groups_1d, split_groups, Bindings, Kernel, Launch, Shader, Work};
 
-use super::plane_index::{self, PlaneIndexParams};
-
-/// Cell indices of a point set and the per-cell point lists, resident on the device.
-pub struct Cells {
-    /// `[batch][3][n]` global cell id of each point on each plane.
-    pub idx: GpuTensor,
-    /// `[T + 1]` start of each cell's list.
-    pub offsets: GpuTensor,
-    /// `[batch·3·n]` point indices (within their batch element), sorted per cell.
-    pub list: GpuTensor,
-    /// The shape it was built for.
-    pub p: PlaneIndexParams,
+/// Params of every csr entry point.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct CsrParams {
+    /// Cells T = batch·3·R².
+    pub total: u32,
+    /// Points per batch element.
+    pub n: u32,
+    /// batch·3·n index entries.
+    pub entries: u32,
+    /// ⌈T / 1024⌉ scan blocks.
+    pub nblocks: u32,
 }
 
-/// Compute cell indices and build the sorted lists (all recorded on `s`).
-pub fn build(s: &Stream, p: &PlaneIndexParams, pts: &GpuTensor) -> Result<Cells, GpuError> {
-    let total = (p.batch * 3 * p.res * p.res) as usize;
-    let entries = (p.batch * 3 * p.n) as usize;
-    // Pooled buffers (undefined content): every one is written before it is read,
-    // and `counts` is cleared first.
-    let idx = s.scratch(entries)?;
-    let counts = s.scratch(total)?;
-    let offsets = s.scratch(total + 1)?;
-    let nblocks = total.div_ceil(1024);
-    let sums = s.scratch(nblocks)?;
-    let list = s.scratch(entries)?;
-    let cp = CsrParams { total: total as u32, n: p.n, entries: entries as u32, nblocks: nblocks as u32 };
-    let b: [&GpuTensor; 5] = [&idx, &counts, &offsets, &sums, &list];
-    s.dispatch(Shader::Csr, "clear", &cp, &b, super::groups_1d(total, 256))?;
-    plane_index::record(s, p, pts, &idx, &counts)?;
-    s.dispatch(Shader::Csr, "scan_blocks", &cp, &b, crate::gpu::split_groups(nblocks as u32))?;
-    s.dispatch(Shader::Csr, "scan_totals", &cp, &b, [1, 1, 1])?;
-    s.dispatch(Shader::Csr, "scan_add", &cp, &b, super::groups_1d(total, 256))?;
-    s.dispatch(Shader::Csr, "clear", &cp, &b, super::groups_1d(total, 256))?;
-    s.dispatch(Shader::Csr, "fill", &cp, &b, super::groups_1d(entries, 256))?;
-    s.dispatch(Shader::Csr, "sort", &cp, &b, super::groups_1d(total, 256))?;
-    Ok(Cells { idx, offsets, list, p: *p })
+impl CsrParams {
+    /// The lists of `batch` point sets of `n` points on planes of `res`².
+    pub fn new(batch: u32, n: u32, res: u32) -> Self {
+        let total = batch * 3 * res * res;
+        Self { total, n, entries: batch * 3 * n, nblocks: total.div_ceil(1024) }
+    }
+}
+
+/// Buffers of every entry point of `shaders/csr.wgsl`, in binding order.
+const BINDINGS: Bindings = Bindings { read: &["idx"], write: &["counts", "offsets", "sums", "list"] };
+
+/// `counts ← 0` (the `clear` entry), before [`super::plane_index`] counts.
+#[derive(Clone, Copy, Debug)]
+pub struct CsrClear(pub CsrParams);
+
+impl Kernel for CsrClear {
+    type Params = CsrParams;
+    const SHADER: Shader = Shader::Csr;
+    const BINDINGS: Bindings = BINDINGS;
+    fn params(&self) -> CsrParams {
+        self.0
+    }
+    fn groups(&self) -> [u32; 3] {
+        groups_1d(self.0.total as usize, 256)
+    }
+    fn launches(&self) -> Vec<Launch<CsrParams>> {
+        vec![Launch { entry: "clear", params: self.0, groups: self.groups() }]
+    }
+    fn work(&self) -> Work {
+        Work::new(0.0, f(self.0.total))
+    }
+    fn twin(&self, _r: &[&[f32]], w: &mut [&mut [f32]]) {
+        let [counts, ..] = w else { return };
+        counts[..self.0.total as usize].fill(0.0);
+    }
+}
+
+/// Counts → `offsets [T + 1]` (exclusive scan; `sums` holds each 1024-cell
+/// block's start), then `list [entries]`: each cell's point indices (within
+/// their batch element), ascending. `counts` ends as it began.
+#[derive(Clone, Copy, Debug)]
+pub struct CsrLists(pub CsrParams);
+
+impl Kernel for CsrLists {
+    type Params = CsrParams;
+    const SHADER: Shader = Shader::Csr;
+    const BINDINGS: Bindings = BINDINGS;
+    fn params(&self) -> CsrParams {
+        self.0
+    }
+    fn groups(&self) -> [u32; 3] {
+        groups_1d(self.0.total as usize, 256)
+    }
+    fn launches(&self) -> Vec<Launch<CsrParams>> {
+        let (p, cells) = (self.0, self.groups());
+        let l = |entry, groups| Launch { entry, params: p, groups };
+        vec![
+            l("scan_blocks", split_groups(p.nblocks)),
+            l("scan_totals", [1, 1, 1]),
+            l("scan_add", cells),
+            l("clear", cells),
+            l("fill", groups_1d(p.entries as usize, 256)),
+            l("sort", cells),
+        ]
+    }
+    fn work(&self) -> Work {
+        let (t, e) = (f(self.0.total), f(self.0.entries));
+        Work::new(2.0 * t + e, 6.0 * t + 4.0 * e)
+    }
+    fn twin(&self, r: &[&[f32]], w: &mut [&mut [f32]]) {
+        let (&[idx], [counts, offsets, sums, list]) = (r, w) else { return };
+        let (p, idx) = (self.0, as_u32(idx));
+        let (counts, offsets, sums, list) = (as_u32(counts), as_u32_mut(offsets), as_u32_mut(sums), as_u32_mut(list));
+        let total = p.total as usize;
+        let mut run = 0u32;
+        for g in 0..total {
+            if g % 1024 == 0 {
+                sums[g / 1024] = run;
+            }
+            offsets[g] = run;
+            run += counts[g];
+        }
+        offsets[total] = run;
+        let mut cursor = offsets[..total].to_vec();
+        for (e, &g) in idx[..p.entries as usize].iter().enumerate() {
+            list[cursor[g as usize] as usize] = e as u32 % p.n;
+            cursor[g as usize] += 1;
+        }
+    }
 }

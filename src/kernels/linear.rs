@@ -1,18 +1,91 @@
 //! Fully connected layer (`shaders/linear.wgsl`), the building block of
 //! ResnetBlockFC, the decoders and the grasp / critic MLPs.
-pub use crate::contract::linear::*;
-use crate::error::GpuError;
-use crate::gpu::{GpuTensor, Stream};
+use super::{f, Bindings, Kernel, Work};
+use super::Shader;
 
-/// Record `y = act(W act(x) + b) (+ addend)`.
-pub fn record(
-    s: &Stream,
-    p: &LinearParams,
-    x: &GpuTensor,
-    w: &GpuTensor,
-    b: &GpuTensor,
-    addend: &GpuTensor,
-    y: &GpuTensor,
-) -> Result<(), GpuError> {
-    s.launch(p, &[x, w, b, addend, y])
+/// ReLU on the input.
+pub const RELU_IN: u32 = 1;
+
+/// ReLU on the output.
+pub const RELU_OUT: u32 = 2;
+
+/// Add a tensor shaped like the output.
+pub const ADD: u32 = 4;
+
+/// `x [rows][fin]`, `w [fout][fin]`, `b [fout]`, `y [rows][fout]`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct LinearParams {
+    /// Rows (points / queries).
+    pub rows: u32,
+    /// Input features.
+    pub fin: u32,
+    /// Output features.
+    pub fout: u32,
+    /// [`RELU_IN`] | [`RELU_OUT`] | [`ADD`].
+    pub flags: u32,
+}
+
+impl LinearParams {
+    /// FLOPs of one call.
+    pub fn flops(&self) -> f64 {
+        super::gemm_flops(self.fout as usize, self.rows as usize, self.fin as usize)
+    }
+}
+
+impl Kernel for LinearParams {
+    type Params = Self;
+    fn params(&self) -> Self {
+        *self
+    }
+    const SHADER: Shader = Shader::Linear;
+    const BINDINGS: Bindings = Bindings { read: &["x", "w", "b", "addend"], write: &["y"] };
+    fn groups(&self) -> [u32; 3] {
+        super::gemm_groups(self.fout as usize, self.rows as usize)
+    }
+    fn work(&self) -> Work {
+        let add = if self.flags & ADD != 0 { self.out_len() as f64 } else { 0.0 };
+        Work::new(self.flops(), f(self.rows * self.fin) + f(self.fout * self.fin) + f(self.fout) + self.out_len() as f64 + add)
+    }
+    fn twin(&self, r: &[&[f32]], w: &mut [&mut [f32]]) {
+        let (&[x, wt, b, addend], [y]) = (r, w) else { return };
+        forward(self, x, wt, b, (self.flags & ADD != 0).then_some(addend), y);
+    }
+}
+
+impl LinearParams {
+    /// Elements of `y` (`[rows][fout]`).
+    pub fn out_len(&self) -> usize {
+        (self.rows * self.fout) as usize
+    }
+}
+
+// ---- CPU twin ----
+
+/// `y = act(W act(x) + b) (+ add)`, row-major `x [rows][fin]`, `w [fout][fin]`.
+pub fn forward(p: &LinearParams, x: &[f32], w: &[f32], b: &[f32], add: Option<&[f32]>, y: &mut [f32]) {
+    let (fin, fout) = (p.fin as usize, p.fout as usize);
+    let mut xr = vec![0f32; fin];
+    for r in 0..p.rows as usize {
+        for (k, v) in xr.iter_mut().enumerate() {
+            let t = x[r * fin + k];
+            *v = if p.flags & RELU_IN != 0 { t.max(0.0) } else { t };
+        }
+        for o in 0..fout {
+            let wr = &w[o * fin..(o + 1) * fin];
+            let mut acc = 0f32;
+            for k in 0..fin {
+                acc += wr[k] * xr[k];
+            }
+            let mut v = acc + b[o];
+            if p.flags & RELU_OUT != 0 {
+                v = v.max(0.0);
+            }
+            let i = r * fout + o;
+            if p.flags & ADD != 0 {
+                v += add.expect("ADD flag needs an addend")[i];
+            }
+            y[i] = v;
+        }
+    }
 }

@@ -1,13 +1,47 @@
-//! Scatter-mean splatting onto the three planes (`shaders/scatter_mean.wgsl`).
-use crate::error::GpuError;
-use crate::gpu::{GpuTensor, Stream};
-use crate::shaders::Shader;
+//! Scatter-mean splatting onto the three planes (`shaders/scatter_mean.wgsl`),
+//! over the cell lists of [`super::csr`]; same params as [`super::scatter_max`].
+use super::scatter_max::ScatterParams;
+use super::{as_u32, Bindings, Kernel, Shader, Work};
 
-use super::csr::Cells;
-use crate::contract::scatter_max::ScatterParams;
+/// `feat [batch][n][f]` → `planes [batch][3][f][R][R]`: the mean of each
+/// feature over the points of each cell, 0 where a cell is empty.
+#[derive(Clone, Copy, Debug)]
+pub struct ScatterMean(pub ScatterParams);
 
-/// Record splatting: `feat [batch][n][f]` → `planes [batch][3][f][R][R]`.
-pub fn record(s: &Stream, cells: &Cells, f: u32, feat: &GpuTensor, planes: &GpuTensor) -> Result<(), GpuError> {
-    let p = ScatterParams::on(&cells.p, f as usize);
-    s.dispatch(Shader::ScatterMean, "main", &p, &[feat, &cells.offsets, &cells.list, planes], p.groups().2)
+impl Kernel for ScatterMean {
+    type Params = ScatterParams;
+    const SHADER: Shader = Shader::ScatterMean;
+    const BINDINGS: Bindings = Bindings { read: &["feat", "offsets", "list"], write: &["planes"] };
+    fn params(&self) -> ScatterParams {
+        self.0
+    }
+    fn groups(&self) -> [u32; 3] {
+        self.0.groups().2
+    }
+    fn work(&self) -> Work {
+        self.0.mean_work()
+    }
+    fn twin(&self, r: &[&[f32]], w: &mut [&mut [f32]]) {
+        let (&[feat, offsets, list], [planes]) = (r, w) else { return };
+        forward(&self.0, feat, as_u32(offsets), as_u32(list), planes);
+    }
+}
+
+// ---- CPU twin ----
+
+/// Each cell's mean, summed in list (= point) order.
+pub fn forward(p: &ScatterParams, feat: &[f32], offsets: &[u32], list: &[u32], planes: &mut [f32]) {
+    let (n, f, rr) = (p.n as usize, p.f as usize, (p.res * p.res) as usize);
+    for g in 0..p.cells() {
+        let (bp, cell) = (g / rr, g % rr);
+        let pts = &list[offsets[g] as usize..offsets[g + 1] as usize];
+        for c in 0..f {
+            let mut s = 0.0f32;
+            for &i in pts {
+                s += feat[((bp / 3) * n + i as usize) * f + c];
+            }
+            let o = &mut planes[(bp * f + c) * rr + cell];
+            *o = if pts.is_empty() { 0.0 } else { s / pts.len() as f32 };
+        }
+    }
 }

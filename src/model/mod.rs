@@ -8,7 +8,7 @@ pub mod overrides;
 pub mod weights;
 
 pub use crate::backend::{Backend, CpuBackend, GpuBackend};
-pub use crate::contract::rng;
+pub use crate::kernels::rng;
 pub use config::Config;
 pub use net::{Family, Net};
 pub use weights::Weights;

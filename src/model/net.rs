@@ -8,7 +8,8 @@ use std::collections::HashMap;
 use super::config::{Config, NetConfig};
 use super::weights::Weights;
 use crate::backend::Backend;
-use crate::contract::{
+use crate::bufs;
+use crate::kernels::{
     concat::ConcatParams,
     conv2d::Conv2dParams,
     conv_transpose::ConvTransposeParams,
@@ -244,8 +245,8 @@ impl<B: Backend> Net<B> {
         if let Some(c) = counts {
             let rl = self.cfg.local.plane_res;
             let per = (3 * self.cfg.net.c_dim() * rl * rl) as u32;
-            let p = crate::contract::crop_mask::CropMaskParams { crops: crops as u32, per, ..Default::default() };
-            self.backend.pipe(crate::backend::PipeOp::CropMask { p, counts: c, planes: &pre })?;
+            let p = crate::kernels::crop_mask::CropMaskParams { crops: crops as u32, per, ..Default::default() };
+            self.backend.run(&p, bufs!(counts: c => planes: &pre))?;
         }
         if self.cfg.local.residual {
             let p = LocalResidualParams {

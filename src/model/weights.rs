@@ -3,7 +3,7 @@
 //! dtype ([`Weights::load`]), and a writer of random-but-valid weights for any
 //! config ([`random_weights`]) used by tests until trained weights exist.
 
-use crate::contract::pair_rank::{PairRankParams, FEATURES, MAX_HIDDEN};
+use crate::kernels::pair_rank::{PairRankParams, FEATURES, MAX_HIDDEN};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -295,7 +295,7 @@ pub fn canonical_points(cfg: &Config) -> Vec<(String, HostTensor)> {
 /// Random-but-valid weights for `cfg` (PyTorch-like uniform ±1/√fan_in, seeded),
 /// plus the canonical point sets.
 pub fn random_weights(cfg: &Config, seed: u64) -> Weights {
-    let mut rng = crate::contract::rng::SplitMix64::new(seed);
+    let mut rng = crate::kernels::rng::SplitMix64::new(seed);
     let points: BTreeMap<String, HostTensor> = canonical_points(cfg).into_iter().collect();
     let mut tensors = BTreeMap::new();
     for (name, rule) in expected_tensors(cfg) {

@@ -1,5 +1,5 @@
 //! Input checks (SPEC §4 step 1) and seeded resampling.
-use crate::contract::rng::SplitMix64;
+use crate::kernels::rng::SplitMix64;
 use crate::error::{Error, Result};
 
 /// Fewest points accepted.

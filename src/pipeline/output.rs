@@ -4,9 +4,10 @@
 use super::pairs::TopPairs;
 use super::refine::Refined;
 use super::result::{ComEstimate, Grasp, GraspPair, StageCounts};
-use crate::backend::{Backend, PipeOp};
-use crate::contract::layout::{pair, stats};
-use crate::contract::{concat::ConcatParams, final_pairs::FinalPairsParams, gather_rows::GatherRowsParams, topk::TopKParams};
+use crate::backend::Backend;
+use crate::bufs;
+use crate::kernels::layout::{pair, stats};
+use crate::kernels::{concat::ConcatParams, final_pairs::FinalPairsParams, gather_rows::GatherRowsParams, topk::TopKParams};
 use crate::error::Result;
 use crate::model::config::{Fallback, InferenceConfig};
 use crate::model::config::Pairing;
@@ -88,13 +89,13 @@ fn validate_and_select<B: Backend>(
         max_hits: o.max_cloud_hits.map_or(-1.0, |h| h as f32),
         ..Default::default()
     };
-    b.pipe(PipeOp::FinalPairs { p, slots: &top.slots, scores: &top.score, poses, cand: &top.cand, uniq: &top.uniq, evals, hits, out: &out, fscore: &fscore })?;
+    b.run(&p, bufs!(slots: &top.slots, scores: &top.score, poses, cand: &top.cand, uniq: &top.uniq, evals, hits => out: &out, fscore: &fscore))?;
     let (fsel, work) = (b.alloc(nout)?, b.alloc(kp)?);
     let p = TopKParams { n: kp as u32, k: nout as u32, slot: stats::FINAL as u32, start: 0 };
-    b.pipe(PipeOp::TopK { p, scores: &fscore, sel: &fsel, stats: st, work: &work })?;
+    b.run(&p, bufs!(scores: &fscore => sel: &fsel, stats: st, work: &work))?;
     let fin = b.alloc(nout * pair::LEN)?;
     let p = GatherRowsParams { rows: nout as u32, width: pair::LEN as u32, ..Default::default() };
-    b.pipe(PipeOp::GatherRows { p, src: &out, idx: &fsel, out: &fin })?;
+    b.run(&p, bufs!(src: &out, idx: &fsel => out: &fin))?;
     let mut back = b.read_many(&[&fin, &fscore, st])?.into_iter();
     let (fin, fscore, s) = (back.next().unwrap_or_default(), back.next().unwrap_or_default(), back.next().unwrap_or_default());
     let counts = StageCounts {

@@ -3,18 +3,19 @@
 //! grasps among them (the refinement's batch).
 use super::encode::Encoded;
 use super::fixed::{pair_lists, Fixed};
-use crate::backend::{Backend, PipeOp};
-use crate::contract::layout::stats;
-use crate::contract::occupancy_com::{centres, mode as com_mode};
-use crate::contract::pair_rank::PairRankParams;
-use crate::contract::pose_points::{PosePointsParams, MODE_POSE};
-use crate::contract::{fps::FpsParams, gather_rows::GatherRowsParams, pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams};
-use crate::contract::{
+use crate::backend::Backend;
+use crate::bufs;
+use crate::kernels::layout::stats;
+use crate::kernels::occupancy_com::{centres, mode as com_mode};
+use crate::kernels::pair_rank::PairRankParams;
+use crate::kernels::pose_points::{PosePointsParams, MODE_POSE};
+use crate::kernels::{fps::FpsParams, gather_rows::GatherRowsParams, pair_score::PairScoreParams, topk::TopKParams, unique::UniqueParams};
+use crate::kernels::{
     grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::mode, pair_physics::PairPhysicsParams,
 };
 use crate::error::{Error, Result};
 use crate::model::config::{ComEstimateSource, InferenceConfig, Pairing, PhysicsContacts};
-use crate::contract::layout::grasp::LEN as GRASP_RECORD;
+use crate::kernels::layout::grasp::LEN as GRASP_RECORD;
 use crate::model::Family;
 use crate::model::Net;
 
@@ -74,15 +75,15 @@ pub fn top_pairs<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o
     let cand_idx = b.alloc(k)?;
     let dist = b.alloc(enc.n)?;
     let p = FpsParams { n: enc.n as u32, k: k as u32, thr: o.grasp_threshold, _pad: 0 };
-    b.pipe(PipeOp::Fps { p, records: &enc.grasps, contacts: &enc.cloud, cand: &cand_idx, stats: st, dist: &dist })?;
+    b.run(&p, bufs!(records: &enc.grasps, contacts: &enc.cloud => cand: &cand_idx, stats: st, dist: &dist))?;
     let rows = GatherRowsParams { rows: k as u32, width: GRASP_RECORD as u32, ..Default::default() };
     let cand = b.alloc(k * GRASP_RECORD)?;
-    b.pipe(PipeOp::GatherRows { p: rows, src: &enc.grasps, idx: &cand_idx, out: &cand })?;
+    b.run(&rows, bufs!(src: &enc.grasps, idx: &cand_idx => out: &cand))?;
     let desc = net.critic_descriptors(&enc.planes, &cand, GRASP_RECORD as u32, &enc.scene, k)?;
     let logits = net.critic_logits(&desc, k, lists.ordered(), 2 * np)?;
     let score = b.alloc(np)?;
     let p = PairScoreParams { pairs: np as u32, depth: net.cfg.gripper.depth, min_dist: o.min_pair_distance, _pad: 0 };
-    b.pipe(PipeOp::PairScore { p, logits: &logits, pairs: lists.unordered(), rec: &cand, stats: st, score: &score })?;
+    b.run(&p, bufs!(logits: &logits, pairs: lists.unordered(), rec: &cand, stats: st => score: &score))?;
     let score = match o.pairing {
         Pairing::Critic => score,
         Pairing::Physics | Pairing::Both | Pairing::Learned => physics_scores(net, fixed, enc, &cand, &score, lists.unordered(), o, st)?,
@@ -90,12 +91,12 @@ pub fn top_pairs<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o
     let sel = b.alloc(kp)?;
     let work = b.alloc(np)?;
     let p = TopKParams { n: np as u32, k: kp as u32, slot: stats::TOP_PAIRS as u32, start: 0 };
-    b.pipe(PipeOp::TopK { p, scores: &score, sel: &sel, stats: st, work: &work })?;
+    b.run(&p, bufs!(scores: &score => sel: &sel, stats: st, work: &work))?;
     let (slots, uniq, map) = (b.alloc(3 * kp)?, b.alloc(k)?, b.alloc(k)?);
     let p = UniqueParams { k: kp as u32, kc: k as u32, ..Default::default() };
-    b.pipe(PipeOp::Unique { p, sel: &sel, pairs: lists.unordered(), slots: &slots, uniq: &uniq, stats: st, map: &map })?;
+    b.run(&p, bufs!(sel: &sel, pairs: lists.unordered() => slots: &slots, uniq: &uniq, stats: st, map: &map))?;
     let base = b.alloc(k * GRASP_RECORD)?;
-    b.pipe(PipeOp::GatherRows { p: rows, src: &cand, idx: &uniq, out: &base })?;
+    b.run(&rows, bufs!(src: &cand, idx: &uniq => out: &base))?;
     Ok(TopPairs { cand, score, slots, uniq, base, kp })
 }
 
@@ -135,8 +136,8 @@ fn physics_scores<B: Backend>(
     let pp = PosePointsParams { m: k as u32, nq: s as u32, mode: MODE_POSE, stride: GRASP_RECORD as u32 };
     let line = b.pose_points(&pp, cand, &b.upload(&gc.line())?, &enc.scene)?;
     let occ = net.decode(Family::Global, &enc.planes, &line, 1, k * s)?;
-    let contacts = b.alloc(k * crate::contract::pair_physics::CONTACT_RECORD)?;
-    b.pipe(PipeOp::GraspContacts { p: gc, cand, occ: &occ, stats: st, contacts: &contacts })?;
+    let contacts = b.alloc(k * crate::kernels::pair_physics::CONTACT_RECORD)?;
+    b.run(&gc, bufs!(cand, occ: &occ, stats: st => contacts: &contacts))?;
     let ncom = if ph.com_offset > 0.0 { 5 } else { 1 };
     let coms = com_centres(net, fixed, enc, o, ncom, st)?;
     let p = PairPhysicsParams {
@@ -152,7 +153,7 @@ fn physics_scores<B: Backend>(
         ..Default::default()
     };
     let score = b.alloc(np)?;
-    b.pipe(PipeOp::PairPhysics { p, pairs, contacts: &contacts, coms: &coms, critic, score: &score })?;
+    b.run(&p, bufs!(pairs, contacts: &contacts, coms: &coms, critic => score: &score))?;
     match o.pairing {
         Pairing::Learned => learned_scores(net, cand, pairs, &score, &coms, np),
         _ => Ok(score),
@@ -172,15 +173,7 @@ fn com_centres<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o: 
             let coms = b.alloc(4 * ncom)?;
             let (offset, weight) = (ph.com_offset, ph.com_weight);
             let p = OccupancyComParams { q: 0, n: 0, ncom: ncom as u32, mode: com_mode::BOX, offset, weight, ..Default::default() };
-            b.pipe(PipeOp::OccupancyCom {
-                p,
-                logits: &enc.scene,
-                pts: &enc.scene,
-                cloud: &enc.scene,
-                scene: &enc.scene,
-                coms: &coms,
-                stats: st,
-            })?;
+            b.run(&p, bufs!(logits: &enc.scene, pts: &enc.scene, cloud: &enc.scene, scene: &enc.scene => coms: &coms, stats: st))?;
             coms
         }
         None => {
@@ -198,7 +191,7 @@ fn com_centres<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o: 
             let coms = b.alloc(4 * ncom)?;
             let (offset, weight, thr) = (ph.com_offset, ph.com_weight, ph.occ_logit);
             let p = OccupancyComParams { q: q as u32, n: enc.n as u32, ncom: ncom as u32, offset, weight, thr, ..Default::default() };
-            b.pipe(PipeOp::OccupancyCom { p, logits: &logits, pts: grid, cloud: &enc.cloud, scene: &enc.scene, coms: &coms, stats: st })?;
+            b.run(&p, bufs!(logits: &logits, pts: grid, cloud: &enc.cloud, scene: &enc.scene => coms: &coms, stats: st))?;
             coms
         }
     })
@@ -215,6 +208,6 @@ fn learned_scores<B: Backend>(net: &Net<B>, cand: &B::T, pairs: &B::T, phys: &B:
     let g = &net.cfg.gripper;
     let p = PairRankParams { pairs: np as u32, hidden: hidden as u32, depth: g.depth, max_width: g.max_width };
     let ranked = net.backend.alloc(np)?;
-    net.backend.pipe(PipeOp::PairRank { p, pairs, rec: cand, phys, coms, weights, score: &ranked })?;
+    net.backend.run(&p, bufs!(pairs, rec: cand, phys, coms, weights => score: &ranked))?;
     Ok(ranked)
 }

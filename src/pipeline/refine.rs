@@ -8,10 +8,11 @@
 use super::encode::Encoded;
 use super::fixed::Fixed;
 use super::pairs::TopPairs;
-use crate::backend::{Backend, PipeOp};
-use crate::contract::layout::sample_mode;
-use crate::contract::{
-    cloud_hits::CloudHitsParams, crop::CropParams, frame_points::FramePointsParams, gather_rows::GatherRowsParams,
+use crate::backend::Backend;
+use crate::bufs;
+use crate::kernels::layout::sample_mode;
+use crate::kernels::{
+    cloud_hits::CloudHitsParams, crop::{Crop, CropParams}, frame_points::FramePointsParams, gather_rows::GatherRowsParams,
     mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pose_points::PosePointsParams,
 };
 use crate::error::Result;
@@ -97,7 +98,7 @@ impl<B: Backend> Mppi<'_, B> {
         let b = &self.net.backend;
         let hits = b.alloc(2 * c)?;
         let p = CloudHitsParams { m: c as u32, n: self.enc.distinct as u32, nb: self.boxes.1, stride: 12, w, ..Default::default() };
-        b.pipe(PipeOp::CloudHits { p, poses, cloud: &self.enc.cloud, boxes: &self.boxes.0, hits: &hits, cost })?;
+        b.run(&p, bufs!(poses, cloud: &self.enc.cloud, boxes: &self.boxes.0 => hits: &hits, cost))?;
         Ok(hits)
     }
 
@@ -116,10 +117,10 @@ impl<B: Backend> Mppi<'_, B> {
         let post = self.encode_crops(u, &mean_crops, 0)?;
         let p = FramePointsParams { grasps: u as u32, samples: samples as u32, nq: nq as u32, _pad: 0 };
         let q = b.alloc(p.out_len())?;
-        b.pipe(PipeOp::FramePoints { p, poses: &poses, crops: &mean_crops, pts: &self.fixed.gripper_q, out: &q })?;
+        b.run(&p, bufs!(poses: &poses, crops: &mean_crops, pts: &self.fixed.gripper_q => out: &q))?;
         let logits = self.net.decode(Family::Local, &post, &q, u, samples * nq)?;
         let cost = b.alloc(u * samples * 4)?;
-        b.pipe(PipeOp::MppiCost { p: self.cost_params(u * samples, 0), logits: &logits, xi: &xi, cost: &cost })?;
+        b.run(&self.cost_params(u * samples, 0), bufs!(logits: &logits, xi: &xi => cost: &cost))?;
         let hits = self.cloud_term(u * samples, &poses, &cost)?;
         Ok(Eval { poses, cost, xi, hits })
     }
@@ -145,16 +146,7 @@ impl<B: Backend> Mppi<'_, B> {
             crop_size: local.crop_size,
             standoff,
         };
-        b.pipe(PipeOp::MppiSample {
-            p,
-            base: self.base,
-            mu: &self.mu,
-            sigma: &self.sigma,
-            stats: self.stats,
-            xi: &xi,
-            pose: &poses,
-            crop: &crops,
-        })?;
+        b.run(&p, bufs!(base: self.base, mu: &self.mu, sigma: &self.sigma, stats: self.stats => xi: &xi, pose: &poses, crop: &crops))?;
         Ok((xi, poses, crops))
     }
 
@@ -165,16 +157,7 @@ impl<B: Backend> Mppi<'_, B> {
         let (nl, n) = (self.net.cfg.local.n_local, self.enc.n);
         let (pts, counts, rec, scratch) = (b.alloc(n_crops * nl * 3)?, b.alloc(n_crops)?, b.alloc(n_crops * 16)?, b.alloc(n_crops * n)?);
         let p = CropParams { n: n as u32, n_local: nl as u32, first: first as u32, seed: self.seed };
-        b.pipe(PipeOp::Crop {
-            p,
-            crops: n_crops,
-            cloud: &self.enc.cloud,
-            rec: crops,
-            scratch: &scratch,
-            pts: &pts,
-            counts: &counts,
-            rec_out: &rec,
-        })?;
+        b.run(&Crop { p, crops: n_crops }, bufs!(cloud: &self.enc.cloud, rec: crops => scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec))?;
         self.net.local_encode(&pts, n_crops, &rec, &self.enc.scene, &self.enc.planes, Some(&counts))
     }
 
@@ -211,7 +194,7 @@ impl<B: Backend> Mppi<'_, B> {
         let pp = PosePointsParams { m: c as u32, nq: nq as u32, mode: 0, stride: 12 };
         let q = self.net.backend.pose_points(&pp, poses, &self.fixed.gripper_q, &self.enc.scene)?;
         let logits = self.net.decode(Family::Global, &self.enc.planes, &q, 1, c * nq)?;
-        self.net.backend.pipe(PipeOp::MppiCost { p: self.cost_params(c, 0), logits: &logits, xi, cost })
+        self.net.backend.run(&self.cost_params(c, 0), bufs!(logits: &logits, xi => cost))
     }
 
     /// Crop, re-encode and score `c` crops, `fixed.crop_chunk` at a time.
@@ -222,7 +205,7 @@ impl<B: Backend> Mppi<'_, B> {
             let cn = self.fixed.crop_chunk.min(c - start);
             let post = self.encode_crops(cn, crops, start)?;
             let logits = self.net.decode(Family::Local, &post, &self.fixed.local_q, cn, nq)?;
-            b.pipe(PipeOp::MppiCost { p: self.cost_params(cn, start), logits: &logits, xi, cost })?;
+            b.run(&self.cost_params(cn, start), bufs!(logits: &logits, xi => cost))?;
         }
         Ok(())
     }
@@ -245,7 +228,7 @@ impl<B: Backend> Mppi<'_, B> {
         let idx: Vec<f32> = (0..self.u).map(|u| (u * (s + 1) + s) as f32).collect();
         let before = b.alloc(self.u * 4)?;
         let p = GatherRowsParams { rows: self.u as u32, width: 4, ..Default::default() };
-        b.pipe(PipeOp::GatherRows { p, src: &e.cost, idx: &b.upload(&idx)?, out: &before })?;
+        b.run(&p, bufs!(src: &e.cost, idx: &b.upload(&idx)? => out: &before))?;
         Ok(before)
     }
 
@@ -261,7 +244,7 @@ impl<B: Backend> Mppi<'_, B> {
             stride: stride as u32,
             ..Default::default()
         };
-        self.net.backend.pipe(PipeOp::MppiUpdate { p, cost: &e.cost, xi: &e.xi, stats: self.stats, mu: &self.mu, sigma: &self.sigma })
+        self.net.backend.run(&p, bufs!(cost: &e.cost, xi: &e.xi, stats: self.stats => mu: &self.mu, sigma: &self.sigma))
     }
 }
 

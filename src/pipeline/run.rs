@@ -9,7 +9,7 @@ use super::pairs::top_pairs;
 use super::refine::refine;
 use super::result::GraspResult;
 use crate::backend::Backend;
-use crate::contract::layout::stats;
+use crate::kernels::layout::stats;
 use crate::error::Result;
 use crate::gpu::Counts;
 use crate::model::config::{InferenceConfig, Refine};

@@ -1,5 +1,4 @@
 //! Known answers for the CPU reference itself (the oracle must be right too).
-use partialbigrasp::cpu;
 use partialbigrasp::kernels::*;
 use partialbigrasp::model::rng::SplitMix64;
 
@@ -14,12 +13,12 @@ fn conv_with_a_delta_kernel_copies_or_shifts() {
     let mut k = vec![0.0; 9];
     k[4] = 1.0;
     let mut y = vec![0.0; h * w];
-    cpu::conv2d::forward(&p, &x, &k, &[0.5], &mut y);
+    conv2d::forward(&p, &x, &k, &[0.5], &mut y);
     assert!(y.iter().zip(&x).all(|(a, b)| *a == b + 0.5), "centre delta + bias copies the input");
     // delta at (ky=0, kx=1): y[i][j] = x[i-1][j], zero-padded on the first row
     let mut k = vec![0.0; 9];
     k[1] = 1.0;
-    cpu::conv2d::forward(&p, &x, &k, &[0.0], &mut y);
+    conv2d::forward(&p, &x, &k, &[0.0], &mut y);
     for i in 0..h {
         for j in 0..w {
             let want = if i == 0 { 0.0 } else { x[(i - 1) * w + j] };
@@ -33,7 +32,7 @@ fn transposed_conv_with_unit_weights_upsamples_nearest() {
     let x = vec![1.0, 2.0, 3.0, 4.0];
     let p = conv_transpose::ConvTransposeParams { batch: 1, cin: 1, cout: 1, h: 2, w: 2, _p: [0; 3] };
     let mut y = vec![0.0; 16];
-    cpu::conv_transpose::forward(&p, &x, &[1.0; 4], &[0.0], &mut y);
+    conv_transpose::forward(&p, &x, &[1.0; 4], &[0.0], &mut y);
     let want = [1., 1., 2., 2., 1., 1., 2., 2., 3., 3., 4., 4., 3., 3., 4., 4.];
     assert_eq!(y, want);
 }
@@ -45,12 +44,15 @@ fn splat_of_one_point_lands_in_the_hand_computed_cells() {
     let r = 8usize;
     let pp = plane_index::PlaneIndexParams { n: 1, batch: 1, res: r as u32, _pad: 0 };
     let mut idx = vec![0u32; 3];
-    cpu::plane_index::forward(&pp, &pts, &mut idx);
+    plane_index::forward(&pp, &pts, &mut idx);
     assert_eq!(idx, vec![5 + 8 * 6, 64 + 5 + 8 * 3, 128 + 3 + 8 * 6]);
     let feat = [2.0f32, -3.0];
     let sp = scatter_max::ScatterParams { n: 1, batch: 1, res: r as u32, f: 2 };
-    let mut planes = vec![f32::NAN; 3 * 2 * r * r];
-    cpu::scatter_mean::forward(&sp, &feat, &idx, &mut planes);
+    let cb = partialbigrasp::backend::CpuBackend;
+    use partialbigrasp::backend::Backend;
+    let cells = cb.cells(&pp, &cb.upload(&pts).unwrap()).unwrap();
+    let planes = cb.read(&cb.scatter_mean(&cells, 2, &cb.upload(&feat).unwrap()).unwrap()).unwrap();
+    assert_eq!(planes.len(), sp.planes_len());
     let mut want = vec![0.0; 3 * 2 * r * r];
     for (pl, cell) in [(0usize, 53usize), (1, 29), (2, 51)] {
         want[(pl * 2) * 64 + cell] = 2.0;
@@ -59,15 +61,15 @@ fn splat_of_one_point_lands_in_the_hand_computed_cells() {
     assert_eq!(planes, want);
     // scatter-max of a single point gathers its own feature back from 3 planes
     let mut pooled = vec![0.0; 2];
-    cpu::scatter_max::forward(&sp, &feat, &idx, &mut pooled);
+    scatter_max::forward(&sp, &feat, &idx, &mut pooled);
     assert_eq!(pooled, vec![6.0, -9.0]);
 }
 
 #[test]
 fn points_outside_the_cube_clamp_to_the_border_cells() {
-    let uv = cpu::plane_index::plane_uv([5.0, -5.0, 0.0], 1);
+    let uv = plane_index::plane_uv([5.0, -5.0, 0.0], 1);
     assert_eq!(uv, [1.0 - 1e-5, 0.0]);
-    assert_eq!(cpu::plane_index::cell(uv, 8), 7);
+    assert_eq!(plane_index::cell(uv, 8), 7);
 }
 
 #[test]
@@ -80,7 +82,7 @@ fn bilinear_hits_grid_values_at_corners_and_is_exact_on_linear_fields() {
             planes[yy * r + xx] = 2.0 * xx as f32 + 3.0 * yy as f32 + 1.0;
         }
     }
-    let to_coord = |pix: f32| (pix / (r - 1) as f32 - 0.5) * cpu::plane_index::PLANE_PAD;
+    let to_coord = |pix: f32| (pix / (r - 1) as f32 - 0.5) * plane_index::PLANE_PAD;
     let mut pts = Vec::new();
     let mut want = Vec::new();
     for &(px, py) in &[(0.0f32, 0.0f32), (3.0, 5.0), (8.0, 8.0), (2.5, 6.25), (7.9, 0.1)] {
@@ -89,7 +91,7 @@ fn bilinear_hits_grid_values_at_corners_and_is_exact_on_linear_fields() {
     }
     let p = triplane_query::TriplaneQueryParams { q: 5, batch: 1, res: r as u32, c: c as u32 };
     let mut out = vec![0.0; 5];
-    cpu::triplane_query::forward(&p, &planes, &pts, &mut out);
+    triplane_query::forward(&p, &planes, &pts, &mut out);
     for (i, (g, w)) in out.iter().zip(&want).enumerate() {
         assert!((g - w).abs() < 1e-3, "query {i}: {g} vs {w}");
     }
@@ -110,16 +112,16 @@ fn vn_linear_and_vn_leaky_relu_are_rotation_equivariant() {
     let xr = rotate(&x, &r);
     let p = vn_linear::VnLinearParams { n: n as u32, cin: cin as u32, cout: cout as u32, add: 0 };
     let (mut y, mut yr) = (vec![0.0; n * cout * 3], vec![0.0; n * cout * 3]);
-    cpu::vn_linear::forward(&p, &x, &w, None, &mut y);
-    cpu::vn_linear::forward(&p, &xr, &w, None, &mut yr);
+    vn_linear::forward(&p, &x, &w, None, &mut y);
+    vn_linear::forward(&p, &xr, &w, None, &mut yr);
     crate::common::assert_close("VNLinear(Rx) = R VNLinear(x)", &yr, &rotate(&y, &r), 1e-5, 1e-4);
 
     let pd = vn_linear::VnLinearParams { n: n as u32, cin: cin as u32, cout: cin as u32, add: 0 };
     let act = |x: &[f32]| {
         let mut d = vec![0.0; n * cin * 3];
-        cpu::vn_linear::forward(&pd, x, &wd, None, &mut d);
+        vn_linear::forward(&pd, x, &wd, None, &mut d);
         let mut y = vec![0.0; n * cin * 3];
-        cpu::vn_leaky_relu::forward(x, &d, &mut y);
+        vn_leaky_relu::forward(x, &d, &mut y);
         y
     };
     let (a, ar) = (act(&x), act(&xr));
@@ -134,7 +136,7 @@ fn vn_leaky_relu_keeps_aligned_and_projects_opposed_vectors() {
     let x = [1.0f32, 2.0, -1.0, 1.0, 2.0, -1.0];
     let d = [1.0f32, 0.0, 0.0, -1.0, -2.0, 1.0];
     let mut y = [0.0; 6];
-    cpu::vn_leaky_relu::forward(&x, &d, &mut y);
+    vn_leaky_relu::forward(&x, &d, &mut y);
     assert_eq!(&y[..3], &x[..3]);
     for a in 0..3 {
         assert!((y[3 + a] - 0.2 * x[3 + a]).abs() < 1e-5);
@@ -147,7 +149,7 @@ fn linear_with_identity_weights_and_relus() {
     let w = [1.0f32, 0.0, 0.0, 1.0];
     let p = linear::LinearParams { rows: 2, fin: 2, fout: 2, flags: linear::RELU_IN };
     let mut y = [0.0; 4];
-    cpu::linear::forward(&p, &x, &w, &[0.5, 0.5], None, &mut y);
+    linear::forward(&p, &x, &w, &[0.5, 0.5], None, &mut y);
     assert_eq!(y, [1.5, 0.5, 3.5, 0.5]);
 }
 
@@ -159,7 +161,7 @@ fn grasp_pose_is_a_right_handed_rotation_with_the_spec_translation() {
     let contacts = rand_vec(&mut rng, m * 3);
     let p = grasp_pose::GraspPoseParams { m: m as u32, depth: 0.13, _p: [0; 2] };
     let mut out = vec![0.0; m * 16];
-    cpu::grasp_pose::forward(&p, &contacts, &heads, &mut out);
+    grasp_pose::forward(&p, &contacts, &heads, &mut out);
     for i in 0..m {
         let r = &out[16 * i..16 * i + 16];
         let rm = glam::Mat3::from_cols_array(&[r[0], r[3], r[6], r[1], r[4], r[7], r[2], r[5], r[8]]);

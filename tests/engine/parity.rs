@@ -1,21 +1,17 @@
-//! GPU kernel vs CPU reference, kernel by kernel, on random odd shapes (never a
+//! GPU kernel vs CPU twin, kernel by kernel, on random odd shapes (never a
 //! multiple of the workgroup or tile size) with NaN-poisoned output buffers.
-use partialbigrasp::cpu;
+//! Every test runs one body on both backends ([`both`]).
 use partialbigrasp::gpu::{GpuTensor, Stream};
+use partialbigrasp::kernels::csr::{CsrClear, CsrLists, CsrParams};
+use partialbigrasp::kernels::scatter_max::ScatterMax;
+use partialbigrasp::kernels::scatter_mean::ScatterMean;
 use partialbigrasp::kernels::*;
 use partialbigrasp::model::rng::SplitMix64;
 
-use crate::common::{assert_close, gpu, rand_vec};
+use crate::common::{assert_close, both, gpu, rand_vec, Out};
 
 fn up(v: &[f32]) -> GpuTensor {
     gpu().upload_f32(v).unwrap()
-}
-fn poison(n: usize) -> GpuTensor {
-    gpu().poisoned(n).unwrap()
-}
-fn read(s: &Stream, t: &GpuTensor) -> Vec<f32> {
-    s.flush();
-    gpu().read_f32(t).unwrap()
 }
 
 #[test]
@@ -26,12 +22,8 @@ fn vn_linear_matches_cpu() {
         let w = rand_vec(&mut rng, cout * cin);
         let a = rand_vec(&mut rng, n * cout * 3);
         let p = vn_linear::VnLinearParams { n: n as u32, cin: cin as u32, cout: cout as u32, add: add as u32 };
-        let mut want = vec![0.0; n * cout * 3];
-        cpu::vn_linear::forward(&p, &x, &w, add.then_some(&a[..]), &mut want);
-        let s = Stream::new(gpu());
-        let y = poison(want.len());
-        vn_linear::record(&s, &p, &up(&x), &up(&w), &up(&a), &y).unwrap();
-        assert_close("vn_linear", &read(&s, &y), &want, 1e-5, 1e-4);
+        let [cpu, gpu] = both(&p, &[&x, &w, &a], &[Out::Poison(p.out_len())]);
+        assert_close("vn_linear", &gpu[0], &cpu[0], 1e-5, 1e-4);
     }
 }
 
@@ -41,13 +33,9 @@ fn vn_leaky_relu_matches_cpu() {
     let count = 1031;
     let x = rand_vec(&mut rng, count * 3);
     let d = rand_vec(&mut rng, count * 3);
-    let mut want = vec![0.0; count * 3];
-    cpu::vn_leaky_relu::forward(&x, &d, &mut want);
-    let s = Stream::new(gpu());
-    let y = poison(want.len());
     let p = vn_leaky_relu::VnLeakyReluParams { count: count as u32, _p: [0; 3] };
-    vn_leaky_relu::record(&s, &p, &up(&x), &up(&d), &y).unwrap();
-    assert_close("vn_leaky_relu", &read(&s, &y), &want, 1e-6, 1e-5);
+    let [cpu, gpu] = both(&p, &[&x, &d], &[Out::Poison(count * 3)]);
+    assert_close("vn_leaky_relu", &gpu[0], &cpu[0], 1e-6, 1e-5);
 }
 
 #[test]
@@ -60,12 +48,8 @@ fn linear_matches_cpu_for_every_flag() {
             let b = rand_vec(&mut rng, fout);
             let a = rand_vec(&mut rng, rows * fout);
             let p = linear::LinearParams { rows: rows as u32, fin: fin as u32, fout: fout as u32, flags };
-            let mut want = vec![0.0; rows * fout];
-            cpu::linear::forward(&p, &x, &w, &b, (flags & linear::ADD != 0).then_some(&a[..]), &mut want);
-            let s = Stream::new(gpu());
-            let y = poison(want.len());
-            linear::record(&s, &p, &up(&x), &up(&w), &up(&b), &up(&a), &y).unwrap();
-            assert_close(&format!("linear case {i} flags {flags}"), &read(&s, &y), &want, 1e-5, 1e-4);
+            let [cpu, gpu] = both(&p, &[&x, &w, &b, &a], &[Out::Poison(p.out_len())]);
+            assert_close(&format!("linear case {i} flags {flags}"), &gpu[0], &cpu[0], 1e-5, 1e-4);
         }
     }
 }
@@ -89,12 +73,8 @@ fn conv2d_matches_cpu() {
             relu,
             _pad: 0,
         };
-        let mut want = vec![0.0; batch * cout * h * w];
-        cpu::conv2d::forward(&p, &x, &wt, &b, &mut want);
-        let s = Stream::new(gpu());
-        let y = poison(want.len());
-        conv2d::record(&s, &p, &up(&x), &up(&wt), &up(&b), &y).unwrap();
-        assert_close("conv2d", &read(&s, &y), &want, 1e-5, 1e-4);
+        let [cpu, gpu] = both(&p, &[&x, &wt, &b], &[Out::Poison(p.out_len())]);
+        assert_close("conv2d", &gpu[0], &cpu[0], 1e-5, 1e-4);
     }
 }
 
@@ -113,12 +93,8 @@ fn conv_transpose_matches_cpu() {
             w: w as u32,
             _p: [0; 3],
         };
-        let mut want = vec![0.0; batch * cout * 4 * h * w];
-        cpu::conv_transpose::forward(&p, &x, &wt, &b, &mut want);
-        let s = Stream::new(gpu());
-        let y = poison(want.len());
-        conv_transpose::record(&s, &p, &up(&x), &up(&wt), &up(&b), &y).unwrap();
-        assert_close("conv_transpose", &read(&s, &y), &want, 1e-5, 1e-4);
+        let [cpu, gpu] = both(&p, &[&x, &wt, &b], &[Out::Poison(p.out_len())]);
+        assert_close("conv_transpose", &gpu[0], &cpu[0], 1e-5, 1e-4);
     }
 }
 
@@ -128,22 +104,15 @@ fn max_pool_and_concat_match_cpu() {
     let (planes, h, w) = (13usize, 9usize, 7usize);
     let x = rand_vec(&mut rng, planes * h * w);
     let p = max_pool::MaxPoolParams { planes: planes as u32, h: h as u32, w: w as u32, _pad: 0 };
-    let mut want = vec![0.0; planes * (h / 2) * (w / 2)];
-    cpu::max_pool::forward(&p, &x, &mut want);
-    let s = Stream::new(gpu());
-    let y = poison(want.len());
-    max_pool::record(&s, &p, &up(&x), &y).unwrap();
-    assert_close("max_pool", &read(&s, &y), &want, 0.0, 0.0);
+    let [cpu, gpu] = both(&p, &[&x], &[Out::Poison(p.out_len())]);
+    assert_close("max_pool", &gpu[0], &cpu[0], 0.0, 0.0);
 
     let (outer, na, nb) = (19usize, 37usize, 5usize);
     let a = rand_vec(&mut rng, outer * na);
     let b = rand_vec(&mut rng, outer * nb);
     let p = concat::ConcatParams { outer: outer as u32, na: na as u32, nb: nb as u32, _pad: 0 };
-    let mut want = vec![0.0; outer * (na + nb)];
-    cpu::concat::forward(&p, &a, &b, &mut want);
-    let y = poison(want.len());
-    concat::record(&s, &p, &up(&a), &up(&b), &y).unwrap();
-    assert_close("concat", &read(&s, &y), &want, 0.0, 0.0);
+    let [cpu, gpu] = both(&p, &[&a, &b], &[Out::Poison(p.out_len())]);
+    assert_close("concat", &gpu[0], &cpu[0], 0.0, 0.0);
 }
 
 /// Points in the normalized cube, some outside (clamped), many sharing cells.
@@ -151,51 +120,60 @@ fn cloud(rng: &mut SplitMix64, n: usize) -> Vec<f32> {
     (0..n * 3).map(|_| (rng.next_f32() - 0.5) * 1.3).collect()
 }
 
+/// `u32` values carried as `f32` bits, as the kernels hold them.
+fn bits(v: &[f32]) -> Vec<u32> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
 #[test]
-fn plane_index_and_scatter_kernels_match_cpu() {
+fn plane_index_cell_lists_and_scatter_kernels_match_cpu() {
     let mut rng = SplitMix64::new(7);
     for &(batch, n, res, f) in &[(1usize, 1237usize, 8usize, 7usize), (3, 301, 5, 12), (2, 2000, 16, 3)] {
         let pts = cloud(&mut rng, batch * n);
         let feat = rand_vec(&mut rng, batch * n * f);
         let pp = plane_index::PlaneIndexParams { n: n as u32, batch: batch as u32, res: res as u32, _pad: 0 };
-        let mut idx = vec![0u32; batch * 3 * n];
-        cpu::plane_index::forward(&pp, &pts, &mut idx);
-        let s = Stream::new(gpu());
-        let cells = csr::build(&s, &pp, &up(&pts)).unwrap();
-        s.flush();
-        assert_eq!(gpu().read_u32(&cells.idx).unwrap(), idx, "plane_index");
-        // every list is a sorted permutation of its cell's points
-        let off = gpu().read_u32(&cells.offsets).unwrap();
-        assert_eq!(*off.last().unwrap() as usize, batch * 3 * n, "csr total");
+        let cp = CsrParams::new(pp.batch, pp.n, pp.res);
+        let (total, entries) = (cp.total as usize, cp.entries as usize);
+        // clear: counts ← 0 (the other buffers untouched)
+        let junk: Vec<f32> = (0..total).map(|i| f32::from_bits(i as u32 * 7)).collect();
+        let [cpu, gpu] = both(&CsrClear(cp), &[&vec![0.0; entries]], &[Out::From(&junk), Out::From(&vec![0.0; total + 1]), Out::From(&vec![0.0; cp.nblocks as usize]), Out::From(&vec![0.0; entries])]);
+        assert!(cpu[0].iter().chain(&gpu[0]).all(|&c| c.to_bits() == 0), "csr clear");
+        // plane_index: cell ids and per-cell counts
+        let zero = vec![0.0f32; total];
+        let [cpu, gpu] = both(&pp, &[&pts], &[Out::Poison(entries), Out::From(&zero)]);
+        assert_eq!(bits(&gpu[0]), bits(&cpu[0]), "plane_index ids");
+        assert_eq!(bits(&gpu[1]), bits(&cpu[1]), "plane_index counts");
+        let (idx, counts) = (cpu[0].clone(), cpu[1].clone());
+        // the lists: offsets, block starts and every cell's points, ascending
+        let outs = [Out::From(&counts), Out::Poison(total + 1), Out::Poison(cp.nblocks as usize), Out::Poison(entries)];
+        let [cpu, gpu] = both(&CsrLists(cp), &[&idx], &outs);
+        for (k, what) in ["counts", "offsets", "sums", "list"].iter().enumerate() {
+            assert_eq!(bits(&gpu[k]), bits(&cpu[k]), "csr {what}");
+        }
+        assert_eq!(cpu[1][total].to_bits() as usize, entries, "csr total");
+        let (offsets, list) = (cpu[1].clone(), cpu[3].clone());
 
         let sp = scatter_max::ScatterParams { n: n as u32, batch: batch as u32, res: res as u32, f: f as u32 };
-        let mut want = vec![0.0; batch * n * f];
-        cpu::scatter_max::forward(&sp, &feat, &idx, &mut want);
-        let y = poison(want.len());
-        scatter_max::record(&s, &cells, f as u32, &up(&feat), &y).unwrap();
-        assert_close("scatter_max", &read(&s, &y), &want, 0.0, 0.0);
-
-        let mut want = vec![0.0; batch * 3 * f * res * res];
-        cpu::scatter_mean::forward(&sp, &feat, &idx, &mut want);
-        let y = poison(want.len());
-        scatter_mean::record(&s, &cells, f as u32, &up(&feat), &y).unwrap();
-        assert_close("scatter_mean", &read(&s, &y), &want, 1e-6, 1e-5);
+        let [cpu, gpu] = both(&ScatterMax(sp), &[&feat, &idx, &offsets, &list], &[Out::Poison(sp.planes_len()), Out::Poison(sp.pooled_len())]);
+        assert_close("scatter_max", &gpu[1], &cpu[1], 0.0, 0.0);
+        let [cpu, gpu] = both(&ScatterMean(sp), &[&feat, &offsets, &list], &[Out::Poison(sp.planes_len())]);
+        assert_close("scatter_mean", &gpu[0], &cpu[0], 1e-6, 1e-5);
     }
 }
 
 #[test]
 fn scatter_mean_is_deterministic_on_the_gpu() {
+    use partialbigrasp::backend::{Backend, GpuBackend};
     let mut rng = SplitMix64::new(8);
     let (n, res, f) = (4001usize, 4usize, 5usize);
     let pts = cloud(&mut rng, n);
     let feat = rand_vec(&mut rng, n * f);
     let pp = plane_index::PlaneIndexParams { n: n as u32, batch: 1, res: res as u32, _pad: 0 };
     let run = || {
-        let s = Stream::new(gpu());
-        let cells = csr::build(&s, &pp, &up(&pts)).unwrap();
-        let y = poison(3 * f * res * res);
-        scatter_mean::record(&s, &cells, f as u32, &up(&feat), &y).unwrap();
-        read(&s, &y)
+        let g = GpuBackend::new(gpu());
+        let cells = g.cells(&pp, &g.upload(&pts).unwrap()).unwrap();
+        let y = g.scatter_mean(&cells, f, &g.upload(&feat).unwrap()).unwrap();
+        g.read(&y).unwrap()
     };
     let a = run();
     let b = run();
@@ -209,12 +187,8 @@ fn triplane_query_matches_cpu() {
         let planes = rand_vec(&mut rng, batch * 3 * c * res * res);
         let pts = cloud(&mut rng, batch * q);
         let p = triplane_query::TriplaneQueryParams { q: q as u32, batch: batch as u32, res: res as u32, c: c as u32 };
-        let mut want = vec![0.0; batch * q * c];
-        cpu::triplane_query::forward(&p, &planes, &pts, &mut want);
-        let s = Stream::new(gpu());
-        let y = poison(want.len());
-        triplane_query::record(&s, &p, &up(&planes), &up(&pts), &y).unwrap();
-        assert_close("triplane_query", &read(&s, &y), &want, 1e-5, 1e-4);
+        let [cpu, gpu] = both(&p, &[&planes, &pts], &[Out::Poison(p.out_len())]);
+        assert_close("triplane_query", &gpu[0], &cpu[0], 1e-5, 1e-4);
     }
 }
 
@@ -238,13 +212,9 @@ fn local_residual_matches_cpu() {
     }
     let local0 = rand_vec(&mut rng, crops * 3 * c * rl * rl);
     let p = local_residual::LocalResidualParams { crops: crops as u32, res_l: rl as u32, c: c as u32, res_g: rg as u32 };
-    let mut want = local0.clone();
-    cpu::local_residual::forward(&p, &rec, &sc, &global, &mut want);
-    let s = Stream::new(gpu());
-    let y = up(&local0);
-    local_residual::record(&s, &p, &up(&rec), &up(&sc), &up(&global), &y).unwrap();
-    assert_close("local_residual", &read(&s, &y), &want, 1e-5, 1e-4);
-    assert!(want.iter().zip(&local0).any(|(a, b)| (a - b).abs() > 1e-3), "residual changed nothing");
+    let [cpu, gpu] = both(&p, &[&rec, &sc, &global], &[Out::From(&local0)]);
+    assert_close("local_residual", &gpu[0], &cpu[0], 1e-5, 1e-4);
+    assert!(cpu[0].iter().zip(&local0).any(|(a, b)| (a - b).abs() > 1e-3), "residual changed nothing");
 }
 
 #[test]
@@ -259,32 +229,22 @@ fn pose_points_grasp_pose_and_critic_pairs_match_cpu() {
         poses.extend(rand_vec(&mut rng, 3));
     }
     let trans = rand_vec(&mut rng, m * 3);
-    let s = Stream::new(gpu());
     for (mode, pz) in [(pose_points::MODE_POSE, &poses), (pose_points::MODE_TRANSLATE, &trans)] {
         let p = pose_points::PosePointsParams { m: m as u32, nq: nq as u32, mode, stride: if mode == 0 { 12 } else { 3 } };
-        let mut want = vec![0.0; m * nq * 3];
-        cpu::pose_points::forward(&p, pz, &pts, &scene, &mut want);
-        let y = poison(want.len());
-        pose_points::record(&s, &p, &up(pz), &up(&pts), &up(&scene), &y).unwrap();
-        assert_close(&format!("pose_points mode {mode}"), &read(&s, &y), &want, 1e-6, 1e-5);
+        let [cpu, gpu] = both(&p, &[pz, &pts, &scene], &[Out::Poison(p.out_len())]);
+        assert_close(&format!("pose_points mode {mode}"), &gpu[0], &cpu[0], 1e-6, 1e-5);
     }
     let heads = rand_vec(&mut rng, m * 8);
     let p = grasp_pose::GraspPoseParams { m: m as u32, depth: 0.13, _p: [0; 2] };
-    let mut want = vec![0.0; m * 16];
-    cpu::grasp_pose::forward(&p, &trans, &heads, &mut want);
-    let y = poison(want.len());
-    grasp_pose::record(&s, &p, &up(&trans), &up(&heads), &y).unwrap();
-    assert_close("grasp_pose", &read(&s, &y), &want, 1e-5, 1e-4);
+    let [cpu, gpu] = both(&p, &[&trans, &heads], &[Out::Poison(p.out_len())]);
+    assert_close("grasp_pose", &gpu[0], &cpu[0], 1e-5, 1e-4);
 
     let (np, hid) = (301usize, 67usize);
     let pairs: Vec<f32> = (0..np * 2).map(|_| rng.below(m) as f32).collect();
     let (u, v) = (rand_vec(&mut rng, m * hid), rand_vec(&mut rng, m * hid));
     let p = critic_pairs::CriticPairsParams { pairs: np as u32, hid: hid as u32, _p: [0; 2] };
-    let mut want = vec![0.0; np * hid];
-    cpu::critic_pairs::forward(&p, &pairs, &u, &v, &mut want);
-    let y = poison(want.len());
-    critic_pairs::record(&s, &p, &up(&pairs), &up(&u), &up(&v), &y).unwrap();
-    assert_close("critic_pairs", &read(&s, &y), &want, 0.0, 0.0);
+    let [cpu, gpu] = both(&p, &[&pairs, &u, &v], &[Out::Poison(p.out_len())]);
+    assert_close("critic_pairs", &gpu[0], &cpu[0], 0.0, 0.0);
 }
 
 #[test]
@@ -300,13 +260,10 @@ fn dispatches_past_65535_workgroups_are_split_and_cover_every_element() {
     let counts = [0.0f32, 3.0];
     let p = crop_mask::CropMaskParams { crops: crops as u32, per: per as u32, ..Default::default() };
     let mut want = planes.clone();
-    cpu::crop_mask::forward(&p, &counts, &mut want);
-    let s = Stream::new(gpu());
-    let y = up(&planes);
-    use partialbigrasp::contract::Contract;
+    crop_mask::forward(&p, &counts, &mut want);
     assert!(p.groups()[1] > 1, "the dispatch must need a second dimension");
-    crop_mask::record(&s, &p, &[&up(&counts), &y]).unwrap();
-    let got = read(&s, &y);
+    let [_, gpu] = both(&p, &[&counts], &[Out::From(&planes)]);
+    let got = &gpu[0];
     assert!(got[..per].iter().all(|&v| v == 0.0), "empty crop zeroed");
     assert_eq!(&got[per..], &want[per..], "the last element of the last workgroup row too");
 }
@@ -328,24 +285,24 @@ fn streams_do_not_share_scratch_buffers() {
     // A records a write into a scratch buffer and drops it, unsubmitted.
     {
         let x = sa.scratch(n).unwrap();
-        concat::record(&sa, &p, &up(&a1), &up(&b1), &x).unwrap();
+        sa.run(&p, &[&up(&a1), &up(&b1), &x]).unwrap();
     }
     // B takes a scratch buffer of the same size class, writes and submits.
     let y = sb.scratch(n).unwrap();
-    concat::record(&sb, &p, &up(&a2), &up(&b2), &y).unwrap();
+    sb.run(&p, &[&up(&a2), &up(&b2), &y]).unwrap();
     sb.flush();
     // A's work is submitted last; it must not land in B's buffer.
     sa.flush();
     let mut want = vec![0.0; n];
-    cpu::concat::forward(&p, &a2, &b2, &mut want);
+    concat::forward(&p, &a2, &b2, &mut want);
     assert_close("B's scratch after A's late submission", &gpu().read_f32(&y).unwrap(), &want, 0.0, 0.0);
     // Within one stream, reuse is still in order: a reused buffer holds the new result.
     let z = {
         let x = sb.scratch(n).unwrap();
-        concat::record(&sb, &p, &up(&a1), &up(&b1), &x).unwrap();
+        sb.run(&p, &[&up(&a1), &up(&b1), &x]).unwrap();
         drop(x);
         let z = sb.scratch(n).unwrap();
-        concat::record(&sb, &p, &up(&a2), &up(&b2), &z).unwrap();
+        sb.run(&p, &[&up(&a2), &up(&b2), &z]).unwrap();
         z
     };
     sb.flush();

@@ -175,8 +175,8 @@ fn physics_pairing_agrees_between_gpu_and_cpu_and_reranks_the_critics_pairs() {
 /// returned poses, the physics-pairing run's score and the centre estimate.
 #[test]
 fn learned_pairing_needs_its_weights_and_scores_each_pair_by_the_ranker() {
-    use partialbigrasp::contract::pair_rank::{PairRankParams, FEATURES};
-    use partialbigrasp::cpu::pair_rank::{features, logit, RankGrasp};
+    use partialbigrasp::kernels::pair_rank::{PairRankParams, FEATURES};
+    use partialbigrasp::kernels::pair_rank::{features, logit, RankGrasp};
     use partialbigrasp::model::config::Pairing;
     use partialbigrasp::model::weights::{HostTensor, RANKER};
     crate::common::gpu();

@@ -11,8 +11,10 @@
 //! counts (stored as f32) must match exactly; floats within 1e-5 abs + 1e-4 rel.
 //! Each test also asserts that its input reaches the interesting paths (some
 //! contacts valid and some not, some pairs rejected, empty crops, ...).
-use partialbigrasp::backend::{Backend, CpuBackend, GpuBackend, PipeOp};
-use partialbigrasp::contract::occupancy_com::{centres, mode as com_mode};
+use partialbigrasp::backend::{Backend, CpuBackend, GpuBackend};
+use partialbigrasp::bufs;
+use partialbigrasp::kernels::crop::Crop;
+use partialbigrasp::kernels::occupancy_com::{centres, mode as com_mode};
 use partialbigrasp::kernels::{
     crop::CropParams, crop_mask::CropMaskParams, final_pairs::FinalPairsParams, fps::FpsParams, frame_points::FramePointsParams,
     gather_rows::GatherRowsParams, mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams,
@@ -23,7 +25,7 @@ use partialbigrasp::kernels::{
 };
 use partialbigrasp::model::rng::SplitMix64;
 
-use partialbigrasp::contract::layout::pair::{CLOUD as PAIR_CLOUD, LEN as PAIR_LEN};
+use partialbigrasp::kernels::layout::pair::{CLOUD as PAIR_CLOUD, LEN as PAIR_LEN};
 use partialbigrasp::kernels::cloud_hits::CloudHitsParams;
 use partialbigrasp::kernels::pair_rank::PairRankParams;
 
@@ -100,7 +102,7 @@ fn grasp_record(rng: &mut SplitMix64, t: [f32; 3], tail: [f32; 4]) -> Vec<f32> {
 /// Stats slots before a kernel runs: distinct sentinels, so a kernel that writes
 /// a slot it should not (or misses one it should) shows up.
 fn stats0() -> Vec<f32> {
-    (0..partialbigrasp::contract::layout::stats::LEN).map(|i| 100.0 + i as f32).collect()
+    (0..partialbigrasp::kernels::layout::stats::LEN).map(|i| 100.0 + i as f32).collect()
 }
 
 // ---------------------------------------------------------------- fps
@@ -108,7 +110,7 @@ fn stats0() -> Vec<f32> {
 fn fps_on<B: Side>(b: &B, p: FpsParams, records: &[f32], contacts: &[f32]) -> (Vec<f32>, Vec<f32>) {
     let (rec, con, stats) = (up(b, records), up(b, contacts), up(b, &stats0()));
     let (cand, dist) = (b.out(p.k as usize), b.out(p.n as usize));
-    b.pipe(PipeOp::Fps { p, records: &rec, contacts: &con, cand: &cand, stats: &stats, dist: &dist }).unwrap();
+    b.run(&p, bufs!(records: &rec, contacts: &con => cand: &cand, stats: &stats, dist: &dist)).unwrap();
     (rd(b, &cand), rd(b, &stats))
 }
 
@@ -163,7 +165,7 @@ fn fps_matches_cpu() {
 fn gather_on<B: Side>(b: &B, p: GatherRowsParams, src: &[f32], idx: &[f32]) -> Vec<f32> {
     let (s, i) = (up(b, src), up(b, idx));
     let out = b.out((p.rows * p.width) as usize);
-    b.pipe(PipeOp::GatherRows { p, src: &s, idx: &i, out: &out }).unwrap();
+    b.run(&p, bufs!(src: &s, idx: &i => out: &out)).unwrap();
     rd(b, &out)
 }
 
@@ -188,7 +190,7 @@ fn gather_rows_matches_cpu() {
 fn pair_score_on<B: Side>(b: &B, p: PairScoreParams, logits: &[f32], pairs: &[f32], rec: &[f32], stats: &[f32]) -> Vec<f32> {
     let (l, pr, r, s) = (up(b, logits), up(b, pairs), up(b, rec), up(b, stats));
     let score = b.out(p.pairs as usize);
-    b.pipe(PipeOp::PairScore { p, logits: &l, pairs: &pr, rec: &r, stats: &s, score: &score }).unwrap();
+    b.run(&p, bufs!(logits: &l, pairs: &pr, rec: &r, stats: &s => score: &score)).unwrap();
     rd(b, &score)
 }
 
@@ -232,7 +234,7 @@ fn pair_score_matches_cpu() {
 fn topk_on<B: Side>(b: &B, p: TopKParams, scores: &[f32]) -> (Vec<f32>, Vec<f32>) {
     let (s, stats) = (up(b, scores), up(b, &stats0()));
     let (sel, work) = (b.out(p.k as usize), b.out(p.n as usize));
-    b.pipe(PipeOp::TopK { p, scores: &s, sel: &sel, stats: &stats, work: &work }).unwrap();
+    b.run(&p, bufs!(scores: &s => sel: &sel, stats: &stats, work: &work)).unwrap();
     (rd(b, &sel), rd(b, &stats))
 }
 
@@ -295,7 +297,7 @@ fn topk_matches_cpu() {
 fn unique_on<B: Side>(b: &B, p: UniqueParams, sel: &[f32], pairs: &[f32]) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
     let (s, pr, stats) = (up(b, sel), up(b, pairs), up(b, &stats0()));
     let (slots, uniq, map) = (b.out(3 * p.k as usize), b.out(p.kc as usize), b.out(p.kc as usize));
-    b.pipe(PipeOp::Unique { p, sel: &s, pairs: &pr, slots: &slots, uniq: &uniq, stats: &stats, map: &map }).unwrap();
+    b.run(&p, bufs!(sel: &s, pairs: &pr => slots: &slots, uniq: &uniq, stats: &stats, map: &map)).unwrap();
     (rd(b, &slots), rd(b, &uniq), rd(b, &stats))
 }
 
@@ -341,7 +343,7 @@ fn sample_on<B: Side>(b: &B, p: MppiSampleParams, i: &SampleIn) -> [Vec<f32>; 3]
     let (base, mu, sigma, stats) = (up(b, &i.base), up(b, &i.mu), up(b, &i.sigma), up(b, &i.stats));
     let c = (p.grasps * p.samples) as usize;
     let (xi, pose, crop) = (b.out(6 * c), b.out(12 * c), b.out(16 * c));
-    b.pipe(PipeOp::MppiSample { p, base: &base, mu: &mu, sigma: &sigma, stats: &stats, xi: &xi, pose: &pose, crop: &crop }).unwrap();
+    b.run(&p, bufs!(base: &base, mu: &mu, sigma: &sigma, stats: &stats => xi: &xi, pose: &pose, crop: &crop)).unwrap();
     [rd(b, &xi), rd(b, &pose), rd(b, &crop)]
 }
 
@@ -457,7 +459,7 @@ fn crop_on<B: Side>(b: &B, p: CropParams, crops: usize, cloud: &[f32], rec: &[f3
     let nl = p.n_local as usize;
     let scratch = b.out(crops * p.n as usize);
     let (pts, counts, rec_out) = (b.out(crops * nl * 3), b.out(crops), b.out(crops * 16));
-    b.pipe(PipeOp::Crop { p, crops, cloud: &c, rec: &r, scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec_out }).unwrap();
+    b.run(&Crop { p: p, crops: crops }, bufs!(cloud: &c, rec: &r => scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec_out)).unwrap();
     [rd(b, &pts), rd(b, &counts), rd(b, &rec_out)]
 }
 
@@ -523,7 +525,7 @@ fn crop_matches_cpu() {
 fn crop_mask_on<B: Side>(b: &B, p: CropMaskParams, counts: &[f32], planes: &[f32]) -> Vec<f32> {
     // in place: the planes start with real values on both sides
     let (c, pl) = (up(b, counts), up(b, planes));
-    b.pipe(PipeOp::CropMask { p, counts: &c, planes: &pl }).unwrap();
+    b.run(&p, bufs!(counts: &c => planes: &pl)).unwrap();
     rd(b, &pl)
 }
 
@@ -552,7 +554,7 @@ fn cost_on<B: Side>(b: &B, p: MppiCostParams, all: usize, chunks: &[(usize, usiz
     let ls: Vec<B::T> = logits.iter().map(|l| up(b, l)).collect();
     for (&(first, crops), l) in chunks.iter().zip(&ls) {
         let p = MppiCostParams { first: first as u32, crops: crops as u32, ..p };
-        b.pipe(PipeOp::MppiCost { p, logits: l, xi: &xi, cost: &cost }).unwrap();
+        b.run(&p, bufs!(logits: l, xi: &xi => cost: &cost)).unwrap();
     }
     rd(b, &cost)
 }
@@ -609,7 +611,7 @@ fn update_on<B: Side>(b: &B, p: MppiUpdateParams, cost: &[f32], xi: &[f32], stat
     let (c, x, s) = (up(b, cost), up(b, xi), up(b, stats));
     // read and written: real starting values on both sides (slots >= stats[3] keep them)
     let (mu, sigma) = (up(b, mu0), up(b, sigma0));
-    b.pipe(PipeOp::MppiUpdate { p, cost: &c, xi: &x, stats: &s, mu: &mu, sigma: &sigma }).unwrap();
+    b.run(&p, bufs!(cost: &c, xi: &x, stats: &s => mu: &mu, sigma: &sigma)).unwrap();
     [rd(b, &mu), rd(b, &sigma)]
 }
 
@@ -676,19 +678,7 @@ fn final_on<B: Side>(b: &B, p: FinalPairsParams, i: &FinalIn) -> [Vec<f32>; 2] {
     let (sl, sc, po) = (up(b, &i.slots), up(b, &i.scores), up(b, &i.poses));
     let (ca, un, ev, hi) = (up(b, &i.cand), up(b, &i.uniq), up(b, &i.evals), up(b, &i.hits));
     let (out, fscore) = (b.out(PAIR_LEN * p.k as usize), b.out(p.k as usize));
-    let op = PipeOp::FinalPairs {
-        p,
-        slots: &sl,
-        scores: &sc,
-        poses: &po,
-        cand: &ca,
-        uniq: &un,
-        evals: &ev,
-        hits: &hi,
-        out: &out,
-        fscore: &fscore,
-    };
-    b.pipe(op).unwrap();
+    b.run(&p, bufs!(slots: &sl, scores: &sc, poses: &po, cand: &ca, uniq: &un, evals: &ev, hits: &hi => out: &out, fscore: &fscore)).unwrap();
     [rd(b, &out), rd(b, &fscore)]
 }
 
@@ -801,7 +791,7 @@ fn final_pairs_matches_cpu() {
 fn cloud_hits_on<B: Side>(b: &B, p: CloudHitsParams, poses: &[f32], cloud: &[f32], boxes: &[f32], cost: &[f32]) -> [Vec<f32>; 2] {
     let (po, cl, bx, co) = (up(b, poses), up(b, cloud), up(b, boxes), up(b, cost));
     let hits = b.out(2 * p.m as usize);
-    b.pipe(PipeOp::CloudHits { p, poses: &po, cloud: &cl, boxes: &bx, hits: &hits, cost: &co }).unwrap();
+    b.run(&p, bufs!(poses: &po, cloud: &cl, boxes: &bx => hits: &hits, cost: &co)).unwrap();
     [rd(b, &hits), rd(b, &co)]
 }
 
@@ -900,7 +890,7 @@ fn cloud_hits_analytic() {
 fn frame_on<B: Side>(b: &B, p: FramePointsParams, poses: &[f32], crops: &[f32], pts: &[f32]) -> Vec<f32> {
     let (po, cr, q) = (up(b, poses), up(b, crops), up(b, pts));
     let out = b.out(p.out_len());
-    b.pipe(PipeOp::FramePoints { p, poses: &po, crops: &cr, pts: &q, out: &out }).unwrap();
+    b.run(&p, bufs!(poses: &po, crops: &cr, pts: &q => out: &out)).unwrap();
     rd(b, &out)
 }
 
@@ -987,13 +977,13 @@ fn box_contacts(rng: &mut SplitMix64, k: usize, invalid: usize) -> Vec<f32> {
 fn pair_physics_on<B: Side>(b: &B, p: PairPhysicsParams, pairs: &[f32], contacts: &[f32], coms: &[f32], critic: &[f32]) -> Vec<f32> {
     let (pr, ct, cm, cr) = (up(b, pairs), up(b, contacts), up(b, coms), up(b, critic));
     let score = b.out(p.pairs as usize);
-    b.pipe(PipeOp::PairPhysics { p, pairs: &pr, contacts: &ct, coms: &cm, critic: &cr, score: &score }).unwrap();
+    b.run(&p, bufs!(pairs: &pr, contacts: &ct, coms: &cm, critic: &cr => score: &score)).unwrap();
     rd(b, &score)
 }
 
 #[test]
 fn pair_physics_matches_cpu() {
-    use partialbigrasp::cpu::pair_physics::solve;
+    use partialbigrasp::kernels::pair_physics::solve;
     let mut rng = SplitMix64::new(130);
     let g = gpu_backend();
     // (candidates, centres, mode, softness, iterations)
@@ -1042,7 +1032,7 @@ fn pair_physics_matches_cpu() {
 fn grasp_contacts_on<B: Side>(b: &B, p: GraspContactsParams, cand: &[f32], occ: &[f32], stats: &[f32]) -> Vec<f32> {
     let (c, o, s) = (up(b, cand), up(b, occ), up(b, stats));
     let out = b.out(16 * p.k as usize);
-    b.pipe(PipeOp::GraspContacts { p, cand: &c, occ: &o, stats: &s, contacts: &out }).unwrap();
+    b.run(&p, bufs!(cand: &c, occ: &o, stats: &s => contacts: &out)).unwrap();
     rd(b, &out)
 }
 
@@ -1107,13 +1097,13 @@ fn occupancy_com_on<B: Side>(
 ) -> (Vec<f32>, Vec<f32>) {
     let (l, q, c, sc, st) = (up(b, logits), up(b, pts), up(b, cloud), up(b, scene), up(b, &stats0()));
     let coms = b.out(4 * p.ncom as usize);
-    b.pipe(PipeOp::OccupancyCom { p, logits: &l, pts: &q, cloud: &c, scene: &sc, coms: &coms, stats: &st }).unwrap();
+    b.run(&p, bufs!(logits: &l, pts: &q, cloud: &c, scene: &sc => coms: &coms, stats: &st)).unwrap();
     (rd(b, &coms), rd(b, &st))
 }
 
 #[test]
 fn occupancy_com_matches_cpu_and_falls_back_to_the_cloud_mean() {
-    use partialbigrasp::contract::layout::stats as slot;
+    use partialbigrasp::kernels::layout::stats as slot;
     let mut rng = SplitMix64::new(132);
     let g = gpu_backend();
     // (grid points, cloud points, centres, fraction occupied (0 = none: the fallback))
@@ -1153,7 +1143,7 @@ fn occupancy_com_matches_cpu_and_falls_back_to_the_cloud_mean() {
 
 #[test]
 fn occupancy_com_box_mode_is_the_scene_centre_on_both_paths() {
-    use partialbigrasp::contract::layout::stats as slot;
+    use partialbigrasp::kernels::layout::stats as slot;
     let g = gpu_backend();
     let scene = [0.3, -0.2, 0.5, 1.6];
     // poisoned inputs the box mode must not read: every logit occupied, a far cloud
@@ -1178,14 +1168,14 @@ fn occupancy_com_box_mode_is_the_scene_centre_on_both_paths() {
 fn pair_rank_on<B: Side>(b: &B, p: PairRankParams, pairs: &[f32], rec: &[f32], phys: &[f32], coms: &[f32], w: &[f32]) -> Vec<f32> {
     let (pr, rc, ph, cm, wt) = (up(b, pairs), up(b, rec), up(b, phys), up(b, coms), up(b, w));
     let score = b.out(p.pairs as usize);
-    b.pipe(PipeOp::PairRank { p, pairs: &pr, rec: &rc, phys: &ph, coms: &cm, weights: &wt, score: &score }).unwrap();
+    b.run(&p, bufs!(pairs: &pr, rec: &rc, phys: &ph, coms: &cm, weights: &wt => score: &score)).unwrap();
     rd(b, &score)
 }
 
 /// Random ranker weights of hidden width `h` (std > 0, scaled so that the
 /// logits spread over a few units).
 fn ranker_weights(rng: &mut SplitMix64, h: usize) -> Vec<f32> {
-    use partialbigrasp::contract::pair_rank::{PairRankParams, FEATURES};
+    use partialbigrasp::kernels::pair_rank::{PairRankParams, FEATURES};
     let n = PairRankParams::weights_len(h);
     let mut w: Vec<f32> = rand_vec(rng, n).iter().map(|x| 0.6 * x).collect();
     for s in &mut w[FEATURES..2 * FEATURES] {
@@ -1237,7 +1227,7 @@ fn pair_rank_matches_cpu() {
 
 #[test]
 fn pair_rank_features_invariances() {
-    use partialbigrasp::cpu::pair_rank::{features, forward, RankGrasp};
+    use partialbigrasp::kernels::pair_rank::{features, forward, RankGrasp};
     let mut rng = SplitMix64::new(141);
     let rot = |v: [f32; 3], c: f32, s: f32| [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]];
     for _ in 0..20 {
@@ -1296,7 +1286,7 @@ fn pair_rank_features_invariances() {
 /// `weights/default/ranker.safetensors` holds exactly the fixture's weights.
 #[test]
 fn pair_rank_cpu_twin_matches_the_trainers_numpy_forward() {
-    use partialbigrasp::cpu::pair_rank::{features, forward, logit, RankGrasp};
+    use partialbigrasp::kernels::pair_rank::{features, forward, logit, RankGrasp};
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(root.join("tests/fixtures/ranker.json")).unwrap();
     let fx: serde_json::Value = serde_json::from_str(&text).unwrap();

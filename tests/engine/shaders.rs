@@ -1,7 +1,7 @@
 //! Every shader parses and validates with naga (no GPU needed), and each
 //! `Params` struct in WGSL matches its Rust `#[repr(C)]` mirror member by member.
 use partialbigrasp::kernels::*;
-use partialbigrasp::shaders::Shader;
+use partialbigrasp::kernels::Shader;
 use std::collections::HashSet;
 
 fn module(s: Shader) -> naga::Module {

@@ -73,7 +73,7 @@ fn config_validation_names_the_bad_field() {
 /// NaN is an error that names `ranker.weights`, and leaves the weights as they were.
 #[test]
 fn a_bad_ranker_file_is_an_error_naming_its_tensor() {
-    use partialbigrasp::contract::pair_rank::{PairRankParams, FEATURES};
+    use partialbigrasp::kernels::pair_rank::{PairRankParams, FEATURES};
     use partialbigrasp::model::weights::RANKER;
     let dir = std::env::temp_dir().join(format!("pbg-ranker-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

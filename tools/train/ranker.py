@@ -4,7 +4,7 @@
 Reads pair dumps written by `partialbigrasp-eval ceiling --dump FILE` (every
 pair of the engine's own predicted candidates, refine none, labelled by
 DG16M's force test on the true object), computes the ranker's 25 features
-exactly as `src/cpu/pair_rank.rs` and `shaders/pair_rank.wgsl` do, trains a
+exactly as `src/kernels/pair_rank.rs` and `shaders/pair_rank.wgsl` do, trains a
 25 → H → H → 1 ReLU MLP with weighted BCE (by default each view's positives and
 negatives weigh the same in total, so it learns to rank within a scene) on both orders of every pair
 (Adam, numpy only), keeps the epoch with the best mean per-view FC share of
@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 DEPTH = 0.13  # gripper depth (SPEC §5); the dump stores poses
-RECORD = 33  # floats per dumped pair read here; dumps name theirs ("floats", tools/eval/src/main.rs DUMP_FLOATS; 33 before the cloud counts)
+RECORD = 33  # floats per dumped pair read here; dumps name theirs ("floats", tools/eval/src/cmd/ceiling.rs DUMP_FLOATS; 33 before the cloud counts)
 D = 25
 
 

@@ -11,7 +11,7 @@ use std::collections::HashMap;
 
 use anyhow::Result;
 use glam::{DVec3, Mat4, Vec3};
-use partialbigrasp::cpu::pair_physics::{solve, PairPhysicsParams};
+use partialbigrasp::kernels::pair_physics::{solve, PairPhysicsParams};
 use partialbigrasp::{DeviceChoice, Engine};
 use partialbigrasp_data::force::{force_test, Contact};
 use partialbigrasp_data::grasps::close_on;

@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 use crate::metrics::Metrics;
-use crate::train::State;
+use crate::train::checkpoint::State;
 
 /// The columns before the metrics.
 const HEAD: [&str; 6] = ["stage", "step", "views_seen", "wall_s", "cpu_hours", "eval_s"];

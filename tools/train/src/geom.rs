@@ -1,6 +1,6 @@
 //! Host-side geometry of the triplane (SPEC §2) and of grasp poses (SPEC §1):
 //! plane coordinates, splat cells, bilinear taps, crop frames. These produce
-//! index and weight data; the differentiable part lives in [`crate::model`].
+//! index and weight data; the differentiable part lives in the `model` module.
 
 use glam::{Mat3, Vec3};
 

@@ -4,6 +4,7 @@
 //! - [`model`]: the network of SPEC §3, an implementation independent of the engine's.
 //! - [`weights_io`]: init / save / load through the engine's weights contract.
 //! - [`data`]: the dataset of `tools/data` (views, labels, grasps, pairs).
+//! - [`inputs`]: the network's inputs from views (batch clouds + splat, frozen planes and their cache, local crops).
 //! - [`train`]: the three stages, checkpoints, loss logs and plots.
 //! - [`metrics`]: validation metrics on the val split.
 //! - [`contact`]: the contact-geometry metric (fingers' landing on the field vs the true solid).
@@ -18,6 +19,7 @@ pub mod curve;
 pub mod data;
 pub mod fixture;
 pub mod geom;
+pub mod inputs;
 pub mod layers;
 pub mod metrics;
 pub mod model;

@@ -11,7 +11,10 @@ use clap::{Parser, Subcommand};
 use partialbigrasp::model::config::Config;
 use partialbigrasp_train::data::{Dataset, LoadParams};
 use partialbigrasp_train::metrics::evaluate;
-use partialbigrasp_train::train::{run_with_hook, train_critic_epochs, write_ckpt, Interrupted, State, TrainConfig};
+use partialbigrasp_train::train::checkpoint::{write_ckpt, Interrupted, State};
+use partialbigrasp_train::train::config::TrainConfig;
+use partialbigrasp_train::train::epochs::train_critic_epochs;
+use partialbigrasp_train::train::stages::run_with_hook;
 use partialbigrasp_train::weights_io::{init_model, load_dir, save_dir};
 use serde_json::json;
 
@@ -192,7 +195,7 @@ fn bench(data: &Path, rows: &[String], steps: usize, max_objects: usize, backend
         let mut r = vec![row.clone()];
         for stage in 1..=3 {
             partialbigrasp_train::profile::enable(profile && stage == 1);
-            let (vps, setup) = partialbigrasp_train::train::throughput(stage, steps, &model, &cfg, &tc, &canon, &ds, &dev);
+            let (vps, setup) = partialbigrasp_train::train::stages::throughput(stage, steps, &model, &cfg, &tc, &canon, &ds, &dev);
             let phases = partialbigrasp_train::profile::take();
             partialbigrasp_train::profile::enable(false);
             if !phases.is_empty() {

@@ -15,9 +15,9 @@ use crate::contact::{measure_fingers, summarize, Finger, NearSet, Summary, N_GRA
 use crate::data::{near_surface_query, Dataset, View};
 use partialbigrasp_data::solid::Solid;
 use crate::geom::pose_from_heads;
+use crate::inputs::{batch_points, make_crop, PlaneCache};
 use crate::model::Model;
 use crate::rng::Rng;
-use crate::train::{batch_points, make_crop};
 use crate::weights_io::Canon;
 
 /// The metrics JSON.
@@ -222,7 +222,7 @@ impl CriticAp {
 
 /// Pooled and per-view critic AP of `ds` with its planes from `cache`
 /// (the early-stopping signal of stage 2; same pair subsample rule as [`evaluate`]).
-pub fn critic_ap(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, cache: &crate::train::PlaneCache, dev: &Device) -> (f32, f32) {
+pub fn critic_ap(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, cache: &PlaneCache, dev: &Device) -> (f32, f32) {
     let model = model.valid();
     let dev = dev.clone().without_autodiff();
     let mut rng = Rng::new(1234, 98);
