@@ -12,7 +12,7 @@ use partialbigrasp::{DeviceChoice, Engine};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let weights = std::env::args().nth(1).map(PathBuf::from).unwrap_or(root.join("weights/default"));
-    let demo = root.join("weights/demo");
+    let demo = root.join("assets/demo");
     let cloud = cloud_from_rgbd(&demo.join("depth.png"), Some(&demo.join("mask.png")), &demo.join("camera.json"))?;
 
     // Weights are validated and uploaded once; pipelines and constant buffers are reused.

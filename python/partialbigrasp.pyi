@@ -169,6 +169,8 @@ class Engine:
     ) -> GraspResult:
         """Grasp pairs for one RGB-D view: `depth` (H, W) in depth units, `mask` (H, W) non-zero = object
         (or None), `intrinsics` 3×3, `cam_to_world` 4×4 row-major; the keywords as in `grasp`."""
+    def settings(self, **overrides: Any) -> dict[str, Any]:
+        """``config["inference"]`` after ``grasp``'s keyword overrides, without running (the same code path)."""
     def occupancy(self, points: npt.ArrayLike, query: npt.ArrayLike, *, seed: Optional[int] = None) -> npt.NDArray[np.float32]:
         """Global occupancy logits `(Q,)` (> 0 is occupied) at world points `query` for the scene of `points`."""
 

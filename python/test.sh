@@ -13,6 +13,7 @@ fi
 "$VENV/bin/python" -m pip install -q --upgrade pip
 "$VENV/bin/python" -m pip install -q numpy pytest mypy numpydoc
 "$VENV/bin/python" -m pip install -q ./python
-[ -x target/release/partialbigrasp ] || cargo build --release --bin partialbigrasp
+# the CLI and the evaluator the tests compare against (a no-op when they are up to date)
+cargo build --release --bin partialbigrasp -p partialbigrasp --bin partialbigrasp-eval -p partialbigrasp-eval
 # run from outside the source tree, so `import partialbigrasp` is the installed package
 cd python/tests && "../../$VENV/bin/python" -m pytest -q "$@" .

@@ -312,7 +312,7 @@ fn tmp(name: &str) -> PathBuf {
 
 #[test]
 fn rgbd_reader_survives_every_mutation_class() {
-    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("weights/demo");
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
     let (depth, mask, camera) = (
         std::fs::read(demo.join("depth.png")).unwrap(),
         std::fs::read(demo.join("mask.png")).unwrap(),

@@ -89,10 +89,10 @@ for b in "$BIN" "$TEST_BIN"; do
     fi
 done
 log "bin: $BIN ($(stat -c %y "$BIN" | cut -d. -f1)); tests: $TEST_BIN ($(stat -c %y "$TEST_BIN" | cut -d. -f1))"
-# The tests reach weights/demo, src/ and the CLI through the build's absolute CARGO_MANIFEST_DIR
+# The tests reach assets/demo, src/ and the CLI through the build's absolute CARGO_MANIFEST_DIR
 # and CARGO_BIN_EXE_partialbigrasp: if the repo sits elsewhere here, link that path to this checkout.
 BUILD_ROOT=${BUILD_ROOT:-/work/main}
-if [[ ! -e $BUILD_ROOT/weights/demo ]] && grep -qaF "$BUILD_ROOT" "$TEST_BIN"; then
+if [[ ! -e $BUILD_ROOT/assets/demo ]] && grep -qaF "$BUILD_ROOT" "$TEST_BIN"; then
     mkdir -p "$(dirname "$BUILD_ROOT")" && ln -sfn "$PWD" "$BUILD_ROOT" && log "linked $BUILD_ROOT -> $PWD"
 fi
 

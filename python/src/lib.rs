@@ -32,9 +32,9 @@ create_exception!(
 const DEFAULT_CONFIG: &str = include_str!("../../weights/default/config.json");
 const DEFAULT_WEIGHTS: &[u8] = include_bytes!("../../weights/default/model.safetensors");
 const DEFAULT_RANKER: &[u8] = include_bytes!("../../weights/default/ranker.safetensors");
-const DEMO_DEPTH: &[u8] = include_bytes!("../../weights/demo/depth.png");
-const DEMO_MASK: &[u8] = include_bytes!("../../weights/demo/mask.png");
-const DEMO_CAMERA: &str = include_str!("../../weights/demo/camera.json");
+const DEMO_DEPTH: &[u8] = include_bytes!("../../assets/demo/depth.png");
+const DEMO_MASK: &[u8] = include_bytes!("../../assets/demo/mask.png");
+const DEMO_CAMERA: &str = include_str!("../../assets/demo/camera.json");
 
 fn engine_err(e: engine::Error) -> PyErr {
     match e {
@@ -263,6 +263,32 @@ impl Engine {
     #[getter]
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         py.import("json")?.call_method1("loads", (self.config_json.as_str(),))
+    }
+
+    /// The effective inference settings of a call with these overrides, without running it.
+    ///
+    /// Parameters
+    /// ----------
+    /// **overrides
+    ///     As ``grasp``'s keywords (``units_check`` aside): the same names,
+    ///     values and errors, through the same code.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``config["inference"]`` after the overrides, as ``grasp`` would run it.
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     An override names no setting.
+    /// ValueError
+    ///     A bad setting value; the message names it.
+    #[pyo3(signature = (**overrides))]
+    fn settings<'py>(&self, py: Python<'py>, overrides: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+        let o = options(&self.defaults, overrides)?;
+        let s = serde_json::to_string(&o).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        py.import("json")?.call_method1("loads", (s,))
     }
 
     /// Grasp pairs for one partial cloud.

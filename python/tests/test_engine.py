@@ -251,15 +251,15 @@ def test_bad_weights_name_the_problem(tmp_path):
 
 def test_grasp_rgbd_matches_the_cli_on_the_demo_images(engine, tmp_path):
     cam = json.loads((ROOT / "weights" / "demo" / "camera.json").read_text())
-    depth, mask = pbg.read_image16(str(ROOT / "weights/demo/depth.png")), pbg.read_image16(str(ROOT / "weights/demo/mask.png"))
+    depth, mask = pbg.read_image16(str(ROOT / "assets/demo/depth.png")), pbg.read_image16(str(ROOT / "assets/demo/mask.png"))
     assert depth.dtype == np.uint16 and depth.shape == mask.shape and depth.ndim == 2
     K = np.array(cam["K"], np.float64).reshape(3, 3) if "K" in cam else np.array(
         [[cam["fx"], 0, cam["cx"]], [0, cam["fy"], cam["cy"]], [0, 0, 1]])
     T = np.array(cam["cam_to_world"], np.float64).reshape(4, 4)
     scale = cam.get("depth_unit_m", cam.get("depth_scale", 0.001))
     r = engine.grasp_rgbd(depth, mask, K, T, scale, refine="none")
-    c = cli(tmp_path, "--depth", str(ROOT / "weights/demo/depth.png"), "--mask", str(ROOT / "weights/demo/mask.png"),
-            "--camera", str(ROOT / "weights/demo/camera.json"), "--refine", "none")
+    c = cli(tmp_path, "--depth", str(ROOT / "assets/demo/depth.png"), "--mask", str(ROOT / "assets/demo/mask.png"),
+            "--camera", str(ROOT / "assets/demo/camera.json"), "--refine", "none")
     same_pairs(json.loads(r.to_json()), c)
     # the bad-image classes of the RGB-D reader
     with pytest.raises(ValueError, match="mask is"):
@@ -402,3 +402,80 @@ def test_none_keeps_the_models_setting(engine):
     st = json.loads(r.to_json())["settings"]["inference"]
     assert st["pairing"] == engine.config["inference"]["pairing"]
     assert st["n_pairs_out"] == engine.config["inference"]["n_pairs_out"]
+
+
+EVAL = pathlib.Path(os.environ.get("PARTIALBIGRASP_EVAL", ROOT / "target" / "release" / "partialbigrasp-eval"))
+
+
+def _setting_alternatives():
+    """(dotted key, shipped value, another valid value) for every setting of the shipped config.json:
+    booleans flipped, integers + 1, floats × 0.9 + 0.01, enums the next variant (from the committed schema),
+    off (null) → 3."""
+    schema = json.loads((ROOT / "docs" / "grasps.schema.json").read_text())
+    defs = schema["$defs"]
+    shipped = json.loads((ROOT / "weights" / "default" / "config.json").read_text())["inference"]
+
+    def target(prop):
+        refs = [prop.get("$ref")] + [x.get("$ref") for x in prop.get("anyOf", []) + prop.get("oneOf", [])]
+        ref = next((r for r in refs if r), None)
+        return defs[ref.split("/")[-1]] if ref else {}
+
+    def walk(d, props, prefix):
+        for k, v in d.items():
+            p, key = props.get(k, {}), prefix + k
+            if isinstance(v, dict):
+                yield from walk(v, target(p).get("properties", {}), key + ".")
+            elif isinstance(v, bool):
+                yield key, v, not v
+            elif isinstance(v, int):
+                yield key, v, v + 1
+            elif isinstance(v, float):
+                yield key, v, round(v * 0.9 + 0.01, 4)
+            elif isinstance(v, str):
+                variants = [o["const"] for o in target(p).get("oneOf", []) if "const" in o]
+                assert len(variants) > 1, f"{key}: no variants in the schema"
+                yield key, v, next(x for x in variants if x != v)
+            elif v is None:
+                yield key, v, 3
+            else:
+                raise AssertionError(f"{key}: a setting of an unexpected kind: {v!r}")
+
+    return list(walk(shipped, defs["InferenceConfig"]["properties"], ""))
+
+
+def _settings_via_process(cmd):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    return json.loads(r.stdout) if r.returncode == 0 else ("error", r.stderr.strip().splitlines()[-1])
+
+
+def test_every_shipped_setting_means_the_same_through_set_python_and_the_evaluator(engine):
+    """Issue 31: one source for settings. Every key of the shipped config.json, set to another valid value
+    through the CLI's --set, Python's keyword and the evaluator's --set, gives the same effective settings:
+    the shipped ones with that key changed, and nothing else."""
+    alts = _setting_alternatives()
+    assert len(alts) >= 40, f"only {len(alts)} settings found"
+    base = engine.settings()
+    checked = 0
+    for key, shipped, alt in alts:
+        text = json.dumps(alt)
+        via_cli = _settings_via_process([str(CLI), "settings", "--weights", str(ROOT / "weights" / "default"), "--set", f"{key}={text}"])
+        via_eval = _settings_via_process([str(EVAL), "settings", "--model", str(ROOT / "weights" / "default"), "--set", f"{key}={text}"])
+        try:
+            via_py = engine.settings(**{key: alt})
+        except (TypeError, ValueError) as e:
+            via_py = ("error", str(e))
+        assert isinstance(via_cli, dict), f"{key}={text}: the CLI refused it: {via_cli}"
+        assert via_cli == via_py == via_eval, f"{key}={text}: CLI {via_cli}\nPython {via_py}\nevaluator {via_eval}"
+        want = json.loads(json.dumps(base))
+        *path, leaf = key.split(".")
+        node = want
+        for p in path:
+            node = node[p]
+        got = via_cli
+        for p in path:
+            got = got[p]
+        assert got[leaf] == pytest.approx(alt, rel=1e-6) if isinstance(alt, float) else got[leaf] == alt, f"{key}: {got[leaf]!r} != {alt!r}"
+        node[leaf] = got[leaf]
+        assert via_cli == want, f"{key}: another setting changed too"
+        checked += 1
+    assert checked == len(alts)

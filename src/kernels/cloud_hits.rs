@@ -84,14 +84,21 @@ impl Kernel for CloudHitsParams {
 
 use crate::kernels::layout::pose;
 
+/// Floats per MPPI cost record (`cost [M][4]`; the shader writes `cost[4u * m]`).
+const COST_STRIDE: usize = 4;
+
 /// Points of `cloud` inside each pose's body boxes and closing region; see the shader.
+
 pub fn forward(p: &CloudHitsParams, poses: &[f32], cloud: &[f32], boxes: &[f32], hits: &mut [f32], cost: &mut [f32]) {
     let s = p.stride as usize;
     let inside = |b: usize, q: [f32; 3]| {
         let c = &boxes[BOX * b..BOX * (b + 1)];
         (0..3).all(|a| (q[a] - c[a]).abs() <= c[3 + a])
     };
-    for m in 0..p.m as usize {
+    use rayon::prelude::*;
+    let m_n = p.m as usize;
+    // one task per pose; `cost` is touched only where there is a weight
+    let per_pose = |m: usize, h: &mut [f32]| -> u32 {
         let r = &poses[s * m..s * m + pose::LEN];
         let (mut body, mut seen) = (0u32, 0u32);
         for pt in cloud[..3 * p.n as usize].chunks_exact(3) {
@@ -100,10 +107,19 @@ pub fn forward(p: &CloudHitsParams, poses: &[f32], cloud: &[f32], boxes: &[f32],
             body += (0..p.nb as usize).any(|b| inside(b, q)) as u32;
             seen += inside(p.nb as usize, q) as u32;
         }
-        hits[2 * m] = body as f32;
-        hits[2 * m + 1] = seen as f32;
-        if p.w != 0.0 {
-            cost[4 * m] += p.w * body as f32;
-        }
+        h[0] = body as f32;
+        h[1] = seen as f32;
+        body
+    };
+    let hits = &mut hits[..2 * m_n];
+    if p.w != 0.0 {
+        let cost = &mut cost[..COST_STRIDE * m_n];
+        hits.par_chunks_mut(2).zip(cost.par_chunks_mut(COST_STRIDE)).enumerate().for_each(|(m, (h, c))| {
+            c[0] += p.w * per_pose(m, h) as f32;
+        });
+    } else {
+        hits.par_chunks_mut(2).enumerate().for_each(|(m, h)| {
+            per_pose(m, h);
+        });
     }
 }

@@ -1,7 +1,6 @@
 //! 2D convolution 3×3 or 1×1, stride 1, zero padding, optional ReLU (`shaders/conv2d.wgsl`).
 //!
 //! The contract of `shaders/conv2d.wgsl`, shared by its launch ([`crate::kernels::conv2d`])
-//! and its CPU twin ([`crate::kernels::conv2d`]).
 use super::{f, Bindings, Kernel, Work};
 use super::Shader;
 
@@ -64,42 +63,51 @@ impl Conv2dParams {
 
 // ---- CPU twin ----
 
+use rayon::prelude::*;
+
 
 /// Stride-1 convolution with zero padding `k/2`, optional ReLU.
 pub fn forward(p: &Conv2dParams, x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
+    let hw = (p.h * p.w) as usize;
+    // one task per output plane (image, channel), like a workgroup
+    y[..p.batch as usize * p.cout as usize * hw].par_chunks_mut(hw).enumerate().for_each(|(plane, out)| conv_plane(p, x, w, b, plane, out));
+}
+
+/// Output plane `plane = image · cout + channel`.
+fn conv_plane(p: &Conv2dParams, x: &[f32], w: &[f32], b: &[f32], plane: usize, out: &mut [f32]) {
     let (ci_n, co_n, h, wd, k) = (p.cin as usize, p.cout as usize, p.h as usize, p.w as usize, p.ksize as usize);
     let pad = (k / 2) as isize;
     let hw = h * wd;
-    for bi in 0..p.batch as usize {
-        for co in 0..co_n {
-            let out = &mut y[(bi * co_n + co) * hw..(bi * co_n + co + 1) * hw];
-            out.fill(b[co]);
-            for ci in 0..ci_n {
-                let inp = &x[(bi * ci_n + ci) * hw..(bi * ci_n + ci + 1) * hw];
-                for ky in 0..k {
-                    for kx in 0..k {
-                        let wv = w[((co * ci_n + ci) * k + ky) * k + kx];
-                        let dy = ky as isize - pad;
-                        let dx = kx as isize - pad;
-                        for yy in 0..h {
-                            let iy = yy as isize + dy;
-                            if iy < 0 || iy >= h as isize {
-                                continue;
-                            }
-                            let row = &inp[iy as usize * wd..(iy as usize + 1) * wd];
-                            let orow = &mut out[yy * wd..(yy + 1) * wd];
-                            let x0 = (-dx).max(0) as usize;
-                            let x1 = (wd as isize - dx).min(wd as isize).max(0) as usize;
-                            for xx in x0..x1 {
-                                orow[xx] += wv * row[(xx as isize + dx) as usize];
-                            }
-                        }
+    let (bi, co) = (plane / co_n, plane % co_n);
+    out.fill(b[co]);
+    for ci in 0..ci_n {
+        let inp = &x[(bi * ci_n + ci) * hw..(bi * ci_n + ci + 1) * hw];
+        for ky in 0..k {
+            for kx in 0..k {
+                let wv = w[((co * ci_n + ci) * k + ky) * k + kx];
+                let dy = ky as isize - pad;
+                let dx = kx as isize - pad;
+                let x0 = (-dx).max(0) as usize;
+                let x1 = (wd as isize - dx).min(wd as isize).max(0) as usize;
+                if x1 <= x0 {
+                    continue;
+                }
+                for yy in 0..h {
+                    let iy = yy as isize + dy;
+                    if iy < 0 || iy >= h as isize {
+                        continue;
+                    }
+                    let row = &inp[iy as usize * wd..(iy as usize + 1) * wd];
+                    let orow = &mut out[yy * wd + x0..yy * wd + x1];
+                    let src = &row[(x0 as isize + dx) as usize..(x1 as isize + dx) as usize];
+                    for (o, &v) in orow.iter_mut().zip(src) {
+                        *o += wv * v;
                     }
                 }
             }
-            if p.relu != 0 {
-                out.iter_mut().for_each(|v| *v = v.max(0.0));
-            }
         }
+    }
+    if p.relu != 0 {
+        out.iter_mut().for_each(|v| *v = v.max(0.0));
     }
 }

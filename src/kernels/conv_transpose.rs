@@ -56,12 +56,15 @@ impl ConvTransposeParams {
 
 // ---- CPU twin ----
 
+use rayon::prelude::*;
+
 /// `y[b,o,2i+dy,2j+dx] = bias[o] + Σ_c x[b,c,i,j] w[c,o,dy,dx]`.
 pub fn forward(p: &ConvTransposeParams, x: &[f32], w: &[f32], bias: &[f32], y: &mut [f32]) {
     let (ci_n, co_n, h, wd) = (p.cin as usize, p.cout as usize, p.h as usize, p.w as usize);
     let (h2, w2) = (2 * h, 2 * wd);
-    for bi in 0..p.batch as usize {
-        for o in 0..co_n {
+    y[..p.batch as usize * co_n * h2 * w2].par_chunks_mut(h2 * w2).enumerate().for_each(|(plane, yp)| {
+        let (bi, o) = (plane / co_n, plane % co_n);
+        {
             for i in 0..h2 {
                 for j in 0..w2 {
                     let q = (i % 2) * 2 + j % 2;
@@ -69,9 +72,9 @@ pub fn forward(p: &ConvTransposeParams, x: &[f32], w: &[f32], bias: &[f32], y: &
                     for c in 0..ci_n {
                         acc += x[((bi * ci_n + c) * h + i / 2) * wd + j / 2] * w[(c * co_n + o) * 4 + q];
                     }
-                    y[((bi * co_n + o) * h2 + i) * w2 + j] = acc;
+                    yp[i * w2 + j] = acc;
                 }
             }
         }
-    }
+    });
 }

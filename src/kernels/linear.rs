@@ -62,30 +62,37 @@ impl LinearParams {
 
 // ---- CPU twin ----
 
+use rayon::prelude::*;
+
 /// `y = act(W act(x) + b) (+ add)`, row-major `x [rows][fin]`, `w [fout][fin]`.
 pub fn forward(p: &LinearParams, x: &[f32], w: &[f32], b: &[f32], add: Option<&[f32]>, y: &mut [f32]) {
+    let fout = p.fout as usize;
+    // one task per group of rows, like a workgroup
+    let rows = y[..p.rows as usize * fout].par_chunks_mut(fout).enumerate().with_min_len(16);
+    rows.for_each_init(|| vec![0f32; p.fin as usize], |xr, (r, yr)| linear_row(p, x, w, b, add, r, xr, yr));
+}
+
+/// Row `r` of `y`; `xr` is scratch of `fin` floats.
+#[allow(clippy::too_many_arguments)]
+fn linear_row(p: &LinearParams, x: &[f32], w: &[f32], b: &[f32], add: Option<&[f32]>, r: usize, xr: &mut [f32], yr: &mut [f32]) {
     let (fin, fout) = (p.fin as usize, p.fout as usize);
-    let mut xr = vec![0f32; fin];
-    for r in 0..p.rows as usize {
-        for (k, v) in xr.iter_mut().enumerate() {
-            let t = x[r * fin + k];
-            *v = if p.flags & RELU_IN != 0 { t.max(0.0) } else { t };
+    for (v, &t) in xr.iter_mut().zip(&x[r * fin..(r + 1) * fin]) {
+        *v = if p.flags & RELU_IN != 0 { t.max(0.0) } else { t };
+    }
+    let add = if p.flags & ADD != 0 { add.map(|a| &a[r * fout..(r + 1) * fout]) } else { None };
+    for (o, yo) in yr.iter_mut().enumerate() {
+        let wr = &w[o * fin..(o + 1) * fin];
+        let mut acc = 0f32;
+        for (&wk, &xk) in wr.iter().zip(xr.iter()) {
+            acc += wk * xk;
         }
-        for o in 0..fout {
-            let wr = &w[o * fin..(o + 1) * fin];
-            let mut acc = 0f32;
-            for k in 0..fin {
-                acc += wr[k] * xr[k];
-            }
-            let mut v = acc + b[o];
-            if p.flags & RELU_OUT != 0 {
-                v = v.max(0.0);
-            }
-            let i = r * fout + o;
-            if p.flags & ADD != 0 {
-                v += add.expect("ADD flag needs an addend")[i];
-            }
-            y[i] = v;
+        let mut v = acc + b[o];
+        if p.flags & RELU_OUT != 0 {
+            v = v.max(0.0);
         }
+        if let Some(a) = add {
+            v += a[o];
+        }
+        *yo = v;
     }
 }

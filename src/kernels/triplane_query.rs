@@ -77,18 +77,19 @@ pub fn taps3(q: [f32; 3], res: usize) -> [([usize; 4], [f32; 4]); 3] {
     [taps(plane_uv(q, 0), res), taps(plane_uv(q, 1), res), taps(plane_uv(q, 2), res)]
 }
 
+use rayon::prelude::*;
+
 /// `planes [batch][3][c][R][R]`, `pts [batch][q][3]` → `out [batch][q][c]`.
 pub fn forward(p: &TriplaneQueryParams, planes: &[f32], pts: &[f32], out: &mut [f32]) {
     let (q, r, nc) = (p.q as usize, p.res as usize, p.c as usize);
     let rr = r * r;
-    for b in 0..p.batch as usize {
+    // one task per group of query points
+    out[..p.batch as usize * q * nc].par_chunks_mut(nc).enumerate().with_min_len(64).for_each(|(e, o)| {
+        let b = e / q;
         let pl = &planes[b * 3 * nc * rr..(b + 1) * 3 * nc * rr];
-        for i in 0..q {
-            let e = b * q + i;
-            let t = taps3([pts[3 * e], pts[3 * e + 1], pts[3 * e + 2]], r);
-            for c in 0..nc {
-                out[e * nc + c] = sample3(pl, &t, nc, rr, c);
-            }
+        let t = taps3([pts[3 * e], pts[3 * e + 1], pts[3 * e + 2]], r);
+        for (c, v) in o.iter_mut().enumerate() {
+            *v = sample3(pl, &t, nc, rr, c);
         }
-    }
+    });
 }

@@ -35,14 +35,15 @@ impl Kernel for VnLeakyReluParams {
 
 /// Per vector channel: `q = x` if `<x,d> ≥ 0` else `x − <x,d>/(|d|²+1e-6)·d`; `y = 0.2x + 0.8q`.
 pub fn forward(x: &[f32], d: &[f32], y: &mut [f32]) {
-    for i in 0..x.len() / 3 {
+    use rayon::prelude::*;
+    y[..x.len() / 3 * 3].par_chunks_mut(3).enumerate().with_min_len(256).for_each(|(i, yv)| {
         let xv = [x[3 * i], x[3 * i + 1], x[3 * i + 2]];
         let dv = [d[3 * i], d[3 * i + 1], d[3 * i + 2]];
         let dot = xv[0] * dv[0] + xv[1] * dv[1] + xv[2] * dv[2];
         let dd = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2];
         for a in 0..3 {
             let q = if dot >= 0.0 { xv[a] } else { xv[a] - dot / (dd + 1e-6) * dv[a] };
-            y[3 * i + a] = 0.2 * xv[a] + 0.8 * q;
+            yv[a] = 0.2 * xv[a] + 0.8 * q;
         }
-    }
+    });
 }

@@ -53,10 +53,13 @@ impl VnLinearParams {
 
 // ---- CPU twin ----
 
+use rayon::prelude::*;
+
 /// `y[p,o,a] = Σ_k w[o,k] x[p,k,a] (+ add[p,o,a])`.
 pub fn forward(p: &VnLinearParams, x: &[f32], w: &[f32], add: Option<&[f32]>, y: &mut [f32]) {
     let (cin, cout) = (p.cin as usize, p.cout as usize);
-    for pt in 0..p.n as usize {
+    // one task per group of points
+    y[..p.n as usize * cout * 3].par_chunks_mut(cout * 3).enumerate().with_min_len(16).for_each(|(pt, yp)| {
         let xs = &x[pt * cin * 3..(pt + 1) * cin * 3];
         for o in 0..cout {
             let wr = &w[o * cin..(o + 1) * cin];
@@ -68,8 +71,8 @@ pub fn forward(p: &VnLinearParams, x: &[f32], w: &[f32], add: Option<&[f32]>, y:
             }
             for a in 0..3 {
                 let i = (pt * cout + o) * 3 + a;
-                y[i] = acc[a] + add.map_or(0.0, |t| t[i]);
+                yp[o * 3 + a] = acc[a] + add.map_or(0.0, |t| t[i]);
             }
         }
-    }
+    });
 }

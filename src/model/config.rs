@@ -133,7 +133,7 @@ pub enum Fallback {
     /// best first, flagged by [`crate::pipeline::GraspResult::fallback`].
     /// Only when *no* refined pair passes: mixing unrefined pairs into a view
     /// that has refined ones lowered scene success on val
-    /// (docs/eval/recalibration_val96/).
+    /// (docs/eval/runs/2026-12-21-recalibration_val96/).
     Unrefined,
 }
 
@@ -320,7 +320,7 @@ pub struct InferenceConfig {
     /// Move every final pose back along its approach by this much (m) after
     /// refinement, before validation (0 = off, the paper). Refinement drives
     /// the palm into the object, but a uniform standoff loses more FC than it
-    /// saves in collisions (1 cm halves FC on val: docs/eval/refine_depth_val_v2/).
+    /// saves in collisions (1 cm halves FC on val: docs/eval/runs/2026-12-21-refine_depth_val_v2/).
     pub standoff: f32,
     /// MPPI temperature λ.
     pub lambda: f32,
@@ -344,7 +344,7 @@ pub struct InferenceConfig {
     /// (m) in front of the palm face, toward the fingers: observed points
     /// just in front of the palm count as hits (0 = the body only). The
     /// local field cannot place the palm to the 5 mm between its face and the
-    /// first inner points; the cloud can (docs/eval/refine_depth_val_v2/).
+    /// first inner points; the cloud can (docs/eval/runs/2026-12-21-refine_depth_val_v2/).
     pub palm_margin: f32,
     /// What to return when no pair passes validation after refinement
     /// (`refine = local | global`; with `refine = none` there is nothing to fall back to).
@@ -354,7 +354,7 @@ pub struct InferenceConfig {
     /// the unrefined pose, and the cloud check there); the pair is still
     /// returned at its refined poses. Refinement lowers the very occupancies
     /// the check reads, so at the refined poses alone the check passes grasps
-    /// that collide (docs/eval/validate_both_val96/). Off: the paper.
+    /// that collide (docs/eval/runs/2026-12-22-validate_both_val96/). Off: the paper.
     pub validate_unrefined: bool,
     /// Seed of the counter-based RNG.
     pub seed: u64,

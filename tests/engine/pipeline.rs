@@ -41,9 +41,9 @@ pub fn small() -> Config {
     c
 }
 
-/// The shipped demo scene (weights/demo), through the RGB-D reader.
+/// The shipped demo scene (assets/demo), through the RGB-D reader.
 pub fn demo_cloud() -> Vec<[f32; 3]> {
-    let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("weights/demo");
+    let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
     partialbigrasp::io::rgbd::cloud_from_rgbd(&d.join("depth.png"), Some(&d.join("mask.png")), &d.join("camera.json")).unwrap()
 }
 

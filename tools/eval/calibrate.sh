@@ -14,7 +14,7 @@
 # truncated pool: that is `k_pairs` with critic pairing and `physics.k_pairs`
 # (1000 by default) with the physics / learned pairing. Before 2026-12-21 this
 # script wrote 200 whatever the pairing, which with the learned ranker left out
-# four fifths of the pool (docs/eval/recalibration_val96/README.md). The cloud
+# four fifths of the pool (docs/eval/runs/2026-12-21-recalibration_val96/README.md). The cloud
 # check is switched off in the run and re-applied by the sweep at the config's
 # `max_cloud_hits`.
 #

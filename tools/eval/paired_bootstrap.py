@@ -17,7 +17,7 @@ must then be a validation-off run with every pair the engine validates
 written out (tools/eval/calibrate.sh explains how to make one): a pair is kept
 when both grasps have max outer occupancy < OUTER, max inner > INNER and no
 observed point inside, and each view keeps its best 100. This is how
-docs/eval/validate_both_val96/ compares with refine none on val.
+docs/eval/runs/2026-12-22-validate_both_val96/ compares with refine none on val.
 """
 import argparse
 import glob

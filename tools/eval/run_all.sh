@@ -77,8 +77,8 @@ for row in $ROWS; do
     none) model_row "No Refinement" weights/default none no_refinement "$VPO" ;;
     global) model_row "Global Refinement" weights/default global global_refinement "$VPO" ;;
     persample) model_row "Ours, per-sample local field (the paper's)" weights/default local ours_per_sample "$PS_VPO" --set local_field=per_sample ;;
-    noresidual) model_row "No Residual" weights/no_residual local no_residual "$VPO" ;;
-    noresidualpaper) model_row "No Residual, paper thresholds (0.2 / 0.7)" weights/no_residual local no_residual_paper "$VPO" "${PAPER[@]}" ;;
+    noresidual) model_row "No Residual" weights/default_no_residual local no_residual "$VPO" ;;
+    noresidualpaper) model_row "No Residual, paper thresholds (0.2 / 0.7)" weights/default_no_residual local no_residual_paper "$VPO" "${PAPER[@]}" ;;
     pair_critic|pair_physics|pair_both)
       p=${row#pair_}
       PAIRING= model_row "Pairing: $p (refine $PAIR_REFINE)" weights/default "$PAIR_REFINE" "pairing_${p}_$PAIR_REFINE" "$VPO" --set pairing="$p" ;;

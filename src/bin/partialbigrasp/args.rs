@@ -187,7 +187,7 @@ pub fn engine(c: &Common, d: DeviceChoice) -> anyhow::Result<Engine> {
 }
 
 pub fn demo_cloud() -> anyhow::Result<(Vec<[f32; 3]>, String)> {
-    let d = repo_path("weights/demo");
+    let d = repo_path("assets/demo");
     let c = rgbd::cloud_from_rgbd(&d.join("depth.png"), Some(&d.join("mask.png")), &d.join("camera.json"))?;
     Ok((c, format!("demo: {}", d.display())))
 }

@@ -27,7 +27,8 @@ pub struct BenchArgs {
     /// Warm-up scenes (pipeline compilation, first allocations).
     #[arg(long, default_value_t = 1)]
     pub warmup: usize,
-    /// Scenes timed on the CPU reference path for the ratio (0 skips it).
+    /// Scenes timed on the CPU reference path for the ratio (0 skips it), on
+    /// one thread and on every core (rayon; `RAYON_NUM_THREADS` sets how many).
     #[arg(long, default_value_t = 1)]
     pub cpu_scenes: usize,
     /// Print JSON instead of text.
@@ -200,7 +201,15 @@ fn print_table(doc: &Value) {
         }
     }
     if let Some(c) = doc["cpu_reference"]["mean_s"].as_f64() {
-        println!("CPU reference path: {c:.3} s/scene = {}× the device", f(&doc["cpu_reference"]["cpu_over_device"], 2));
+        let th = &doc["cpu_reference"]["threads"];
+        println!(
+            "CPU reference path: {c:.3} s/scene on {} threads = {}× the device; one thread {} s ({}× slower); same pairs on both: {}",
+            th["threads"],
+            f(&doc["cpu_reference"]["cpu_over_device"], 2),
+            f(&th["one_thread_mean_s"], 3),
+            f(&th["speedup_over_one_thread"], 2),
+            th["same_pairs_on_one_and_all_threads"]
+        );
     }
 }
 
@@ -216,11 +225,23 @@ pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
     let timed = run(&timed_engine, &pts, &o, a.scenes.max(1), 0)?;
     let untimed = run(&engine, &pts, &o, a.scenes.max(1), 0)?;
     let cpu = if a.cpu_scenes > 0 && engine.device() != "CPU reference path" {
-        let ce = Engine::with_stage_timing(cfg.clone(), &w, DeviceChoice::Cpu)?;
-        Some(run(&ce, &pts, &o, a.cpu_scenes, 0)?)
+        let cpu_runs = || -> anyhow::Result<Runs> {
+            let ce = Engine::with_stage_timing(cfg.clone(), &w, DeviceChoice::Cpu)?;
+            run(&ce, &pts, &o, a.cpu_scenes, 0)
+        };
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build()?.install(cpu_runs)?;
+        let all = cpu_runs()?;
+        Some((one, all))
     } else {
         None
     };
+    let cpu_threads = cpu.as_ref().map(|(one, all)| {
+        let m = |r: &Runs| mean(r.iter().map(|(t, _)| *t));
+        let same = one.iter().zip(all).all(|((_, x), (_, y))| format!("{:?}", x.pairs) == format!("{:?}", y.pairs));
+        json!({"threads": rayon::current_num_threads(), "mean_s": m(all), "one_thread_mean_s": m(one),
+            "speedup_over_one_thread": m(one) / m(all), "same_pairs_on_one_and_all_threads": same})
+    });
+    let cpu = cpu.map(|(_, all)| all);
     let work = stage_work(&cfg, &w, &o, &timed)?;
     let field_cmp =
         if a.compare_local_field { Some(compare_local_field(&timed_engine, &cfg, &w, &o, &pts, a.scenes.max(1))?) } else { None };
@@ -244,7 +265,7 @@ pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
         "stages": stage_rows(&timed, &untimed, cpu.as_ref(), &work),
         "local_field": format!("{:?}", o.local_field),
         "local_field_comparison": field_cmp,
-        "cpu_reference": cpu_mean.map(|c| json!({"scenes": a.cpu_scenes, "mean_s": c, "cpu_over_device": c / (total / untimed.len() as f64)})),
+        "cpu_reference": cpu_mean.map(|c| json!({"scenes": a.cpu_scenes, "mean_s": c, "cpu_over_device": c / (total / untimed.len() as f64), "threads": cpu_threads})),
         "timing_note": "stage seconds: timed engine (submit + wait at each stage boundary, timestamps per compute pass); latency and per-scene counters: untimed engine (waits only to read back)",
     });
     if a.json {

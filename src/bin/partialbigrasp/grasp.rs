@@ -22,7 +22,7 @@ pub struct GraspArgs {
     /// Camera JSON: intrinsics, depth scale, cam_to_world.
     #[arg(long, requires = "depth", help_heading = "Input")]
     pub camera: Option<PathBuf>,
-    /// Run on the shipped demo scene (weights/demo: depth + mask + camera).
+    /// Run on the shipped demo scene (assets/demo: depth + mask + camera).
     #[arg(long, help_heading = "Input")]
     pub demo: bool,
     /// Write the grasps JSON here.
@@ -83,7 +83,7 @@ pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
     anyhow::ensure!(a.scale.is_finite() && a.scale > 0.0, "--scale {}: a positive number (0.01 turns centimetres into metres)", a.scale);
     // the camera's position, where the input has one (the picture's first view looks from it)
     let camera = match (a.demo, &a.camera) {
-        (true, _) => Some(crate::args::repo_path("weights/demo").join("camera.json")),
+        (true, _) => Some(crate::args::repo_path("assets/demo").join("camera.json")),
         (false, Some(c)) => Some(c.clone()),
         _ => None,
     }

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use partialbigrasp::model::weights::{random_weights, write_model_dir};
 use partialbigrasp::Config;
 
@@ -39,6 +39,9 @@ enum Cmd {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Print the effective inference settings (the model's config.json after the
+    /// flags and every --set, as `grasp` would use them) as JSON, and exit.
+    Settings(SettingsArgs),
     /// Print the JSON Schema of the grasps JSON (`--out`), derived from the
     /// output types; committed as docs/grasps.schema.json.
     Schema,
@@ -48,6 +51,12 @@ enum Cmd {
 /// invalid or not set") when the variable is missing, as it is in containers
 /// and CI. Give the process a private runtime directory (mode 0700) then,
 /// before any adapter is opened; a valid one set by the session is kept.
+#[derive(clap::Args)]
+struct SettingsArgs {
+    #[command(flatten)]
+    common: args::Common,
+}
+
 fn quiet_runtime_dir() {
     let ok = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).is_dir());
     if ok {
@@ -67,12 +76,16 @@ fn quiet_runtime_dir() {
 
 fn main() {
     quiet_runtime_dir();
-    let cli = Cli::parse();
+    let cli = match Cli::from_arg_matches(&with_shipped_defaults(Cli::command()).get_matches()) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
     let r = match cli.cmd {
         Cmd::Info => info::info(),
         Cmd::Grasp(a) => grasp::grasp(a),
         Cmd::Bench(a) => bench::bench(a),
         Cmd::RandomWeights { config, seed, out } => random(&config, seed, &out),
+        Cmd::Settings(a) => settings(&a),
         Cmd::Schema => {
             println!("{}", serde_json::to_string_pretty(&partialbigrasp::io::output::json_schema()).expect("schema serializes"));
             Ok(())
@@ -82,6 +95,51 @@ fn main() {
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }
+}
+
+/// The shipped model's config (`weights/default/config.json`), for `--help`.
+const SHIPPED_CONFIG: &str = include_str!("../../../weights/default/config.json");
+
+/// Every flag whose help names its setting (`` [`key`] ``) also shows the
+/// shipped model's value of it, read from the shipped config: `--help` and
+/// the config cannot disagree.
+fn with_shipped_defaults(cmd: clap::Command) -> clap::Command {
+    let Ok(cfg) = serde_json::from_str::<Config>(SHIPPED_CONFIG) else { return cmd };
+    let Ok(doc) = serde_json::to_value(&cfg.inference) else { return cmd };
+    let shipped = |help: &str| -> Option<String> {
+        let key = help.rsplit_once("[`")?.1.split_once("`]")?.0;
+        let v = key.split('.').try_fold(&doc, |v, part| v.get(part))?;
+        Some(match v {
+            serde_json::Value::String(s) => s.clone(),
+            serde_json::Value::Null => "off".into(),
+            // f32 settings: their shortest f32 form (0.8, not 0.800000011920929)
+            serde_json::Value::Number(n) if n.is_f64() => (n.as_f64().unwrap_or(0.0) as f32).to_string(),
+            other => other.to_string(),
+        })
+    };
+    let mut cmd = cmd;
+    for sub in cmd.get_subcommands_mut() {
+        let mut s = std::mem::take(sub);
+        let ids: Vec<(String, String)> = s
+            .get_arguments()
+            .filter_map(|a| {
+                let help = a.get_help()?.to_string();
+                shipped(&help).map(|v| (a.get_id().to_string(), format!("{}; shipped: {v}]", help.trim_end_matches('.').trim_end_matches(']'))))
+            })
+            .collect();
+        for (id, help) in ids {
+            s = s.mut_arg(id, |a| a.help(help));
+        }
+        *sub = s;
+    }
+    cmd
+}
+
+fn settings(a: &SettingsArgs) -> anyhow::Result<()> {
+    let (cfg, _) = args::model(&a.common)?;
+    let o = args::options(&cfg, &a.common)?;
+    println!("{}", serde_json::to_string_pretty(&o)?);
+    Ok(())
 }
 
 fn random(config: &str, seed: u64, out: &Path) -> anyhow::Result<()> {

@@ -42,6 +42,8 @@ enum Cmd {
     Sweep(cmd::sweep::Args),
     /// Draw a view's predicted pairs coloured by outcome.
     Draw(cmd::draw::Args),
+    /// Print the effective inference settings of `run` (after --refine and --set) as JSON, and exit.
+    Settings(cmd::settings::Args),
 }
 
 fn main() -> Result<()> {
@@ -53,5 +55,6 @@ fn main() -> Result<()> {
         Cmd::Table(a) => cmd::table::run(a),
         Cmd::Sweep(a) => cmd::sweep::run(a),
         Cmd::Draw(a) => cmd::draw::run(a),
+        Cmd::Settings(a) => cmd::settings::run(a),
     }
 }

@@ -5,7 +5,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
-use partialbigrasp::model::config::{InferenceConfig, Refine};
+use partialbigrasp::model::config::InferenceConfig;
 use partialbigrasp::{DeviceChoice, Engine};
 use partialbigrasp_eval::data::Dataset;
 use std::path::PathBuf;
@@ -18,13 +18,6 @@ pub enum Method {
     Baseline,
     /// Scorer check: the dataset's FC-positive pairs visible in the view (first 100).
     Labels,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum RefineArg {
-    Local,
-    Global,
-    None,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -42,8 +35,10 @@ pub struct MethodArgs {
     /// Model directory (config.json + model.safetensors); `--weights` as in `partialbigrasp grasp`.
     #[arg(long, visible_alias = "weights", default_value = "weights/default")]
     pub model: PathBuf,
-    #[arg(long, value_enum, default_value = "local")]
-    pub refine: RefineArg,
+    /// Refinement (local, global or none): shorthand for `--set refine=…`, the
+    /// same path and values as `partialbigrasp grasp --refine` (default: local).
+    #[arg(long, default_value = "local", allow_hyphen_values = true)]
+    pub refine: String,
     /// Row name in the tables.
     #[arg(long)]
     pub name: String,
@@ -101,7 +96,7 @@ impl ModelViews {
     pub fn open(&self, what: &str) -> Result<(Dataset, Vec<String>, usize, Engine, InferenceConfig)> {
         let ds = Dataset::open(&self.data)?;
         let (ids, nv) = self.sel.apply(&ds, &self.split)?;
-        let (engine, opts) = load_engine(Method::Model, &self.model, self.device, RefineArg::None)?;
+        let (engine, opts) = load_engine(Method::Model, &self.model, self.device, "none")?;
         let (Some(engine), Some(o)) = (engine, opts) else { bail!("{what} needs a model") };
         Ok((ds, ids, nv, engine, o))
     }
@@ -111,7 +106,7 @@ pub fn load_engine(
     method: Method,
     model: &std::path::Path,
     device: DeviceArg,
-    refine: RefineArg,
+    refine: &str,
 ) -> Result<(Option<Engine>, Option<InferenceConfig>)> {
     let engine = match method {
         Method::Model => {
@@ -127,15 +122,7 @@ pub fn load_engine(
         }
         Method::Baseline | Method::Labels => None,
     };
-    let opts = engine.as_ref().map(|e| {
-        let mut o = e.config().inference.clone();
-        o.refine = match refine {
-            RefineArg::Local => Refine::Local,
-            RefineArg::Global => Refine::Global,
-            RefineArg::None => Refine::None,
-        };
-        o
-    });
+    let opts = engine.as_ref().map(|e| apply_overrides(e.config().inference.clone(), &[format!("refine={refine}")])).transpose()?;
     Ok((engine, opts))
 }
 

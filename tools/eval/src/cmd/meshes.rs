@@ -39,7 +39,7 @@ pub fn run(a: Args) -> Result<()> {
     if matches!(method, Method::Labels) {
         bail!("--method labels needs a dataset (use `run`)");
     }
-    let (engine, opts) = load_engine(method, &model, device, refine)?;
+    let (engine, opts) = load_engine(method, &model, device, &refine)?;
     let opts = opts.map(|o| apply_overrides(o, &set)).transpose()?;
     let sim_cfg = SimConfig::default();
     let force = ForceConfig::default();

@@ -8,6 +8,7 @@ pub mod draw;
 pub mod meshes;
 pub mod occupancy;
 pub mod run;
+pub mod settings;
 pub mod sweep;
 pub mod table;
 pub mod view;

@@ -37,7 +37,7 @@ pub fn run(a: Args) -> Result<()> {
     let Args { data, split, m: MethodArgs { method, model, refine, name, gs_pairs, device }, sel, set, oracle_com, out } = a;
     let ds = Dataset::open(&data)?;
     let (ids, nv) = sel.apply(&ds, &split)?;
-    let (engine, opts) = load_engine(method, &model, device, refine)?;
+    let (engine, opts) = load_engine(method, &model, device, &refine)?;
     let opts = opts.map(|o| apply_overrides(o, &set)).transpose()?;
     let done = done_keys(&out)?;
     let sim_cfg = SimConfig::default();

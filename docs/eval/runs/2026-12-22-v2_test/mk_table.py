@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The table of README.md: the v2 test rows (tables.json written by run_all.sh),
 top-pair success and fallback views from the run files, and the same rows on
-v1's 96 test views (docs/eval/both_test/tables.json) beside them.
+v1's 96 test views (docs/eval/runs/2026-12-22-both_test/tables.json) beside them.
 
     python3 mk_table.py V2_TABLES_JSON V1_TABLES_JSON RUNS_DIR
 """
@@ -18,7 +18,7 @@ rows = [
     ("Ours, paper thresholds (0.2 / 0.7)", "ours_paper", "Ours, paper thresholds (0.2 / 0.7)"),
     ("No Refinement", "no_refinement", "No Refinement"),
     ("Global Refinement", "global_refinement", "Global Refinement"),
-    ("No Residual", "no_residual", "No Residual (`weights/no_residual`, refine local)"),
+    ("No Residual", "no_residual", "No Residual (`weights/default_no_residual`, refine local)"),
     ("Analytic baseline", "baseline", "Analytic baseline"),
     ("Dataset labels (scorer check)", "labels", "Dataset labels (scorer check)"),
 ]

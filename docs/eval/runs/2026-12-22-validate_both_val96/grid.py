@@ -1,6 +1,6 @@
 """Validation at the refined poses only, or at the refined and the unrefined poses (val, offline; numpy only).
 
-Reads the two validation-off val runs of ../recalibration_val96/ §2 (RUN_DIR/nvloc.s*.jsonl, refine
+Reads the two validation-off val runs of ../2026-12-21-recalibration_val96/ §2 (RUN_DIR/nvloc.s*.jsonl, refine
 local, and RUN_DIR/nvnone.s*.jsonl, refine none; every validated pair written out), re-applies the
 engine's validation (both grippers: max outer < mo, max inner > mi, at most 0 observed points in the
 body) and its 100-pair cut per view, and prints, for every threshold pair:

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # val, view 0 of the 24 val objects (v1 recipe), weights/default: how deep refinement pushes,
-# and the palm margin. The shipped and no-refinement rows are ../refine_cost_val_v2's (same code paths:
+# and the palm margin. The shipped and no-refinement rows are ../2026-12-21-refine_cost_val_v2's (same code paths:
 # the settings added since default to the old behaviour); copy them into $RUNS to get one table.
 cd "$(dirname "$0")/../../.."
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp/xdg}

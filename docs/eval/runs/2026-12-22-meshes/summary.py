@@ -1,7 +1,7 @@
 """The mesh table of docs/eval/README.md from `partialbigrasp-eval meshes` run files (.jsonl or .jsonl.gz):
 views with pairs, pairs, FC %, PC %, FC and not PC %, and the share of pairs with a grasp whose fingers close on nothing.
 
-    python3 docs/eval/meshes/summary.py docs/eval/meshes/*.jsonl.gz
+    python3 docs/eval/runs/2026-12-22-meshes/summary.py docs/eval/runs/2026-12-22-meshes/*.jsonl.gz
 """
 import json, gzip, sys
 for f in sys.argv[1:]:
