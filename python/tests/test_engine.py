@@ -407,13 +407,12 @@ def test_none_keeps_the_models_setting(engine):
 EVAL = pathlib.Path(os.environ.get("PARTIALBIGRASP_EVAL", ROOT / "target" / "release" / "partialbigrasp-eval"))
 
 
-def _setting_alternatives():
-    """(dotted key, shipped value, another valid value) for every setting of the shipped config.json:
-    booleans flipped, integers + 1, floats × 0.9 + 0.01, enums the next variant (from the committed schema),
-    off (null) → 3."""
+def _setting_alternatives(shipped):
+    """(dotted key, shipped value, another valid value) for every setting in `shipped`:
+    booleans flipped, integers + 1, floats (and lists of them) × 0.9 + 0.013, enums the next variant (from the committed schema),
+    off (null) → 3 or a point."""
     schema = json.loads((ROOT / "docs" / "grasps.schema.json").read_text())
     defs = schema["$defs"]
-    shipped = json.loads((ROOT / "weights" / "default" / "config.json").read_text())["inference"]
 
     def target(prop):
         refs = [prop.get("$ref")] + [x.get("$ref") for x in prop.get("anyOf", []) + prop.get("oneOf", [])]
@@ -430,13 +429,16 @@ def _setting_alternatives():
             elif isinstance(v, int):
                 yield key, v, v + 1
             elif isinstance(v, float):
-                yield key, v, round(v * 0.9 + 0.01, 4)
+                yield key, v, round(v * 0.9 + 0.013, 4)
             elif isinstance(v, str):
                 variants = [o["const"] for o in target(p).get("oneOf", []) if "const" in o]
                 assert len(variants) > 1, f"{key}: no variants in the schema"
                 yield key, v, next(x for x in variants if x != v)
-            elif v is None:
-                yield key, v, 3
+            elif v is None:  # off: an integer limit, or a point (`physics.com`)
+                types = p.get("type", [])
+                yield key, v, [0.1, -0.05, 0.2] if "array" in types else 3
+            elif isinstance(v, list) and all(isinstance(x, float) for x in v):
+                yield key, v, [round(x * 0.9 + 0.013, 4) for x in v]
             else:
                 raise AssertionError(f"{key}: a setting of an unexpected kind: {v!r}")
 
@@ -449,12 +451,16 @@ def _settings_via_process(cmd):
 
 
 def test_every_shipped_setting_means_the_same_through_set_python_and_the_evaluator(engine):
-    """Issue 31: one source for settings. Every key of the shipped config.json, set to another valid value
+    """Issue 31: one source for settings. Every setting of the shipped model (the keys of its config.json and
+    the defaults it leaves out), set to another valid value
     through the CLI's --set, Python's keyword and the evaluator's --set, gives the same effective settings:
     the shipped ones with that key changed, and nothing else."""
-    alts = _setting_alternatives()
+    base = engine.settings()  # the shipped model's effective settings: config.json's and every default
+    alts = _setting_alternatives(base)
+    in_file = json.loads((ROOT / "weights" / "default" / "config.json").read_text())["inference"]
+    file_keys = {f"{k}.{s}" if isinstance(v, dict) else k for k, v in in_file.items() for s in (v if isinstance(v, dict) else [None])}
+    assert file_keys <= {k for k, _, _ in alts}, file_keys - {k for k, _, _ in alts}
     assert len(alts) >= 40, f"only {len(alts)} settings found"
-    base = engine.settings()
     checked = 0
     for key, shipped, alt in alts:
         text = json.dumps(alt)
@@ -474,7 +480,7 @@ def test_every_shipped_setting_means_the_same_through_set_python_and_the_evaluat
         got = via_cli
         for p in path:
             got = got[p]
-        assert got[leaf] == pytest.approx(alt, rel=1e-6) if isinstance(alt, float) else got[leaf] == alt, f"{key}: {got[leaf]!r} != {alt!r}"
+        assert got[leaf] == (pytest.approx(alt, rel=1e-6) if isinstance(alt, (float, list)) else alt), f"{key}: {got[leaf]!r} != {alt!r}"
         node[leaf] = got[leaf]
         assert via_cli == want, f"{key}: another setting changed too"
         checked += 1

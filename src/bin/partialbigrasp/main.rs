@@ -87,8 +87,7 @@ fn main() {
         Cmd::RandomWeights { config, seed, out } => random(&config, seed, &out),
         Cmd::Settings(a) => settings(&a),
         Cmd::Schema => {
-            println!("{}", serde_json::to_string_pretty(&partialbigrasp::io::output::json_schema()).expect("schema serializes"));
-            Ok(())
+            serde_json::to_string_pretty(&partialbigrasp::io::output::json_schema()).map_err(anyhow::Error::from).and_then(|s| print_doc(&s))
         }
     };
     if let Err(e) = r {
@@ -138,8 +137,16 @@ fn with_shipped_defaults(cmd: clap::Command) -> clap::Command {
 fn settings(a: &SettingsArgs) -> anyhow::Result<()> {
     let (cfg, _) = args::model(&a.common)?;
     let o = args::options(&cfg, &a.common)?;
-    println!("{}", serde_json::to_string_pretty(&o)?);
-    Ok(())
+    print_doc(&serde_json::to_string_pretty(&o)?)
+}
+
+/// A document on stdout; a reader that closed the pipe early (`| head`) is not an error.
+fn print_doc(s: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    match writeln!(std::io::stdout(), "{s}") {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => Ok(r?),
+    }
 }
 
 fn random(config: &str, seed: u64, out: &Path) -> anyhow::Result<()> {
