@@ -18,45 +18,48 @@ pub mod layout;
 pub mod rng;
 #[macro_use]
 mod registry;
+pub use registry::{Mirror, ParamsMember, ScalarKind};
 
 
 // Every kernel: `Shader variant => module, [commons], [entry points], the type
-// whose Kernel impl holds the bindings;` declares `pub mod <module>;` and
-// registers `shaders/<module>.wgsl`. Adding a kernel is one line here.
+// whose Kernel impl holds the bindings; { the WGSL Params members in order,
+// each `= rust_field` or `= rust_array[i]` where the names differ };` declares
+// `pub mod <module>;`, registers `shaders/<module>.wgsl` and lists its Params
+// layout for the naga check. Adding a kernel is one line here.
 registry! {
-    VnLinear => vn_linear, [], ["main"], vn_linear::VnLinearParams;
-    VnLeakyRelu => vn_leaky_relu, [], ["main"], vn_leaky_relu::VnLeakyReluParams;
-    Linear => linear, [GEMM], ["main"], linear::LinearParams;
-    Conv2d => conv2d, [], ["main"], conv2d::Conv2dParams;
-    ConvTranspose => conv_transpose, [GEMM], ["main"], conv_transpose::ConvTransposeParams;
-    MaxPool => max_pool, [], ["main"], max_pool::MaxPoolParams;
-    Concat => concat, [], ["main"], concat::ConcatParams;
-    PlaneIndex => plane_index, [TRIPLANE], ["main"], plane_index::PlaneIndexParams;
-    Csr => csr, [SCAN], ["scan_blocks", "scan_totals", "scan_add", "clear", "fill", "sort"], csr::CsrLists;
-    ScatterMax => scatter_max, [], ["cell_max", "gather"], scatter_max::ScatterMax;
-    ScatterMean => scatter_mean, [], ["main"], scatter_mean::ScatterMean;
-    TriplaneQuery => triplane_query, [TRIPLANE, BILINEAR], ["main"], triplane_query::TriplaneQueryParams;
-    LocalResidual => local_residual, [LAYOUT, TRIPLANE, BILINEAR], ["main"], local_residual::LocalResidualParams;
-    PosePoints => pose_points, [LAYOUT], ["main"], pose_points::PosePointsParams;
-    GraspPose => grasp_pose, [LAYOUT], ["main"], grasp_pose::GraspPoseParams;
-    CriticPairs => critic_pairs, [], ["main"], critic_pairs::CriticPairsParams;
-    Fps => fps, [LAYOUT, ARGMAX], ["main"], fps::FpsParams;
-    GatherRows => gather_rows, [], ["main"], gather_rows::GatherRowsParams;
-    PairScore => pair_score, [LAYOUT], ["main"], pair_score::PairScoreParams;
-    TopK => topk, [LAYOUT, ARGMAX], ["main"], topk::TopKParams;
-    Unique => unique, [LAYOUT], ["main"], unique::UniqueParams;
-    MppiSample => mppi_sample, [LAYOUT, RNG, SE3], ["main"], mppi_sample::MppiSampleParams;
-    Crop => crop, [LAYOUT, RNG, SCAN], ["main"], crop::Crop;
-    CropMask => crop_mask, [], ["main"], crop_mask::CropMaskParams;
-    MppiCost => mppi_cost, [], ["main"], mppi_cost::MppiCostParams;
-    MppiUpdate => mppi_update, [LAYOUT], ["main"], mppi_update::MppiUpdateParams;
-    FinalPairs => final_pairs, [LAYOUT], ["main"], final_pairs::FinalPairsParams;
-    FramePoints => frame_points, [LAYOUT], ["main"], frame_points::FramePointsParams;
-    PairPhysics => pair_physics, [LAYOUT], ["main"], pair_physics::PairPhysicsParams;
-    GraspContacts => grasp_contacts, [LAYOUT], ["main"], grasp_contacts::GraspContactsParams;
-    OccupancyCom => occupancy_com, [LAYOUT], ["main"], occupancy_com::OccupancyComParams;
-    CloudHits => cloud_hits, [LAYOUT], ["main"], cloud_hits::CloudHitsParams;
-    PairRank => pair_rank, [LAYOUT], ["main"], pair_rank::PairRankParams;
+    VnLinear => vn_linear, [], ["main"], vn_linear::VnLinearParams; { n, cin, cout, add };
+    VnLeakyRelu => vn_leaky_relu, [], ["main"], vn_leaky_relu::VnLeakyReluParams; { count, _p0 = _p[0], _p1 = _p[1], _p2 = _p[2] };
+    Linear => linear, [GEMM], ["main"], linear::LinearParams; { rows, fin, fout, flags };
+    Conv2d => conv2d, [], ["main"], conv2d::Conv2dParams; { batch, cin, cout, h, w, ksize, relu, _pad };
+    ConvTranspose => conv_transpose, [GEMM], ["main"], conv_transpose::ConvTransposeParams; { batch, cin, cout, h, w, _p0 = _p[0], _p1 = _p[1], _p2 = _p[2] };
+    MaxPool => max_pool, [], ["main"], max_pool::MaxPoolParams; { planes, h, w, _pad };
+    Concat => concat, [], ["main"], concat::ConcatParams; { outer, na, nb, _pad };
+    PlaneIndex => plane_index, [TRIPLANE], ["main"], plane_index::PlaneIndexParams; { n, batch, res, _pad };
+    Csr => csr, [SCAN], ["scan_blocks", "scan_totals", "scan_add", "clear", "fill", "sort"], csr::CsrLists; { total, n, entries, nblocks };
+    ScatterMax => scatter_max, [], ["cell_max", "gather"], scatter_max::ScatterMax; { n, batch, res, f };
+    ScatterMean => scatter_mean, [], ["main"], scatter_mean::ScatterMean; { n, batch, res, f };
+    TriplaneQuery => triplane_query, [TRIPLANE, BILINEAR], ["main"], triplane_query::TriplaneQueryParams; { q, batch, res, c };
+    LocalResidual => local_residual, [LAYOUT, TRIPLANE, BILINEAR], ["main"], local_residual::LocalResidualParams; { crops, res_l, c, res_g };
+    PosePoints => pose_points, [LAYOUT], ["main"], pose_points::PosePointsParams; { m, nq, mode, stride };
+    GraspPose => grasp_pose, [LAYOUT], ["main"], grasp_pose::GraspPoseParams; { m, depth, _p0 = _p[0], _p1 = _p[1] };
+    CriticPairs => critic_pairs, [], ["main"], critic_pairs::CriticPairsParams; { pairs, hid, _p0 = _p[0], _p1 = _p[1] };
+    Fps => fps, [LAYOUT, ARGMAX], ["main"], fps::FpsParams; { n, k, thr, _pad };
+    GatherRows => gather_rows, [], ["main"], gather_rows::GatherRowsParams; { rows, width, _p0, _p1 };
+    PairScore => pair_score, [LAYOUT], ["main"], pair_score::PairScoreParams; { pairs, depth, min_dist, _pad };
+    TopK => topk, [LAYOUT, ARGMAX], ["main"], topk::TopKParams; { n, k, slot, start };
+    Unique => unique, [LAYOUT], ["main"], unique::UniqueParams; { k, kc, _p0, _p1 };
+    MppiSample => mppi_sample, [LAYOUT, RNG, SE3], ["main"], mppi_sample::MppiSampleParams; { grasps, samples, iter, seed, mode, d_crop, crop_size, standoff };
+    Crop => crop, [LAYOUT, RNG, SCAN], ["main"], crop::Crop; { n, n_local, first, seed };
+    CropMask => crop_mask, [], ["main"], crop_mask::CropMaskParams; { crops, per, _p0, _p1 };
+    MppiCost => mppi_cost, [], ["main"], mppi_cost::MppiCostParams; { crops, first, n_outer, n_inner, k_top, w_free, w_contact, w_reg, k_outer, w_collide, _p0, _p1 };
+    MppiUpdate => mppi_update, [LAYOUT], ["main"], mppi_update::MppiUpdateParams; { grasps, samples, lambda, decay, floor, stride, _p1, _p2 };
+    FinalPairs => final_pairs, [LAYOUT], ["main"], final_pairs::FinalPairsParams; { k, validate, max_outer, min_inner, max_width, grasps, max_hits, _p1 = _p0 };
+    FramePoints => frame_points, [LAYOUT], ["main"], frame_points::FramePointsParams; { grasps, samples, nq, _pad };
+    PairPhysics => pair_physics, [LAYOUT], ["main"], pair_physics::PairPhysicsParams; { pairs, ncom, iters, mode, mu, fmax, weight, tau, soft, _p0 = _pad[0], _p1 = _pad[1], _p2 = _pad[2] };
+    GraspContacts => grasp_contacts, [LAYOUT], ["main"], grasp_contacts::GraspContactsParams; { k, samples, fallback, _p1 = _pad, depth, half, thr, _p3 = _pad2 };
+    OccupancyCom => occupancy_com, [LAYOUT], ["main"], occupancy_com::OccupancyComParams; { q, n, ncom, mode, offset, weight, thr, _p2 = _pad2 };
+    CloudHits => cloud_hits, [LAYOUT], ["main"], cloud_hits::CloudHitsParams; { m, n, nb, stride, w, _p0, _p1, _p2 };
+    PairRank => pair_rank, [LAYOUT], ["main"], pair_rank::PairRankParams; { pairs, hidden, depth, max_width };
 }
 
 
