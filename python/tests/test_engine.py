@@ -465,7 +465,7 @@ def test_every_shipped_setting_means_the_same_through_set_python_and_the_evaluat
     for key, shipped, alt in alts:
         text = json.dumps(alt)
         via_cli = _settings_via_process([str(CLI), "settings", "--weights", str(ROOT / "weights" / "default"), "--set", f"{key}={text}"])
-        via_eval = _settings_via_process([str(EVAL), "settings", "--model", str(ROOT / "weights" / "default"), "--set", f"{key}={text}"])
+        via_eval = _settings_via_process([str(EVAL), "settings", "--weights", str(ROOT / "weights" / "default"), "--set", f"{key}={text}"])
         try:
             via_py = engine.settings(**{key: alt})
         except (TypeError, ValueError) as e:

@@ -32,8 +32,8 @@ pub enum DeviceArg {
 pub struct MethodArgs {
     #[arg(long, value_enum, default_value = "model")]
     pub method: Method,
-    /// Model directory (config.json + model.safetensors); `--weights` as in `partialbigrasp grasp`.
-    #[arg(long, visible_alias = "weights", default_value = "weights/default")]
+    /// Model directory (config.json + model.safetensors), `--weights` as in `partialbigrasp grasp` (`--model` is an alias).
+    #[arg(long = "weights", visible_alias = "model", default_value = "weights/default")]
     pub model: PathBuf,
     /// Refinement (local, global or none): shorthand for `--set refine=…`, the
     /// same path and values as `partialbigrasp grasp --refine` (default: local).
@@ -83,7 +83,7 @@ pub struct ModelViews {
     #[arg(long, default_value = "test")]
     split: String,
     /// Model directory; `--weights` as in `partialbigrasp grasp`.
-    #[arg(long, visible_alias = "weights", default_value = "weights/default")]
+    #[arg(long = "weights", visible_alias = "model", default_value = "weights/default")]
     model: PathBuf,
     #[arg(long, value_enum, default_value = "cpu")]
     device: DeviceArg,

@@ -8,8 +8,8 @@ use super::args::{apply_overrides, load_engine, DeviceArg, Method};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model directory (config.json + model.safetensors); `--weights` as in `partialbigrasp grasp`.
-    #[arg(long, visible_alias = "weights", default_value = "weights/default")]
+    /// Model directory (config.json + model.safetensors), `--weights` as in `partialbigrasp grasp` (`--model` is an alias).
+    #[arg(long = "weights", visible_alias = "model", default_value = "weights/default")]
     model: PathBuf,
     /// As `run --refine`.
     #[arg(long, default_value = "local", allow_hyphen_values = true)]
