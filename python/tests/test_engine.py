@@ -250,7 +250,7 @@ def test_bad_weights_name_the_problem(tmp_path):
 
 
 def test_grasp_rgbd_matches_the_cli_on_the_demo_images(engine, tmp_path):
-    cam = json.loads((ROOT / "weights" / "demo" / "camera.json").read_text())
+    cam = json.loads((ROOT / "assets" / "demo" / "camera.json").read_text())
     depth, mask = pbg.read_image16(str(ROOT / "assets/demo/depth.png")), pbg.read_image16(str(ROOT / "assets/demo/mask.png"))
     assert depth.dtype == np.uint16 and depth.shape == mask.shape and depth.ndim == 2
     K = np.array(cam["K"], np.float64).reshape(3, 3) if "K" in cam else np.array(
