@@ -26,7 +26,6 @@ use std::time::Instant;
 use partialbigrasp::backend::CountBackend;
 use partialbigrasp::bufs;
 use partialbigrasp::gpu::{GpuContext, GpuTensor, Stream};
-use partialbigrasp::kernels::csr::{CsrClear, CsrLists, CsrParams};
 use partialbigrasp::kernels::scatter_max::ScatterMax;
 use partialbigrasp::kernels::scatter_mean::ScatterMean;
 use partialbigrasp::kernels::*;
@@ -292,7 +291,10 @@ fn scatter(b: &Bench, rng: &mut SplitMix64) -> Vec<Row> {
         let c = time_cpu(b.cpu_reps(), &mut || {
             cb.cells(&pp, &cp).unwrap();
         });
-        let cells_work = CsrClear(CsrParams::new(pp.batch, pp.n, pp.res)).work() + pp.work() + CsrLists(CsrParams::new(pp.batch, pp.n, pp.res)).work();
+        // the work of what `cells` runs (clear, plane_index, lists), counted as the encoder benches count theirs
+        let counter = CountBackend::default();
+        counter.cells(&pp, &counter.upload(&p_host).unwrap()).unwrap();
+        let cells_work = counter.work();
         rows.push(Row::new(
             format!("plane_index + cell lists ({})", fam.tag),
             format!("{batch}×{n} pts, R {res}"),

@@ -28,7 +28,7 @@ impl Backend for CpuBackend {
     fn run<K: Kernel>(&self, k: &K, bufs: Bufs<'_, CpuTensor>) -> Result<()> {
         bufs.checked::<K>()?;
         let twice = |name: &str| Error::Binding(format!("{}: buffer '{name}' is written and also bound elsewhere", K::SHADER.stem()));
-        let read = bufs.read.iter().map(|(_, t)| t.try_borrow().map_err(|_| twice("?"))).collect::<Result<Vec<_>>>()?;
+        let read = bufs.read.iter().map(|(n, t)| t.try_borrow().map_err(|_| twice(n))).collect::<Result<Vec<_>>>()?;
         let mut write = bufs.write.iter().map(|(n, t)| t.try_borrow_mut().map_err(|_| twice(n))).collect::<Result<Vec<_>>>()?;
         let r: Vec<&[f32]> = read.iter().map(|v| v.as_slice()).collect();
         let mut w: Vec<&mut [f32]> = write.iter_mut().map(|v| v.as_mut_slice()).collect();

@@ -103,13 +103,18 @@ fn unknown(name: &str, o: &InferenceConfig) -> OverrideError {
     ))
 }
 
+/// The value at dotted `key` (`physics.mass`) of a settings document, if it has one.
+pub fn value_at<'a>(doc: &'a Value, key: &str) -> Option<&'a Value> {
+    key.split('.').try_fold(doc, |v, part| v.get(part))
+}
+
 /// The dotted key that `name` sets ([`key_of`]): a leaf setting or a block
 /// (`physics`); [`OverrideError::Unknown`] when it names neither.
 pub fn resolve(name: &str) -> Result<String, OverrideError> {
     let o = InferenceConfig::default();
     let key = key_of(name);
     let doc = serde_json::to_value(&o).expect("settings serialize");
-    let known = key.split('.').try_fold(&doc, |v, part| v.get(part)).is_some();
+    let known = value_at(&doc, &key).is_some();
     if known {
         Ok(key)
     } else {

@@ -107,7 +107,7 @@ fn with_shipped_defaults(cmd: clap::Command) -> clap::Command {
     let Ok(doc) = serde_json::to_value(&cfg.inference) else { return cmd };
     let shipped = |help: &str| -> Option<String> {
         let key = help.rsplit_once("[`")?.1.split_once("`]")?.0;
-        let v = key.split('.').try_fold(&doc, |v, part| v.get(part))?;
+        let v = partialbigrasp::model::overrides::value_at(&doc, key)?;
         Some(match v {
             serde_json::Value::String(s) => s.clone(),
             serde_json::Value::Null => "off".into(),
