@@ -265,8 +265,14 @@ fn cloud_readers_survive_every_mutation_class() {
             b
         }),
         ("npy 3-d shape".into(), npy(&pts[..2], "<f4", false, "(2, 3, 1)")),
-        ("pcd ascii 10^12".into(), String::from_utf8(pcd(&pts[..2], false)).unwrap().replace("POINTS 2", "POINTS 1000000000000").into_bytes()),
-        ("pcd binary 2^60".into(), String::from_utf8_lossy(&pcd(&pts[..2], true)).replace("POINTS 2", "POINTS 1152921504606846976").into_bytes()),
+        (
+            "pcd ascii 10^12".into(),
+            String::from_utf8(pcd(&pts[..2], false)).unwrap().replace("POINTS 2", "POINTS 1000000000000").into_bytes(),
+        ),
+        (
+            "pcd binary 2^60".into(),
+            String::from_utf8_lossy(&pcd(&pts[..2], true)).replace("POINTS 2", "POINTS 1152921504606846976").into_bytes(),
+        ),
         ("npy N×4".into(), npy(&pts[..2], "<f4", false, "(1, 4)")),
     ];
     for (name, b) in &bombs {

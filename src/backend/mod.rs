@@ -157,7 +157,8 @@ pub trait Backend {
     fn cells(&self, p: &PlaneIndexParams, pts: &Self::T) -> Result<Cells<Self::T>> {
         let cp = CsrParams::new(p.batch, p.n, p.res);
         let (idx, counts) = (self.alloc(cp.entries as usize)?, self.alloc(cp.total as usize)?);
-        let (offsets, sums, list) = (self.alloc(cp.total as usize + 1)?, self.alloc(cp.nblocks as usize)?, self.alloc(cp.entries as usize)?);
+        let (offsets, sums, list) =
+            (self.alloc(cp.total as usize + 1)?, self.alloc(cp.nblocks as usize)?, self.alloc(cp.entries as usize)?);
         let (idx_, counts_) = (&idx, &counts);
         self.run(&CsrClear(cp), bufs!(idx: idx_ => counts: counts_, offsets: &offsets, sums: &sums, list: &list))?;
         self.run(p, bufs!(pts => idx: idx_, counts: counts_))?;

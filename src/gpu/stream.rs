@@ -21,11 +21,11 @@ use std::sync::Arc;
 
 use bytemuck::Pod;
 
-use crate::kernels::{self as k, Shader, MAX_GROUPS};
 use crate::error::GpuError;
 use crate::gpu::buffer::{BufferPool, GpuTensor, USAGE};
 use crate::gpu::context::GpuContext;
 use crate::gpu::pipeline::Kernel;
+use crate::kernels::{self as k, Shader, MAX_GROUPS};
 
 /// Params slots in one stream's uniform ring (a submission holds at most this many dispatches).
 pub const RING_SLOTS: u64 = 1024;

@@ -66,14 +66,8 @@ pub fn page(cloud: &[[f32; 3]], r: &GraspResult, gripper: &GripperConfig, top_k:
             width_b: r.pairs[d.rank].b.width,
         })
         .collect();
-    let faint: Vec<f32> = r
-        .pairs
-        .iter()
-        .skip(drawn.len())
-        .flat_map(|p| [p.a.tcp(gripper.depth), p.b.tcp(gripper.depth)])
-        .flatten()
-        .map(round)
-        .collect();
+    let faint: Vec<f32> =
+        r.pairs.iter().skip(drawn.len()).flat_map(|p| [p.a.tcp(gripper.depth), p.b.tcp(gripper.depth)]).flatten().map(round).collect();
     let data = Page {
         title: format!("partialbigrasp: {input}"),
         frame_id: frame_id.into(),

@@ -14,7 +14,8 @@ use crate::pipeline::{Grasp, GraspResult};
 pub const SCHEMA: &str = "partialbigrasp.grasps/2";
 
 /// The arm rule of every pair ([`crate::pipeline::GraspPair`] order), as the JSON states it.
-pub const ARM_RULE: &str = "a is the grasp whose centre (tcp) has the smaller y in frame_id: the right arm of a robot facing +x; b the left";
+pub const ARM_RULE: &str =
+    "a is the grasp whose centre (tcp) has the smaller y in frame_id: the right arm of a robot facing +x; b the left";
 
 /// One grasp as the JSON has it: the engine's [`Grasp`] fields, plus what a
 /// robot needs beside the 4×4 pose.
@@ -235,10 +236,7 @@ mod tests {
     fn the_committed_schema_is_the_one_the_output_types_derive() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/grasps.schema.json");
         let committed: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).expect("docs/grasps.schema.json")).unwrap();
-        assert!(
-            committed == json_schema(),
-            "docs/grasps.schema.json is stale: cargo run --release -- schema > docs/grasps.schema.json"
-        );
+        assert!(committed == json_schema(), "docs/grasps.schema.json is stale: cargo run --release -- schema > docs/grasps.schema.json");
         assert_eq!(committed["title"], "GraspsFile");
         let req: Vec<&str> = committed["required"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
         for k in ["schema", "frame_id", "gripper", "settings", "pairs"] {

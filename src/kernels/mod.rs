@@ -20,7 +20,6 @@ pub mod rng;
 mod registry;
 pub use registry::{Mirror, ParamsMember, ScalarKind};
 
-
 // Every kernel: `Shader variant => module, [commons], [entry points], the type
 // whose Kernel impl holds the bindings; { the WGSL Params members in order,
 // each `= rust_field` or `= rust_array[i]` where the names differ };` declares
@@ -61,7 +60,6 @@ registry! {
     CloudHits => cloud_hits, [LAYOUT], ["main"], cloud_hits::CloudHitsParams; { m, n, nb, stride, w, _p0, _p1, _p2 };
     PairRank => pair_rank, [LAYOUT], ["main"], pair_rank::PairRankParams; { pairs, hidden, depth, max_width };
 }
-
 
 /// Largest workgroup count per dispatch dimension (WebGPU's guaranteed limit).
 pub const MAX_GROUPS: u32 = 65_535;

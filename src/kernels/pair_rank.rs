@@ -3,7 +3,7 @@
 //! `pairing = learned` ranks the candidate pairs by a small MLP on each pair's
 //! geometry, expressed relative to the estimated centre of mass in a frame that
 //! turns with the pair about gravity, and on its physics score (the
-//! `pair_physics` output). It is trained (`tools/train/ranker.py`) on
+//! `pair_physics` output). It is trained (`partialbigrasp-train ranker`) on
 //! pairs of the engine's own *predicted* candidates, labelled by DG16M's force
 //! test on the true object (`partialbigrasp-eval ceiling --dump`).
 use super::{f, groups_1d, Bindings, Kernel, Work};
@@ -96,14 +96,17 @@ pub struct RankGrasp {
 impl RankGrasp {
     /// From a 16-float grasp record (R row-major, t, p_g, offset, …).
     pub fn from_record(r: &[f32], depth: f32, max_width: f32) -> Self {
-        let (b, a) = ([r[0], r[3], r[6]], [r[1], r[4], r[7]]);
-        RankGrasp {
-            centre: [r[grasp::T] + depth * a[0], r[grasp::T + 1] + depth * a[1], r[grasp::T + 2] + depth * a[2]],
-            baseline: b,
-            approach: a,
-            width: (2.0 * r[grasp::OFFSET].abs()).min(max_width),
-            graspability: r[grasp::GRASPABILITY],
-        }
+        let rot = [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]];
+        let t = [r[grasp::T], r[grasp::T + 1], r[grasp::T + 2]];
+        Self::from_pose(rot, t, (2.0 * r[grasp::OFFSET].abs()).min(max_width), r[grasp::GRASPABILITY], depth)
+    }
+
+    /// From a pose (rotation row-major: columns baseline, approach, …; palm
+    /// centre `t`, m), its opening and graspability, for a gripper of `depth`.
+    /// The trainer's ranker stage reads dumped poses through this too.
+    pub fn from_pose(rot: [[f32; 3]; 3], t: V, width: f32, graspability: f32, depth: f32) -> Self {
+        let (b, a) = ([rot[0][0], rot[1][0], rot[2][0]], [rot[0][1], rot[1][1], rot[2][1]]);
+        RankGrasp { centre: [t[0] + depth * a[0], t[1] + depth * a[1], t[2] + depth * a[2]], baseline: b, approach: a, width, graspability }
     }
 }
 

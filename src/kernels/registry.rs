@@ -7,7 +7,6 @@
 //! kernel is one line of the table in [`crate::kernels`]: it declares the
 //! kernel's module and registers its shader.
 
-
 pub(super) const GEMM: &str = include_str!("../../shaders/common/gemm.wgsl");
 pub(super) const TRIPLANE: &str = include_str!("../../shaders/common/triplane.wgsl");
 pub(super) const RNG: &str = include_str!("../../shaders/common/rng.wgsl");
@@ -82,11 +81,25 @@ pub(super) fn shape<T, F: Mirror>(_field: impl Fn(&T) -> &F) -> (ScalarKind, u32
 macro_rules! member {
     ($T:ty, $w:ident) => {{
         let (kind, count, size) = $crate::kernels::registry::shape(|p: &$T| &p.$w);
-        $crate::kernels::ParamsMember { wgsl: stringify!($w), rust: stringify!($w), offset: std::mem::offset_of!($T, $w), size, kind, count }
+        $crate::kernels::ParamsMember {
+            wgsl: stringify!($w),
+            rust: stringify!($w),
+            offset: std::mem::offset_of!($T, $w),
+            size,
+            kind,
+            count,
+        }
     }};
     ($T:ty, $w:ident, $r:ident) => {{
         let (kind, count, size) = $crate::kernels::registry::shape(|p: &$T| &p.$r);
-        $crate::kernels::ParamsMember { wgsl: stringify!($w), rust: stringify!($r), offset: std::mem::offset_of!($T, $r), size, kind, count }
+        $crate::kernels::ParamsMember {
+            wgsl: stringify!($w),
+            rust: stringify!($r),
+            offset: std::mem::offset_of!($T, $r),
+            size,
+            kind,
+            count,
+        }
     }};
     ($T:ty, $w:ident, $r:ident [$i:literal]) => {{
         let (kind, count, size) = $crate::kernels::registry::shape(|p: &$T| &p.$r[$i]);
@@ -163,7 +176,6 @@ macro_rules! registry {
         }
     };
 }
-
 
 use super::Shader;
 

@@ -9,6 +9,7 @@ use super::config::{Config, NetConfig};
 use super::weights::Weights;
 use crate::backend::Backend;
 use crate::bufs;
+use crate::error::Result;
 use crate::kernels::{
     concat::ConcatParams,
     conv2d::Conv2dParams,
@@ -24,7 +25,6 @@ use crate::kernels::{
     triplane_query::TriplaneQueryParams,
     vn_linear::VnLinearParams,
 };
-use crate::error::Result;
 
 /// Weights resident on a backend, plus the config.
 pub struct Net<B: Backend> {
@@ -260,7 +260,6 @@ impl<B: Backend> Net<B> {
         self.unet(Family::Local, &pre, crops * 3)
     }
 }
-
 
 impl<B: Backend> Net<B> {
     fn triplane_feats(&self, planes: &B::T, pts: &B::T, q: usize) -> Result<B::T> {

@@ -53,11 +53,7 @@ pub fn key_of(name: &str) -> String {
 /// occupancy passes (finite, so the result's settings block states them) and
 /// no cloud check.
 pub fn no_validation() -> Vec<(String, Value)> {
-    vec![
-        ("max_outer_occ".into(), Value::from(2.0)),
-        ("min_inner_occ".into(), Value::from(-1.0)),
-        ("max_cloud_hits".into(), Value::Null),
-    ]
+    vec![("max_outer_occ".into(), Value::from(2.0)), ("min_inner_occ".into(), Value::from(-1.0)), ("max_cloud_hits".into(), Value::Null)]
 }
 
 /// A value as a command line writes it: JSON when it parses (numbers,
@@ -69,9 +65,8 @@ pub fn parse_value(s: &str) -> Value {
 
 /// `key=value` ([`parse_value`]).
 pub fn parse_assignment(s: &str) -> Result<(String, Value), OverrideError> {
-    let (k, v) = s
-        .split_once('=')
-        .ok_or_else(|| OverrideError::Value(format!("{s:?}: expected key=value, e.g. refine=none or physics.mass=8")))?;
+    let (k, v) =
+        s.split_once('=').ok_or_else(|| OverrideError::Value(format!("{s:?}: expected key=value, e.g. refine=none or physics.mass=8")))?;
     Ok((k.trim().to_string(), parse_value(v.trim())))
 }
 
@@ -138,8 +133,7 @@ pub fn apply(o: &InferenceConfig, overrides: &[(String, Value)]) -> Result<Infer
                 None => return Err(unknown(name, o)),
             };
         }
-        let off = OFF_MEANS_NULL.contains(&key.as_str())
-            && (value.as_str() == Some("off") || value.as_f64().is_some_and(|v| v < 0.0));
+        let off = OFF_MEANS_NULL.contains(&key.as_str()) && (value.as_str() == Some("off") || value.as_f64().is_some_and(|v| v < 0.0));
         match (slot, value) {
             (Value::Object(m), Value::Object(new)) => {
                 for (k, v) in new {
@@ -172,7 +166,20 @@ mod tests {
     #[test]
     fn overrides_reach_every_setting_by_its_name_or_its_short_name() {
         let base = InferenceConfig::default();
-        let o = set(&base, &["refine=none", "n_pairs=7", "physics.mass=-1", "mass=8", "local_field=per-iteration", "pairing=physics", "k_inner=3", "standoff=0.01"]).unwrap();
+        let o = set(
+            &base,
+            &[
+                "refine=none",
+                "n_pairs=7",
+                "physics.mass=-1",
+                "mass=8",
+                "local_field=per-iteration",
+                "pairing=physics",
+                "k_inner=3",
+                "standoff=0.01",
+            ],
+        )
+        .unwrap();
         assert_eq!(o.refine, Refine::None);
         assert_eq!(o.n_pairs_out, 7);
         assert_eq!(o.physics.mass, 8.0, "the later override wins; negatives parse (the engine checks ranges)");

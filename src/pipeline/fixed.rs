@@ -1,8 +1,8 @@
 //! Per-engine constants of the pipeline, uploaded once: the pair lists of the
 //! critic, the gripper's query points, and the refinement's crop chunk.
 use crate::backend::{Backend, CountBackend};
-use crate::kernels::occupancy_com::OccupancyComParams;
 use crate::error::Result;
+use crate::kernels::occupancy_com::OccupancyComParams;
 use crate::model::config::Pairing;
 use crate::model::{Family, Net, Weights};
 

@@ -1,6 +1,6 @@
 //! Input checks (SPEC §4 step 1) and seeded resampling.
-use crate::kernels::rng::SplitMix64;
 use crate::error::{Error, Result};
+use crate::kernels::rng::SplitMix64;
 
 /// Fewest points accepted.
 pub const MIN_POINTS: usize = 64;

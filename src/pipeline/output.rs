@@ -6,11 +6,11 @@ use super::refine::Refined;
 use super::result::{ComEstimate, Grasp, GraspPair, StageCounts};
 use crate::backend::Backend;
 use crate::bufs;
+use crate::error::Result;
 use crate::kernels::layout::{pair, stats};
 use crate::kernels::{concat::ConcatParams, final_pairs::FinalPairsParams, gather_rows::GatherRowsParams, topk::TopKParams};
-use crate::error::Result;
-use crate::model::config::{Fallback, InferenceConfig};
 use crate::model::config::Pairing;
+use crate::model::config::{Fallback, InferenceConfig};
 use crate::model::Net;
 
 /// What the host gets back at the end of a scene.
@@ -89,7 +89,10 @@ fn validate_and_select<B: Backend>(
         max_hits: o.max_cloud_hits.map_or(-1.0, |h| h as f32),
         ..Default::default()
     };
-    b.run(&p, bufs!(slots: &top.slots, scores: &top.score, poses, cand: &top.cand, uniq: &top.uniq, evals, hits => out: &out, fscore: &fscore))?;
+    b.run(
+        &p,
+        bufs!(slots: &top.slots, scores: &top.score, poses, cand: &top.cand, uniq: &top.uniq, evals, hits => out: &out, fscore: &fscore),
+    )?;
     let (fsel, work) = (b.alloc(nout)?, b.alloc(kp)?);
     let p = TopKParams { n: kp as u32, k: nout as u32, slot: stats::FINAL as u32, start: 0 };
     b.run(&p, bufs!(scores: &fscore => sel: &fsel, stats: st, work: &work))?;

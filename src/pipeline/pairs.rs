@@ -5,6 +5,8 @@ use super::encode::Encoded;
 use super::fixed::{pair_lists, Fixed};
 use crate::backend::Backend;
 use crate::bufs;
+use crate::error::{Error, Result};
+use crate::kernels::layout::grasp::LEN as GRASP_RECORD;
 use crate::kernels::layout::stats;
 use crate::kernels::occupancy_com::{centres, mode as com_mode};
 use crate::kernels::pair_rank::PairRankParams;
@@ -13,9 +15,7 @@ use crate::kernels::{fps::FpsParams, gather_rows::GatherRowsParams, pair_score::
 use crate::kernels::{
     grasp_contacts::GraspContactsParams, occupancy_com::OccupancyComParams, pair_physics::mode, pair_physics::PairPhysicsParams,
 };
-use crate::error::{Error, Result};
 use crate::model::config::{ComEstimateSource, InferenceConfig, Pairing, PhysicsContacts};
-use crate::kernels::layout::grasp::LEN as GRASP_RECORD;
 use crate::model::Family;
 use crate::model::Net;
 
@@ -202,7 +202,7 @@ fn com_centres<B: Backend>(net: &Net<B>, fixed: &Fixed<B>, enc: &Encoded<B>, o: 
 fn learned_scores<B: Backend>(net: &Net<B>, cand: &B::T, pairs: &B::T, phys: &B::T, coms: &B::T, np: usize) -> Result<B::T> {
     let Some((weights, hidden)) = net.ranker() else {
         return Err(Error::Input(
-            "pairing = learned needs the ranker's weights: ranker.safetensors in the model directory (tools/train/ranker.py)".into(),
+            "pairing = learned needs the ranker's weights: ranker.safetensors in the model directory (`partialbigrasp-train ranker`, tools/train/README.md)".into(),
         ));
     };
     let g = &net.cfg.gripper;

@@ -10,12 +10,18 @@ use super::fixed::Fixed;
 use super::pairs::TopPairs;
 use crate::backend::Backend;
 use crate::bufs;
+use crate::error::Result;
 use crate::kernels::layout::sample_mode;
 use crate::kernels::{
-    cloud_hits::CloudHitsParams, crop::{Crop, CropParams}, frame_points::FramePointsParams, gather_rows::GatherRowsParams,
-    mppi_cost::MppiCostParams, mppi_sample::MppiSampleParams, mppi_update::MppiUpdateParams, pose_points::PosePointsParams,
+    cloud_hits::CloudHitsParams,
+    crop::{Crop, CropParams},
+    frame_points::FramePointsParams,
+    gather_rows::GatherRowsParams,
+    mppi_cost::MppiCostParams,
+    mppi_sample::MppiSampleParams,
+    mppi_update::MppiUpdateParams,
+    pose_points::PosePointsParams,
 };
-use crate::error::Result;
 use crate::model::config::{Fallback, InferenceConfig, LocalField, Refine};
 use crate::model::{Family, Net};
 
@@ -157,7 +163,10 @@ impl<B: Backend> Mppi<'_, B> {
         let (nl, n) = (self.net.cfg.local.n_local, self.enc.n);
         let (pts, counts, rec, scratch) = (b.alloc(n_crops * nl * 3)?, b.alloc(n_crops)?, b.alloc(n_crops * 16)?, b.alloc(n_crops * n)?);
         let p = CropParams { n: n as u32, n_local: nl as u32, first: first as u32, seed: self.seed };
-        b.run(&Crop { p, crops: n_crops }, bufs!(cloud: &self.enc.cloud, rec: crops => scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec))?;
+        b.run(
+            &Crop { p, crops: n_crops },
+            bufs!(cloud: &self.enc.cloud, rec: crops => scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec),
+        )?;
         self.net.local_encode(&pts, n_crops, &rec, &self.enc.scene, &self.enc.planes, Some(&counts))
     }
 

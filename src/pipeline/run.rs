@@ -9,9 +9,9 @@ use super::pairs::top_pairs;
 use super::refine::refine;
 use super::result::GraspResult;
 use crate::backend::Backend;
-use crate::kernels::layout::stats;
 use crate::error::Result;
 use crate::gpu::Counts;
+use crate::kernels::layout::stats;
 use crate::model::config::{InferenceConfig, Refine};
 use crate::model::Net;
 

@@ -183,22 +183,24 @@ fn bad_inputs_fail_before_any_work_with_one_clear_message() {
     let depth8 = d.join("depth8.png");
     image::GrayImage::from_pixel(8, 6, image::Luma([100u8])).save(&depth8).unwrap();
     let camera = d.join("camera.json");
-    std::fs::write(&camera, r#"{"fx": 5, "fy": 5, "cx": 4, "cy": 3, "depth_scale": 0.001, "cam_to_world": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}"#).unwrap();
+    std::fs::write(
+        &camera,
+        r#"{"fx": 5, "fy": 5, "cx": 4, "cy": 3, "depth_scale": 0.001, "cam_to_world": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}"#,
+    )
+    .unwrap();
     let pcd = d.join("scene.pcd");
-    std::fs::write(&pcd, "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n").unwrap();
+    std::fs::write(
+        &pcd,
+        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n",
+    )
+    .unwrap();
     let unknown = d.join("scene.obj");
     std::fs::write(&unknown, "v 0 0 0\n").unwrap();
     let blocker = d.join("not-a-dir");
     std::fs::write(&blocker, "").unwrap();
     let bad_out = blocker.join("x.json");
-    let (cm_s, mm_s, depth_s, pcd_s, unk_s, out_s) = (
-        cm.as_str(),
-        mm.as_str(),
-        depth8.to_str().unwrap(),
-        pcd.to_str().unwrap(),
-        unknown.to_str().unwrap(),
-        bad_out.to_str().unwrap(),
-    );
+    let (cm_s, mm_s, depth_s, pcd_s, unk_s, out_s) =
+        (cm.as_str(), mm.as_str(), depth8.to_str().unwrap(), pcd.to_str().unwrap(), unknown.to_str().unwrap(), bad_out.to_str().unwrap());
     let cases: Vec<(&str, Vec<&str>, &str)> = vec![
         ("unwritable output path", vec!["--cloud", m.as_str(), "--out", out_s], "--out"),
         ("cloud in centimetres", vec!["--cloud", cm_s], "looks like centimetres"),
@@ -273,9 +275,26 @@ fn the_picture_draws_the_top_pairs_in_rank_colours_in_both_views_with_a_legend()
     let json = d.join("g.json");
     let page = d.join("view.html");
     let args = [
-        "grasp", "--cloud", cloud.to_str().unwrap(), "--weights", w.to_str().unwrap(), "--device", "cpu", "--refine", "none",
-        "--no-validation", "--threshold", "0", "--image", png.to_str().unwrap(), "--image-pairs", "3", "--out", json.to_str().unwrap(),
-        "--html", page.to_str().unwrap(),
+        "grasp",
+        "--cloud",
+        cloud.to_str().unwrap(),
+        "--weights",
+        w.to_str().unwrap(),
+        "--device",
+        "cpu",
+        "--refine",
+        "none",
+        "--no-validation",
+        "--threshold",
+        "0",
+        "--image",
+        png.to_str().unwrap(),
+        "--image-pairs",
+        "3",
+        "--out",
+        json.to_str().unwrap(),
+        "--html",
+        page.to_str().unwrap(),
     ];
     let (code, err) = cli(&args);
     assert_eq!(code, 0, "{err}");
@@ -284,7 +303,8 @@ fn the_picture_draws_the_top_pairs_in_rank_colours_in_both_views_with_a_legend()
     assert!(n >= 3, "the scene gives at least 3 pairs ({n})");
     // the file is valid against the committed schema, and the schema has teeth
     let schema: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/grasps.schema.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/grasps.schema.json")).unwrap())
+            .unwrap();
     let v = jsonschema::validator_for(&schema).expect("the schema compiles");
     let errors: Vec<String> = v.iter_errors(&doc).map(|e| format!("{} at {}", e, e.instance_path())).collect();
     assert!(errors.is_empty(), "the CLI's JSON fails its schema: {errors:?}");

@@ -138,7 +138,14 @@ fn grasp_heads_and_split_critic_match_cpu_and_the_unsplit_mlp() {
     let lin = |x: &[f32], name: &str, rows: usize, fin: usize, fout: usize, flags: u32| {
         let mut y = vec![0.0; rows * fout];
         let p = LinearParams { rows: rows as u32, fin: fin as u32, fout: fout as u32, flags };
-        partialbigrasp::kernels::linear::forward(&p, x, &w.get(&format!("{name}.weight")).data, &w.get(&format!("{name}.bias")).data, None, &mut y);
+        partialbigrasp::kernels::linear::forward(
+            &p,
+            x,
+            &w.get(&format!("{name}.weight")).data,
+            &w.get(&format!("{name}.bias")).data,
+            None,
+            &mut y,
+        );
         y
     };
     let h1 = lin(&cat, "critic.mlp.0", np, 2 * d, k.hidden[0], RELU_OUT);

@@ -121,7 +121,10 @@ fn module_graph(dir: &str) -> std::collections::BTreeMap<String, std::collection
                         }
                     }
                     items.push(cur);
-                    items.iter().map(|s| s.trim().split(|ch: char| !ch.is_alphanumeric() && ch != '_').next().unwrap_or("").to_string()).collect()
+                    items
+                        .iter()
+                        .map(|s| s.trim().split(|ch: char| !ch.is_alphanumeric() && ch != '_').next().unwrap_or("").to_string())
+                        .collect()
                 } else {
                     vec![rest.split(|ch: char| !ch.is_alphanumeric() && ch != '_').next().unwrap_or("").to_string()]
                 };
@@ -277,7 +280,11 @@ fn no_shader_or_twin_spells_a_record_offset_as_a_number() {
     let mut seen = 0;
     for (dir, ext, pats) in [
         ("shaders", "wgsl", &["16u * ", "12u * ", "+ 12u]", "+ 13u]", "+ 14u]", "+ 15u]", "+ 9u]", "+ 9u + "][..]),
-        ("src/kernels", "rs", &["16 * ", "12 * ", "[12]", "[13]", "[14]", "[15]", "+ 12]", "+ 13]", "[9 + ", "[24 + ", "[26 + ", "[29 + "][..]),
+        (
+            "src/kernels",
+            "rs",
+            &["16 * ", "12 * ", "[12]", "[13]", "[14]", "[15]", "+ 12]", "+ 13]", "[9 + ", "[24 + ", "[26 + ", "[29 + "][..],
+        ),
     ] {
         for e in std::fs::read_dir(root.join(dir)).unwrap() {
             let p = e.unwrap().path();

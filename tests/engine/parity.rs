@@ -136,7 +136,16 @@ fn plane_index_cell_lists_and_scatter_kernels_match_cpu() {
         let (total, entries) = (cp.total as usize, cp.entries as usize);
         // clear: counts ← 0 (the other buffers untouched)
         let junk: Vec<f32> = (0..total).map(|i| f32::from_bits(i as u32 * 7)).collect();
-        let [cpu, gpu] = both(&CsrClear(cp), &[&vec![0.0; entries]], &[Out::From(&junk), Out::From(&vec![0.0; total + 1]), Out::From(&vec![0.0; cp.nblocks as usize]), Out::From(&vec![0.0; entries])]);
+        let [cpu, gpu] = both(
+            &CsrClear(cp),
+            &[&vec![0.0; entries]],
+            &[
+                Out::From(&junk),
+                Out::From(&vec![0.0; total + 1]),
+                Out::From(&vec![0.0; cp.nblocks as usize]),
+                Out::From(&vec![0.0; entries]),
+            ],
+        );
         assert!(cpu[0].iter().chain(&gpu[0]).all(|&c| c.to_bits() == 0), "csr clear");
         // plane_index: cell ids and per-cell counts
         let zero = vec![0.0f32; total];
@@ -154,7 +163,8 @@ fn plane_index_cell_lists_and_scatter_kernels_match_cpu() {
         let (offsets, list) = (cpu[1].clone(), cpu[3].clone());
 
         let sp = scatter_max::ScatterParams { n: n as u32, batch: batch as u32, res: res as u32, f: f as u32 };
-        let [cpu, gpu] = both(&ScatterMax(sp), &[&feat, &idx, &offsets, &list], &[Out::Poison(sp.planes_len()), Out::Poison(sp.pooled_len())]);
+        let [cpu, gpu] =
+            both(&ScatterMax(sp), &[&feat, &idx, &offsets, &list], &[Out::Poison(sp.planes_len()), Out::Poison(sp.pooled_len())]);
         assert_close("scatter_max", &gpu[1], &cpu[1], 0.0, 0.0);
         let [cpu, gpu] = both(&ScatterMean(sp), &[&feat, &offsets, &list], &[Out::Poison(sp.planes_len())]);
         assert_close("scatter_mean", &gpu[0], &cpu[0], 1e-6, 1e-5);

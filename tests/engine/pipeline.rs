@@ -175,8 +175,8 @@ fn physics_pairing_agrees_between_gpu_and_cpu_and_reranks_the_critics_pairs() {
 /// returned poses, the physics-pairing run's score and the centre estimate.
 #[test]
 fn learned_pairing_needs_its_weights_and_scores_each_pair_by_the_ranker() {
-    use partialbigrasp::kernels::pair_rank::{PairRankParams, FEATURES};
     use partialbigrasp::kernels::pair_rank::{features, logit, RankGrasp};
+    use partialbigrasp::kernels::pair_rank::{PairRankParams, FEATURES};
     use partialbigrasp::model::config::Pairing;
     use partialbigrasp::model::weights::{HostTensor, RANKER};
     crate::common::gpu();
@@ -495,7 +495,11 @@ fn the_unrefined_fallback_returns_what_refine_none_validates_when_no_refined_pai
         (on.refine, on.standoff) = (Refine::None, 0.0);
         let want = e.grasp(&cloud, Some(&on)).unwrap();
         assert!(fb.fallback && !want.pairs.is_empty(), "{dev:?}: the fallback ran and refine none keeps pairs");
-        assert!(fb.reason.as_deref().is_some_and(|r| r.contains("unrefined poses") && r.contains("fallback = unrefined")), "{:?}", fb.reason);
+        assert!(
+            fb.reason.as_deref().is_some_and(|r| r.contains("unrefined poses") && r.contains("fallback = unrefined")),
+            "{:?}",
+            fb.reason
+        );
         assert_eq!(fb.pairs.len(), want.pairs.len(), "{dev:?}: as many pairs as refine none keeps");
         for (p, q) in fb.pairs.iter().zip(&want.pairs) {
             assert_eq!(p.score, q.score, "{dev:?}: same order");
@@ -566,7 +570,12 @@ fn validate_unrefined_keeps_the_refined_pairs_that_also_pass_at_their_unrefined_
         ob.validate_unrefined = true;
         let both = e.grasp(&cloud, Some(&ob)).unwrap();
         let want: Vec<_> = refined.pairs.iter().filter(|p| unref.get(&key(p)).is_some_and(|c| c.0)).collect();
-        assert!(!want.is_empty() && want.len() < refined.pairs.len(), "{dev:?}: the unrefined check keeps some refined pairs ({}) and removes some ({})", want.len(), refined.pairs.len());
+        assert!(
+            !want.is_empty() && want.len() < refined.pairs.len(),
+            "{dev:?}: the unrefined check keeps some refined pairs ({}) and removes some ({})",
+            want.len(),
+            refined.pairs.len()
+        );
         assert!(refined.pairs.len() < o.n_pairs_out, "{dev:?}: no pair cut by n_pairs_out");
         let near = |k| unref.get(&k).is_some_and(|c: &(bool, bool)| c.1);
         let got: Vec<_> = both.pairs.iter().map(key).collect();
@@ -578,6 +587,10 @@ fn validate_unrefined_keeps_the_refined_pairs_that_also_pass_at_their_unrefined_
             let q = refined.pairs.iter().find(|q| key(q) == key(p)).expect("a kept pair passes at its refined poses");
             assert_eq!(p, q, "{dev:?}: the pair at its refined poses, as the run without the option returns it");
         }
-        assert!(!both.fallback && both.reason.as_deref().is_some_and(|r| r.contains("at the refined and the unrefined poses")), "{dev:?}: {:?}", both.reason);
+        assert!(
+            !both.fallback && both.reason.as_deref().is_some_and(|r| r.contains("at the refined and the unrefined poses")),
+            "{dev:?}: {:?}",
+            both.reason
+        );
     }
 }

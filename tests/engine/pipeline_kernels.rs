@@ -25,8 +25,8 @@ use partialbigrasp::kernels::{
 };
 use partialbigrasp::model::rng::SplitMix64;
 
-use partialbigrasp::kernels::layout::pair::{CLOUD as PAIR_CLOUD, LEN as PAIR_LEN};
 use partialbigrasp::kernels::cloud_hits::CloudHitsParams;
+use partialbigrasp::kernels::layout::pair::{CLOUD as PAIR_CLOUD, LEN as PAIR_LEN};
 use partialbigrasp::kernels::pair_rank::PairRankParams;
 
 use crate::common::{assert_close, gpu, rand_vec};
@@ -459,7 +459,8 @@ fn crop_on<B: Side>(b: &B, p: CropParams, crops: usize, cloud: &[f32], rec: &[f3
     let nl = p.n_local as usize;
     let scratch = b.out(crops * p.n as usize);
     let (pts, counts, rec_out) = (b.out(crops * nl * 3), b.out(crops), b.out(crops * 16));
-    b.run(&Crop { p: p, crops: crops }, bufs!(cloud: &c, rec: &r => scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec_out)).unwrap();
+    b.run(&Crop { p: p, crops: crops }, bufs!(cloud: &c, rec: &r => scratch: &scratch, pts: &pts, counts: &counts, rec_out: &rec_out))
+        .unwrap();
     [rd(b, &pts), rd(b, &counts), rd(b, &rec_out)]
 }
 
@@ -678,7 +679,8 @@ fn final_on<B: Side>(b: &B, p: FinalPairsParams, i: &FinalIn) -> [Vec<f32>; 2] {
     let (sl, sc, po) = (up(b, &i.slots), up(b, &i.scores), up(b, &i.poses));
     let (ca, un, ev, hi) = (up(b, &i.cand), up(b, &i.uniq), up(b, &i.evals), up(b, &i.hits));
     let (out, fscore) = (b.out(PAIR_LEN * p.k as usize), b.out(p.k as usize));
-    b.run(&p, bufs!(slots: &sl, scores: &sc, poses: &po, cand: &ca, uniq: &un, evals: &ev, hits: &hi => out: &out, fscore: &fscore)).unwrap();
+    b.run(&p, bufs!(slots: &sl, scores: &sc, poses: &po, cand: &ca, uniq: &un, evals: &ev, hits: &hi => out: &out, fscore: &fscore))
+        .unwrap();
     [rd(b, &out), rd(b, &fscore)]
 }
 
@@ -720,9 +722,14 @@ fn final_pairs_matches_cpu() {
             hits: (0..2 * u).flat_map(|_| [rng.below(5) as f32, rng.below(40) as f32]).collect(),
         };
         // validate 2 checks twice the occupancies and counts: looser thresholds keep some pairs
-        for (validate, max_hits, max_outer, min_inner) in
-            [(1u32, -1.0f32, 0.7, 0.3), (0, -1.0, 0.7, 0.3), (1, 2.0, 0.7, 0.3), (0, 0.0, 0.7, 0.3), (2, -1.0, 0.9, 0.1), (2, 3.0, 0.9, 0.1)]
-        {
+        for (validate, max_hits, max_outer, min_inner) in [
+            (1u32, -1.0f32, 0.7, 0.3),
+            (0, -1.0, 0.7, 0.3),
+            (1, 2.0, 0.7, 0.3),
+            (0, 0.0, 0.7, 0.3),
+            (2, -1.0, 0.9, 0.1),
+            (2, 3.0, 0.9, 0.1),
+        ] {
             let p = FinalPairsParams {
                 k: k as u32,
                 validate,
@@ -1279,9 +1286,10 @@ fn pair_rank_features_invariances() {
     assert!((s0[0] - s1[0]).abs() < 1e-6 && s0[0] > 0.0 && s0[0] < 1.0);
 }
 
-/// The CPU twin of the ranker against its trainer's independent numpy forward
-/// (`tests/fixtures/ranker.json`, written by `tools/train/ranker.py --fixture`
-/// with the shipped ranker's weights): the same features for both orders of
+/// The CPU twin of the ranker against an independent numpy forward
+/// (`tests/fixtures/ranker.json`, frozen: written at 601dbc9 by the numpy
+/// trainer `tools/train/ranker.py --fixture`, since replaced by
+/// `partialbigrasp-train ranker`, with the shipped ranker's weights): the same features for both orders of
 /// dumped val pairs, the same logits and scores; and the shipped
 /// `weights/default/ranker.safetensors` holds exactly the fixture's weights.
 #[test]

@@ -86,9 +86,9 @@ fn main() {
         Cmd::Bench(a) => bench::bench(a),
         Cmd::RandomWeights { config, seed, out } => random(&config, seed, &out),
         Cmd::Settings(a) => settings(&a),
-        Cmd::Schema => {
-            serde_json::to_string_pretty(&partialbigrasp::io::output::json_schema()).map_err(anyhow::Error::from).and_then(|s| print_doc(&s))
-        }
+        Cmd::Schema => serde_json::to_string_pretty(&partialbigrasp::io::output::json_schema())
+            .map_err(anyhow::Error::from)
+            .and_then(|s| print_doc(&s)),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");
@@ -123,7 +123,8 @@ fn with_shipped_defaults(cmd: clap::Command) -> clap::Command {
             .get_arguments()
             .filter_map(|a| {
                 let help = a.get_help()?.to_string();
-                shipped(&help).map(|v| (a.get_id().to_string(), format!("{}; shipped: {v}]", help.trim_end_matches('.').trim_end_matches(']'))))
+                shipped(&help)
+                    .map(|v| (a.get_id().to_string(), format!("{}; shipped: {v}]", help.trim_end_matches('.').trim_end_matches(']'))))
             })
             .collect();
         for (id, help) in ids {

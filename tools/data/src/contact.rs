@@ -133,7 +133,14 @@ pub struct Summary {
 impl Summary {
     /// No solid to measure against: every figure NaN.
     pub fn nan() -> Self {
-        Self { n: 0, contact_mm_median: f32::NAN, within_5mm: f32::NAN, normal_deg_median: f32::NAN, within_15deg: f32::NAN, crossing: f32::NAN }
+        Self {
+            n: 0,
+            contact_mm_median: f32::NAN,
+            within_5mm: f32::NAN,
+            normal_deg_median: f32::NAN,
+            within_15deg: f32::NAN,
+            crossing: f32::NAN,
+        }
     }
 }
 
@@ -196,7 +203,8 @@ pub fn measure_fingers(
     if lines.is_empty() {
         return Vec::new();
     }
-    let samples: Vec<(usize, Vec3)> = lines.iter().flat_map(|&(k, s, d, ..)| (0..=steps).map(move |j| (k, s + (j as f32 * STEP) * d))).collect();
+    let samples: Vec<(usize, Vec3)> =
+        lines.iter().flat_map(|&(k, s, d, ..)| (0..=steps).map(move |j| (k, s + (j as f32 * STEP) * d))).collect();
     let logits = field(&samples);
     let hits: Vec<Option<f32>> = logits.chunks_exact(steps + 1).map(|c| first_crossing(c, STEP)).collect();
     let grad_pts: Vec<(usize, Vec3)> = lines
@@ -280,7 +288,8 @@ mod tests {
     #[test]
     fn fingers_on_an_exact_field_have_no_error_and_an_offset_field_its_offset() {
         // a 4 cm thick slab |x| ≤ 0.02 (a cuboid primitive), grasped across its thickness from above
-        let spec = crate::solid::PrimSpec::Cuboid { center: [0.0, 0.0, 0.2], half_extents: [0.02, 0.2, 0.2], rotation: [0.0, 0.0, 0.0, 1.0] };
+        let spec =
+            crate::solid::PrimSpec::Cuboid { center: [0.0, 0.0, 0.2], half_extents: [0.02, 0.2, 0.2], rotation: [0.0, 0.0, 0.0, 1.0] };
         let solid = Solid::from_prims(&[spec]).unwrap();
         // b = x, a = −z (down), palm 0.13 m above the centre at z = 0.3
         let r = Mat3::from_cols(Vec3::X, -Vec3::Z, Vec3::X.cross(-Vec3::Z));
@@ -301,7 +310,9 @@ mod tests {
         }
         // no occupied field at all: the whole opening
         let empty = |pts: &[(usize, Vec3)]| vec![-1.0; pts.len()];
-        assert!(measure_fingers(&grasps, 0.13, 0.085, &solid, &near, &empty).iter().all(|x| x.contact_err == 0.085 && x.normal_err.is_none()));
+        assert!(measure_fingers(&grasps, 0.13, 0.085, &solid, &near, &empty)
+            .iter()
+            .all(|x| x.contact_err == 0.085 && x.normal_err.is_none()));
     }
 
     #[test]

@@ -9,7 +9,9 @@
 //! the files; [`plan`] says which objects a dataset (or one shard of it)
 //! holds; [`show`] draws a view with its labels; [`contact`] measures where
 //! the fingers of predicted grasps land on a learned field against the solid
-//! (the trainer's and the evaluator's contact-geometry metric).
+//! (the trainer's and the evaluator's contact-geometry metric); [`pair_dump`]
+//! is the labelled candidate pairs the pair ranker learns from, and
+//! [`ranking`] the ranking metrics (precision@k, average precision).
 
 pub mod contact;
 pub mod dataset;
@@ -19,8 +21,10 @@ pub mod io;
 pub mod labels;
 pub mod mesh_import;
 pub mod objects;
+pub mod pair_dump;
 pub mod plan;
 pub mod primitive;
+pub mod ranking;
 pub mod rng;
 pub mod show;
 pub mod solid;

@@ -15,6 +15,7 @@ use std::collections::HashMap;
 use glam::{DVec3, Mat4, Vec3};
 use partialbigrasp_data::force::{force_test, Contact};
 use partialbigrasp_data::grasps::{close_on, gripper_collides, swept_boxes};
+use partialbigrasp_data::ranking::{average_precision, precision_at};
 use serde::{Deserialize, Serialize};
 
 use crate::data::Object;
@@ -70,18 +71,6 @@ fn key(m: &Mat4) -> [u32; 16] {
     m.to_cols_array().map(f32::to_bits)
 }
 
-/// Average precision of `ranked` labels (best first); None when no positive.
-pub fn average_precision(ranked: &[bool]) -> Option<f64> {
-    let (mut hits, mut sum) = (0usize, 0.0);
-    for (i, &y) in ranked.iter().enumerate() {
-        if y {
-            hits += 1;
-            sum += hits as f64 / (i + 1) as f64;
-        }
-    }
-    (hits > 0).then(|| sum / hits as f64)
-}
-
 /// Label every pair `(score, A, B)` of one view on the true object, in input
 /// order: (force-closed, force-closed with neither gripper colliding), and the
 /// outcome of each distinct grasp.
@@ -121,12 +110,12 @@ pub fn ceiling_from_labels(
     l: &[(bool, bool)],
     outcomes: &[GraspOutcome],
 ) -> CeilingView {
-    let mut labels: Vec<(f32, bool, bool)> = pairs.iter().zip(l).map(|(p, l)| (p.0, l.0, l.1)).collect();
-    labels.sort_by(|x, y| y.0.total_cmp(&x.0));
+    let scores: Vec<f32> = pairs.iter().map(|p| p.0).collect();
+    let labels = partialbigrasp_data::ranking::ranked(&scores, l);
     let top = labels.len().min(TOP);
-    let fc = labels.iter().filter(|l| l.1).count();
+    let fc = labels.iter().filter(|l| l.0).count();
     let share = |n: usize| if top == 0 { 0.0 } else { n as f64 / top as f64 };
-    let ranked: Vec<bool> = labels.iter().map(|l| l.1).collect();
+    let (ranked, ranked_free): (Vec<bool>, Vec<bool>) = labels.iter().copied().unzip();
     CeilingView {
         ranking: critic(),
         object: obj.id.clone(),
@@ -138,9 +127,9 @@ pub fn ceiling_from_labels(
         closed_free: outcomes.iter().filter(|o| o.0.is_some() && !o.1).count(),
         pairs: labels.len(),
         fc,
-        fc_free: labels.iter().filter(|l| l.2).count(),
-        critic_p100: share(labels[..top].iter().filter(|l| l.1).count()),
-        critic_p100_free: share(labels[..top].iter().filter(|l| l.2).count()),
+        fc_free: labels.iter().filter(|l| l.1).count(),
+        critic_p100: precision_at(&ranked, TOP),
+        critic_p100_free: precision_at(&ranked_free, TOP),
         critic_ap: average_precision(&ranked),
         best_p100: share(fc.min(top)),
     }

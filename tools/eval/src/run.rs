@@ -171,7 +171,19 @@ pub fn score_pairs(
         } else {
             (None, None, None)
         };
-        out.push(PairRecord { score, a: to_row_major(a), b: to_row_major(b), outcome, gs, rise, tilt, occ: None, cost: None, cloud: None, contacts: None });
+        out.push(PairRecord {
+            score,
+            a: to_row_major(a),
+            b: to_row_major(b),
+            outcome,
+            gs,
+            rise,
+            tilt,
+            occ: None,
+            cost: None,
+            cloud: None,
+            contacts: None,
+        });
     }
     let (enc, tot) = coverage(obj, &valid);
     (out, enc, tot)

@@ -339,7 +339,9 @@ pub fn sweep_both(
     let goals = format!("PC ≤ {GOAL_MAX_PC} %, PC below refine none's and pairs on ≥ {:.0} % of views", 100.0 * GOAL_VIEWS);
     let (best, rule) = match best_row(&grid_rows, meets) {
         Some(b) => (b, format!("the highest scene success among the grid points with {goals}")),
-        None => (best_row(&grid_rows, |_| true).unwrap_or(0), format!("the highest scene success (no grid point meets the goals: {goals})")),
+        None => {
+            (best_row(&grid_rows, |_| true).unwrap_or(0), format!("the highest scene success (no grid point meets the goals: {goals})"))
+        }
     };
     let mut m = methods(refined);
     m.extend(methods(unrefined).into_iter().map(|u| format!("{u} (unrefined poses)")));

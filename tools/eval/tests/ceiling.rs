@@ -1,14 +1,6 @@
-//! The ceiling's ranking metrics on hand-counted cases.
-use partialbigrasp_eval::ceiling::{average_precision, table, CeilingView};
-
-#[test]
-fn average_precision_by_hand() {
-    // positives at ranks 1 and 3: (1/1 + 2/3) / 2
-    assert!((average_precision(&[true, false, true]).unwrap() - (1.0 + 2.0 / 3.0) / 2.0).abs() < 1e-12);
-    // a positive last of four: 1/4
-    assert!((average_precision(&[false, false, false, true]).unwrap() - 0.25).abs() < 1e-12);
-    assert_eq!(average_precision(&[false, false]), None, "no positive: undefined, not 0");
-}
+//! The ceiling table on hand-counted cases (the ranking metrics themselves:
+//! `partialbigrasp_data::ranking`'s tests).
+use partialbigrasp_eval::ceiling::{table, CeilingView};
 
 #[test]
 fn the_table_pools_counts_and_averages_shares_per_view() {

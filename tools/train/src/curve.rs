@@ -102,8 +102,14 @@ mod tests {
         let head: Vec<&str> = lines[0].split(',').collect();
         assert!(head.starts_with(&["stage", "step", "views_seen", "wall_s"]) && head.last() == Some(&"old_metric"), "{head:?}");
         let cell = |line: &str, name: &str| line.split(',').nth(head.iter().position(|h| *h == name).unwrap()).unwrap().to_string();
-        assert_eq!((cell(lines[1], "step"), cell(lines[1], "old_metric"), cell(lines[1], "occ_iou_global")), ("5".into(), "0.25".into(), "nan".into()));
-        assert_eq!((cell(lines[2], "step"), cell(lines[2], "old_metric"), cell(lines[2], "occ_iou_global")), ("10".into(), "nan".into(), "0.500000".into()));
+        assert_eq!(
+            (cell(lines[1], "step"), cell(lines[1], "old_metric"), cell(lines[1], "occ_iou_global")),
+            ("5".into(), "0.25".into(), "nan".into())
+        );
+        assert_eq!(
+            (cell(lines[2], "step"), cell(lines[2], "old_metric"), cell(lines[2], "occ_iou_global")),
+            ("10".into(), "nan".into(), "0.500000".into())
+        );
         let _ = std::fs::remove_file(&p);
     }
 }

@@ -10,6 +10,7 @@
 //! - [`contact`]: the contact-geometry metric (fingers' landing on the field vs the true solid).
 //! - [`curve`]: the campaign's val curve, one row per evaluation during training.
 //! - [`profile`]: wall time per phase of a training step (`bench --profile`).
+//! - [`ranker`]: the learned pair ranker's stage (pair dumps → `ranker.safetensors`).
 //! - [`fixture`]: the parity fixture the engine's test reads.
 #![warn(missing_docs)]
 
@@ -25,6 +26,7 @@ pub mod metrics;
 pub mod model;
 pub mod plot;
 pub mod profile;
+pub mod ranker;
 pub mod rng;
 pub mod train;
 pub mod weights_io;

@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 use partialbigrasp::model::config::Config;
 use partialbigrasp_train::data::{Dataset, LoadParams};
 use partialbigrasp_train::metrics::evaluate;
+use partialbigrasp_train::ranker;
 use partialbigrasp_train::train::checkpoint::{write_ckpt, Interrupted, State};
 use partialbigrasp_train::train::config::TrainConfig;
 use partialbigrasp_train::train::epochs::train_critic_epochs;
@@ -131,6 +132,65 @@ enum Cmd {
         #[arg(num_args = 1..)]
         dirs: Vec<PathBuf>,
     },
+    /// Train the learned pair ranker (`pairing = learned`) on pair dumps of a
+    /// trained model's own candidates (`partialbigrasp-eval ceiling --dump`):
+    /// writes `ranker.safetensors` and `ranker.json` (tools/train/README.md).
+    Ranker {
+        /// Training dumps, comma-separated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        train: Vec<PathBuf>,
+        /// Val dumps, comma-separated: they keep the epoch and stop training.
+        #[arg(long, value_delimiter = ',', required = true)]
+        val: Vec<PathBuf>,
+        /// The model directory whose candidates the dumps hold (its gripper depth).
+        #[arg(long)]
+        weights: PathBuf,
+        /// Where to write the ranker (default: --weights).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// A model directory whose ranker is scored on the same val pairs, for the report.
+        #[arg(long)]
+        baseline: Option<PathBuf>,
+        /// Hidden width of both hidden layers (1..=64).
+        #[arg(long, default_value_t = 32)]
+        hidden: usize,
+        /// Most epochs.
+        #[arg(long, default_value_t = 12)]
+        epochs: usize,
+        /// Stop after this many epochs without a better val metric.
+        #[arg(long, default_value_t = 3)]
+        patience: usize,
+        /// Adam's learning rate.
+        #[arg(long, default_value_t = 1e-3)]
+        lr: f64,
+        /// Learning rate per epoch.
+        #[arg(long, value_enum, default_value = "constant")]
+        schedule: ranker::Schedule,
+        /// Ordered pairs per optimiser step.
+        #[arg(long, default_value_t = 1024)]
+        batch: usize,
+        /// Share of the negatives drawn for each epoch (all positives are kept).
+        #[arg(long, default_value_t = 0.3)]
+        neg_keep: f64,
+        /// The label learned.
+        #[arg(long, value_enum, default_value = "fc")]
+        target: ranker::Target,
+        /// Sample weights: each view's classes weigh the same (`view`), or the classes over all pairs.
+        #[arg(long, value_enum, default_value = "view")]
+        weighting: ranker::Weighting,
+        /// The val metric that keeps an epoch: top-100 FC share, per-view AP, top-100 FC ∧ collision-free share.
+        #[arg(long, value_enum, default_value = "p100")]
+        select: ranker::Select,
+        /// Training pairs kept: all, or those whose grasps hold no observed point (needs cloud counts).
+        #[arg(long, value_enum, default_value = "all")]
+        train_subset: ranker::Subset,
+        /// The same for the val pairs.
+        #[arg(long, value_enum, default_value = "all")]
+        val_subset: ranker::Subset,
+        /// Seed of the initial weights and each epoch's draw.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
     /// Write the parity fixture (tiny config, trainer-initialised weights, burn forward outputs).
     Fixture {
         /// Output directory.
@@ -201,7 +261,8 @@ fn bench(data: &Path, rows: &[String], steps: usize, max_objects: usize, backend
             if !phases.is_empty() {
                 // the warm-up step is in the sums too: per step = sum / (steps + 1)
                 let per = |s: f64| 1000.0 * s / (steps + 1) as f64;
-                let all: f64 = phases.iter().filter(|p| matches!(p.0, "forward + loss (all)" | "backward" | "Adam step")).map(|p| p.1).sum();
+                let all: f64 =
+                    phases.iter().filter(|p| matches!(p.0, "forward + loss (all)" | "backward" | "Adam step")).map(|p| p.1).sum();
                 println!("\n{row}, stage 1, ms per step of {} views ({} steps + 1 warm-up):\n", tc.batch, steps);
                 println!("| phase | ms / step | share of the step |\n| --- | ---: | ---: |");
                 for (n, s) in &phases {
@@ -244,6 +305,58 @@ fn load_params(cfg: &Config, seed: u64, max_objects: usize) -> LoadParams {
 fn main() -> Result<()> {
     match Cli::parse().cmd {
         Cmd::Fixture { out, seed } => partialbigrasp_train::fixture::write_fixture(&out, seed),
+        Cmd::Ranker {
+            train,
+            val,
+            weights,
+            out,
+            baseline,
+            hidden,
+            epochs,
+            patience,
+            lr,
+            schedule,
+            batch,
+            neg_keep,
+            target,
+            weighting,
+            select,
+            train_subset,
+            val_subset,
+            seed,
+        } => {
+            let cfg = ranker::RankerConfig {
+                hidden,
+                epochs,
+                patience,
+                lr,
+                schedule,
+                batch,
+                neg_keep,
+                target,
+                weighting,
+                select,
+                train_subset,
+                val_subset,
+                seed,
+                ..Default::default()
+            };
+            let out = out.unwrap_or_else(|| weights.clone());
+            let r = ranker::run(&ranker::RankerRun { train, val, weights, out: out.clone(), baseline }, &cfg)?;
+            let kept = &r.epochs[r.kept_epoch - 1];
+            println!(
+                "kept epoch {} by {:?}: val p@100 FC {:.4}, FC∧free {:.4}, AP {:.4} (physics {:.4} / {:.4}); wrote {}/ranker.safetensors",
+                r.kept_epoch,
+                cfg.select,
+                kept.val.p100_fc,
+                kept.val.p100_fc_free,
+                kept.val.ap_fc,
+                r.val_physics.p100_fc,
+                r.val_physics.ap_fc,
+                out.display()
+            );
+            Ok(())
+        }
         Cmd::Report { dirs } => report(&dirs),
         Cmd::Bench { data, rows, steps, max_objects, backend, profile } => bench(&data, &rows, steps, max_objects, &backend, profile),
         Cmd::Eval { data, model, random, split, views, backend } => {
@@ -352,7 +465,11 @@ fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, init: Option<&
     if o.max_views > 0 {
         train_ds.views.truncate(o.max_views);
     }
-    let val_ds = if o.eval_on_train { train_ds.clone() } else { Dataset::load(data, "val", &LoadParams { seed: 1, keep_observed: true, ..lp.clone() })? };
+    let val_ds = if o.eval_on_train {
+        train_ds.clone()
+    } else {
+        Dataset::load(data, "val", &LoadParams { seed: 1, keep_observed: true, ..lp.clone() })?
+    };
     let load_s = t0.elapsed().as_secs_f64();
     eprintln!(
         "loaded {} train views ({} objects), {} val views in {load_s:.1} s",

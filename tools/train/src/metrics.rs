@@ -13,12 +13,12 @@ use serde::Serialize;
 
 use crate::contact::{measure_fingers, summarize, Finger, NearSet, Summary, N_GRASPS, SEEN_RADIUS};
 use crate::data::{near_surface_query, Dataset, View};
-use partialbigrasp_data::solid::Solid;
 use crate::geom::pose_from_heads;
 use crate::inputs::{batch_points, make_crop, PlaneCache};
 use crate::model::Model;
 use crate::rng::Rng;
 use crate::weights_io::Canon;
+use partialbigrasp_data::solid::Solid;
 
 /// The metrics JSON.
 #[derive(Serialize, Debug, Clone, Default)]
@@ -144,22 +144,11 @@ impl IouCounts {
     }
 }
 
-/// Average precision (area under the precision-recall steps) of scores vs labels.
+/// Average precision of `scores` against `labels` (0 without a positive):
+/// `partialbigrasp_data::ranking`, the one definition.
 pub fn average_precision(scores: &[f32], labels: &[bool]) -> f32 {
-    let mut idx: Vec<usize> = (0..scores.len()).collect();
-    idx.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]));
-    let npos = labels.iter().filter(|&&l| l).count();
-    if npos == 0 {
-        return 0.0;
-    }
-    let (mut tp, mut ap) = (0usize, 0.0f32);
-    for (k, &i) in idx.iter().enumerate() {
-        if labels[i] {
-            tp += 1;
-            ap += tp as f32 / (k + 1) as f32;
-        }
-    }
-    ap / npos as f32
+    use partialbigrasp_data::ranking::{average_precision, ranked};
+    average_precision(&ranked(scores, labels)).unwrap_or(0.0) as f32
 }
 
 fn sig(x: f32) -> f32 {

@@ -29,7 +29,7 @@ pub struct Args {
     #[arg(long)]
     oracle_com: bool,
     /// Also write every pair with its labels, for training a pair ranker:
-    /// `FILE` gets [`DUMP_FLOATS`] little-endian f32 per pair, `FILE.jsonl`
+    /// `FILE` gets `partialbigrasp_data::pair_dump::FLOATS` little-endian f32 per pair, `FILE.jsonl`
     /// one line per view (object, category, view, pairs, centre-of-mass estimate).
     /// Ranks by `pairing = physics` whatever the model ships: the score column is
     /// the physics score the ranker reads.
@@ -49,16 +49,7 @@ pub fn run(a: Args) -> Result<()> {
     Ok(())
 }
 
-/// Floats per pair in `ceiling --dump`: pose A (R row-major 9, t 3), pose B
-/// (12), widths (2), graspabilities (2), the ranking's score, FC, FC ∧
-/// collision-free (0/1), candidate indices (2) — the score is always the
-/// physics score (`--dump` ranks by `pairing = physics`) — then the observed points
-/// inside grasp A's body and between its fingers, the same for B
-/// (`cloud_hits`, at the candidate poses). Each header line names the count
-/// (`floats`); dumps before the cloud counts had 33.
-const DUMP_FLOATS: usize = 37;
-
-/// Append one view's pairs to `path` and its header line to `path.jsonl`.
+/// Append one view's pairs to the dump `path` (layout: `partialbigrasp_data::pair_dump`).
 fn dump_pairs(
     path: &std::path::Path,
     obj: &partialbigrasp_eval::data::Object,
@@ -66,33 +57,33 @@ fn dump_pairs(
     r: &partialbigrasp::GraspResult,
     labels: &[(bool, bool)],
 ) -> Result<()> {
-    use std::io::Write;
-    let mut buf: Vec<u8> = Vec::with_capacity(r.pairs.len() * DUMP_FLOATS * 4);
-    for (p, l) in r.pairs.iter().zip(labels) {
-        let mut rec = Vec::with_capacity(DUMP_FLOATS);
-        for g in [&p.a, &p.b] {
-            for row in &g.pose[..3] {
-                rec.extend_from_slice(&row[..3]);
-            }
-            rec.extend((0..3).map(|i| g.pose[i][3]));
-        }
-        rec.extend([p.a.width, p.b.width, p.a.graspability, p.b.graspability, p.score]);
-        rec.extend([l.0 as u8 as f32, l.1 as u8 as f32, p.a.contact_index as f32, p.b.contact_index as f32]);
-        rec.extend([p.a.cloud_hits, p.a.cloud_between, p.b.cloud_hits, p.b.cloud_between].map(|c| c as f32));
-        debug_assert_eq!(rec.len(), DUMP_FLOATS);
-        buf.extend(rec.iter().flat_map(|x| x.to_le_bytes()));
-    }
-    std::fs::OpenOptions::new().create(true).append(true).open(path)?.write_all(&buf)?;
-    let com = r.com.as_ref().map(|c| (c.xy, c.fallback));
-    let head = serde_json::json!({
-        "object": obj.id, "category": obj.category, "view": view, "pairs": r.pairs.len(), "floats": DUMP_FLOATS,
-        "com": com.map(|c| c.0), "com_fallback": com.map(|c| c.1), "true_com": obj.com.to_array(),
-    });
-    let mut side = path.as_os_str().to_owned();
-    side.push(".jsonl");
-    let mut f = std::fs::OpenOptions::new().create(true).append(true).open(std::path::PathBuf::from(side))?;
-    writeln!(f, "{head}")?;
-    Ok(())
+    use partialbigrasp_data::pair_dump::{append, DumpGrasp, DumpPair, Header};
+    let grasp = |g: &partialbigrasp::Grasp| DumpGrasp {
+        rot: [0, 1, 2].map(|i| [g.pose[i][0], g.pose[i][1], g.pose[i][2]]),
+        t: [0, 1, 2].map(|i| g.pose[i][3]),
+        width: g.width,
+        graspability: g.graspability,
+        candidate: g.contact_index as u32,
+        cloud: Some([g.cloud_hits as u32, g.cloud_between as u32]),
+    };
+    let pairs: Vec<DumpPair> = r
+        .pairs
+        .iter()
+        .zip(labels)
+        .map(|(p, l)| DumpPair { a: grasp(&p.a), b: grasp(&p.b), score: p.score, fc: l.0, fc_free: l.1 })
+        .collect();
+    let com = r.com.as_ref();
+    let head = Header {
+        object: obj.id.clone(),
+        category: obj.category.clone(),
+        view,
+        pairs: pairs.len(),
+        floats: partialbigrasp_data::pair_dump::FLOATS,
+        com: com.map(|c| c.xy),
+        com_fallback: com.map(|c| c.fallback),
+        true_com: obj.com.to_array(),
+    };
+    append(path, &head, &pairs).with_context(|| format!("appending to the dump {}", path.display()))
 }
 
 /// `ceiling`: every candidate pair of every view, scored on the true object.

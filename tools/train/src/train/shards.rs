@@ -51,7 +51,8 @@ pub fn step_grads(
 ) -> (Option<GradientsParams>, Vec<f32>) {
     let t = tc.threads.max(1);
     if t == 1 {
-        let (loss, cols) = crate::profile::phase("forward + loss (all)", || batch_loss(stage, step, 0, model, frozen, cfg, tc, canon, ds, dev));
+        let (loss, cols) =
+            crate::profile::phase("forward + loss (all)", || batch_loss(stage, step, 0, model, frozen, cfg, tc, canon, ds, dev));
         let grads = loss.map(|l| {
             let g = crate::profile::phase("backward", || l.backward());
             GradientsParams::from_grads(g, model)

@@ -18,13 +18,13 @@ use super::loss::{bce_logits, bce_logits_weighted, scalar, to_vec};
 use super::shards::step_grads;
 use super::stage1::{augmented, occ_queries};
 use super::stages::{run, run_with_hook};
+use crate::data::{occ_pools, Positive};
 use crate::data::{Dataset, View};
+use crate::fixture::fixture_config;
 use crate::geom::{Aug, Pose};
 use crate::inputs::{frozen_planes, PlaneCache};
 use crate::model::Model;
 use crate::rng::Rng;
-use crate::data::{occ_pools, Positive};
-use crate::fixture::fixture_config;
 use crate::weights_io::init_model;
 
 /// A synthetic view of `cfg.inference.n_points` random points and 200
@@ -87,11 +87,8 @@ fn bce_matches_the_formula() {
     // weights: the weighted mean of the per-item terms
     let w = [1.0f32, 3.0, 0.5, 2.0, 1.5];
     let got_w = scalar(&bce_logits_weighted(Tensor::<1>::from_data(TensorData::new(x.to_vec(), [5]), &dev), &y, &w));
-    let terms: Vec<f32> = x
-        .iter()
-        .zip(&y)
-        .map(|(&x, &y)| scalar(&bce_logits(Tensor::<1>::from_data(TensorData::new(vec![x], [1]), &dev), &[y])))
-        .collect();
+    let terms: Vec<f32> =
+        x.iter().zip(&y).map(|(&x, &y)| scalar(&bce_logits(Tensor::<1>::from_data(TensorData::new(vec![x], [1]), &dev), &[y]))).collect();
     let want_w = terms.iter().zip(&w).map(|(t, w)| t * w).sum::<f32>() / w.iter().sum::<f32>();
     assert!((got_w - want_w).abs() < 1e-5, "{got_w} vs {want_w}");
 }
