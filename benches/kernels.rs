@@ -314,7 +314,9 @@ fn scatter(b: &Bench, rng: &mut SplitMix64) -> Vec<Row> {
         let feat = rv(rng, batch * n * f);
         let (gf, scratch, out) = (b.up(&feat), b.z(sp.planes_len()), b.z(sp.pooled_len()));
         let (i, o, l) = (&cells.idx, &cells.offsets, &cells.list);
-        let g = b.time_gpu(b.reps, &|s| s.run(&ScatterMax(sp), bufs!(feat: &gf, idx: i, offsets: o, list: l => scratch: &scratch, pooled: &out)).unwrap());
+        let g = b.time_gpu(b.reps, &|s| {
+            s.run(&ScatterMax(sp), bufs!(feat: &gf, idx: i, offsets: o, list: l => scratch: &scratch, pooled: &out)).unwrap()
+        });
         let cf = cb.upload(&feat).unwrap();
         let c = time_cpu(b.cpu_reps(), &mut || {
             cb.scatter_max(&ccells, f, &cf).unwrap();

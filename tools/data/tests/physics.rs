@@ -2,8 +2,8 @@
 //! `shaders/pair_physics.wgsl`) against the dataset's Clarabel force test, on
 //! the dataset's own contacts and normals of generated objects.
 use glam::DVec3;
-use partialbigrasp::kernels::pair_physics::{solve, PairPhysicsParams};
 use partialbigrasp::geometry::gripper::GripperConfig;
+use partialbigrasp::kernels::pair_physics::{solve, PairPhysicsParams};
 use partialbigrasp::model::config::PhysicsConfig;
 use partialbigrasp_data::force::{force_test, Contact, ForceConfig};
 use partialbigrasp_data::grasps::{sample_grasps, sample_pairs, GraspConfig};
