@@ -237,6 +237,41 @@ fn bad_inputs_fail_before_any_work_with_one_clear_message() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// `partialbigrasp grasp … | head`: once the reader closes the pipe, the CLI
+/// neither panics nor stops short. It exits 0 and still writes its files.
+#[test]
+fn a_closed_stdout_neither_panics_nor_loses_the_output_files() {
+    use std::process::Stdio;
+    let d = tmp("closed-stdout");
+    let w = d.join("w");
+    let mut cfg = Config::small();
+    cfg.plane_res = 8;
+    write_model_dir(&w, &cfg, &random_weights(&cfg, 2)).unwrap();
+    let cloud = d.join("scene.xyz");
+    let text: String = (0..300)
+        .map(|i| {
+            let t = i as f32 / 300.0;
+            format!("{} {} {}\n", 0.8 * t, 0.4 * (1.0 - t), 0.2 + 0.3 * (7.0 * t).sin().abs())
+        })
+        .collect();
+    std::fs::write(&cloud, text).unwrap();
+    let json = d.join("grasps.json");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_partialbigrasp"))
+        .args(["grasp", "--cloud", cloud.to_str().unwrap(), "--weights", w.to_str().unwrap(), "--device", "cpu", "--refine", "none"])
+        .args(["--out", json.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before the first line
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "exit {:?}: {err}", out.status.code());
+    assert!(!err.contains("panicked"), "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(doc.get("pairs").is_some(), "the grasps file is complete: {doc}");
+}
+
 /// The loader's "XDG_RUNTIME_DIR is invalid or not set" complaint does not
 /// reach a user who has no runtime directory (containers, CI): the CLI gives
 /// itself a private one before any adapter opens.

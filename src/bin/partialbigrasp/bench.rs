@@ -158,13 +158,13 @@ fn latency(rs: &Runs) -> Value {
 }
 
 fn print_table(doc: &Value) {
-    println!("device: {}", doc["device"].as_str().unwrap_or("?"));
-    println!("| stage | wall s | kernel s (timestamps) | GFLOP | GB | GFLOP/s (wall) | CPU-ref s | CPU/device | dispatches | submits | host waits |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    outln!("device: {}", doc["device"].as_str().unwrap_or("?"));
+    outln!("| stage | wall s | kernel s (timestamps) | GFLOP | GB | GFLOP/s (wall) | CPU-ref s | CPU/device | dispatches | submits | host waits |");
+    outln!("|---|---|---|---|---|---|---|---|---|---|---|");
     let f = |v: &Value, d: usize| v.as_f64().map_or("—".into(), |x| format!("{x:.d$}"));
     for s in doc["stages"].as_array().into_iter().flatten() {
         let c = &s["per_scene"];
-        println!(
+        outln!(
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             s["stage"].as_str().unwrap_or("?"),
             f(&s["seconds"], 3),
@@ -180,7 +180,7 @@ fn print_table(doc: &Value) {
         );
     }
     let l = &doc["latency_s"];
-    println!(
+    outln!(
         "end to end (untimed engine): p50 {} s, p95 {} s, {} scenes/s, {} MPPI samples/s; timed engine: mean {} s",
         f(&l["p50"], 3),
         f(&l["p95"], 3),
@@ -190,7 +190,7 @@ fn print_table(doc: &Value) {
     );
     if let Some(m) = doc["local_field_comparison"].as_object() {
         for (k, v) in m {
-            println!(
+            outln!(
                 "local_field {k}: refinement {} s ({} s on the device), {} GFLOP, scene {} s, {} pairs",
                 f(&v["refinement_s"], 3),
                 f(&v["refinement_device_s"], 3),
@@ -202,7 +202,7 @@ fn print_table(doc: &Value) {
     }
     if let Some(c) = doc["cpu_reference"]["mean_s"].as_f64() {
         let th = &doc["cpu_reference"]["threads"];
-        println!(
+        outln!(
             "CPU reference path: {c:.3} s/scene on {} threads = {}× the device; one thread {} s ({}× slower); same pairs on both: {}",
             th["threads"],
             f(&doc["cpu_reference"]["cpu_over_device"], 2),
@@ -269,7 +269,7 @@ pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
         "timing_note": "stage seconds: timed engine (submit + wait at each stage boundary, timestamps per compute pass); latency and per-scene counters: untimed engine (waits only to read back)",
     });
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        outln!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         print_table(&doc);
     }

@@ -111,7 +111,7 @@ pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
     let t = Instant::now();
     let r = e.grasp(&pts, Some(&o))?;
     let dt = t.elapsed().as_secs_f64();
-    println!("device: {}", r.device);
+    outln!("device: {}", r.device);
     // the log shows the stages that ran, with their own counts
     let refined = r.mppi_samples > 0;
     let refine = if refined {
@@ -122,9 +122,9 @@ pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
     } else {
         format!("{} (no refinement ran)", r.refine)
     };
-    println!("input: {input} ({} points, resampled to {}); refine: {refine}", pts.len(), o.n_points);
+    outln!("input: {input} ({} points, resampled to {}); refine: {refine}", pts.len(), o.n_points);
     let middle = if refined { format!(" → {} grasps refined", r.counts.refined_grasps) } else { String::new() };
-    println!(
+    outln!(
         "stages: {} graspable contacts → {} candidates → {} top pairs{middle} → {} valid pairs → {} returned",
         r.counts.graspable_contacts,
         r.counts.candidates,
@@ -136,27 +136,27 @@ pub fn grasp(a: GraspArgs) -> anyhow::Result<()> {
         if !refined && k == "refinement" {
             continue;
         }
-        println!("  {k:<34} {:8.3} s", s);
+        outln!("  {k:<34} {:8.3} s", s);
     }
-    println!("total {dt:.2} s");
+    outln!("total {dt:.2} s");
     if let Some(why) = &r.reason {
-        println!("note: {why}");
+        outln!("note: {why}");
     }
     if let Some(p) = &a.out {
         output::write_json(p, &r, &input, &e.config().gripper, &a.frame_id)?;
-        println!("wrote {}", p.display());
+        outln!("wrote {}", p.display());
     }
     if let Some(p) = &a.image {
         render::render_png(p, &pts, &r, &e.config().gripper, 1600, 760, a.image_pairs, camera)?;
-        println!("wrote {}", p.display());
+        outln!("wrote {}", p.display());
     }
     if let Some(p) = &a.ply {
         output::write_ply(p, &pts, &r, &e.config().gripper)?;
-        println!("wrote {}", p.display());
+        outln!("wrote {}", p.display());
     }
     if let Some(p) = &a.html {
         html::write_html(p, &pts, &r, &e.config().gripper, a.image_pairs, &input, &a.frame_id)?;
-        println!("wrote {}", p.display());
+        outln!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -7,6 +7,15 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use partialbigrasp::model::weights::{random_weights, write_model_dir};
 use partialbigrasp::Config;
 
+/// `println!` that never panics: once stdout is closed (`… | head`), the rest
+/// of the output is dropped and the command goes on, so every file it was
+/// asked to write is still written ([`out_line`]).
+macro_rules! outln {
+    ($($t:tt)*) => {
+        $crate::out_line(format_args!($($t)*))
+    };
+}
+
 mod args;
 mod bench;
 mod grasp;
@@ -143,10 +152,26 @@ fn settings(a: &SettingsArgs) -> anyhow::Result<()> {
 
 /// A document on stdout; a reader that closed the pipe early (`| head`) is not an error.
 fn print_doc(s: &str) -> anyhow::Result<()> {
+    out_line(format_args!("{s}"));
+    Ok(())
+}
+
+/// Set once a write to stdout has failed: later lines are dropped.
+static STDOUT_GONE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// One line to stdout. A closed pipe ends the printing quietly; any other
+/// write error is said once on stderr; the command itself carries on.
+fn out_line(a: std::fmt::Arguments) {
     use std::io::Write;
-    match writeln!(std::io::stdout(), "{s}") {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        r => Ok(r?),
+    use std::sync::atomic::Ordering;
+    if STDOUT_GONE.load(Ordering::Relaxed) {
+        return;
+    }
+    if let Err(e) = writeln!(std::io::stdout(), "{a}") {
+        STDOUT_GONE.store(true, Ordering::Relaxed);
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("partialbigrasp: stdout: {e}; the rest of the output is dropped");
+        }
     }
 }
 
@@ -158,6 +183,6 @@ fn random(config: &str, seed: u64, out: &Path) -> anyhow::Result<()> {
     };
     cfg.validate().map_err(anyhow::Error::msg)?;
     write_model_dir(out, &cfg, &random_weights(&cfg, seed))?;
-    println!("wrote random (untrained) weights for config '{}' to {}", cfg.name, out.display());
+    outln!("wrote random (untrained) weights for config '{}' to {}", cfg.name, out.display());
     Ok(())
 }
