@@ -151,45 +151,9 @@ enum Cmd {
         /// A model directory whose ranker is scored on the same val pairs, for the report.
         #[arg(long)]
         baseline: Option<PathBuf>,
-        /// Hidden width of both hidden layers (1..=64).
-        #[arg(long, default_value_t = 32)]
-        hidden: usize,
-        /// Most epochs.
-        #[arg(long, default_value_t = 12)]
-        epochs: usize,
-        /// Stop after this many epochs without a better val metric.
-        #[arg(long, default_value_t = 3)]
-        patience: usize,
-        /// Adam's learning rate.
-        #[arg(long, default_value_t = 1e-3)]
-        lr: f64,
-        /// Learning rate per epoch.
-        #[arg(long, value_enum, default_value = "constant")]
-        schedule: ranker::Schedule,
-        /// Ordered pairs per optimiser step.
-        #[arg(long, default_value_t = 1024)]
-        batch: usize,
-        /// Share of the negatives drawn for each epoch (all positives are kept).
-        #[arg(long, default_value_t = 0.3)]
-        neg_keep: f64,
-        /// The label learned.
-        #[arg(long, value_enum, default_value = "fc")]
-        target: ranker::Target,
-        /// Sample weights: each view's classes weigh the same (`view`), or the classes over all pairs.
-        #[arg(long, value_enum, default_value = "view")]
-        weighting: ranker::Weighting,
-        /// The val metric that keeps an epoch: top-100 FC share, per-view AP, top-100 FC ∧ collision-free share.
-        #[arg(long, value_enum, default_value = "p100")]
-        select: ranker::Select,
-        /// Training pairs kept: all, or those whose grasps hold no observed point (needs cloud counts).
-        #[arg(long, value_enum, default_value = "all")]
-        train_subset: ranker::Subset,
-        /// The same for the val pairs.
-        #[arg(long, value_enum, default_value = "all")]
-        val_subset: ranker::Subset,
-        /// Seed of the initial weights and each epoch's draw.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
+        /// The recipe.
+        #[command(flatten)]
+        cfg: ranker::RankerConfig,
     },
     /// Write the parity fixture (tiny config, trainer-initialised weights, burn forward outputs).
     Fixture {
@@ -305,42 +269,7 @@ fn load_params(cfg: &Config, seed: u64, max_objects: usize) -> LoadParams {
 fn main() -> Result<()> {
     match Cli::parse().cmd {
         Cmd::Fixture { out, seed } => partialbigrasp_train::fixture::write_fixture(&out, seed),
-        Cmd::Ranker {
-            train,
-            val,
-            weights,
-            out,
-            baseline,
-            hidden,
-            epochs,
-            patience,
-            lr,
-            schedule,
-            batch,
-            neg_keep,
-            target,
-            weighting,
-            select,
-            train_subset,
-            val_subset,
-            seed,
-        } => {
-            let cfg = ranker::RankerConfig {
-                hidden,
-                epochs,
-                patience,
-                lr,
-                schedule,
-                batch,
-                neg_keep,
-                target,
-                weighting,
-                select,
-                train_subset,
-                val_subset,
-                seed,
-                ..Default::default()
-            };
+        Cmd::Ranker { train, val, weights, out, baseline, cfg } => {
             let out = out.unwrap_or_else(|| weights.clone());
             let r = ranker::run(&ranker::RankerRun { train, val, weights, out: out.clone(), baseline }, &cfg)?;
             let kept = &r.epochs[r.kept_epoch - 1];

@@ -92,57 +92,59 @@ pub enum Schedule {
     Cosine,
 }
 
-/// The ranker's recipe.
-#[derive(Clone, Debug, Serialize)]
+/// The ranker's recipe: the `ranker` command's flags, and their defaults
+/// (the one place they are set; [`Default`] parses an empty command line).
+#[derive(Clone, Debug, Serialize, clap::Args)]
 pub struct RankerConfig {
     /// Hidden width of both hidden layers (1..=64, the shader's `MAX_HIDDEN`).
+    #[arg(long, default_value_t = 32)]
     pub hidden: usize,
     /// Most epochs.
+    #[arg(long, default_value_t = 12)]
     pub epochs: usize,
     /// Stop after this many epochs without a better val metric.
+    #[arg(long, default_value_t = 3)]
     pub patience: usize,
     /// Adam's learning rate.
+    #[arg(long, default_value_t = 1e-3)]
     pub lr: f64,
     /// Learning rate per epoch.
+    #[arg(long, value_enum, default_value = "constant")]
     pub schedule: Schedule,
-    /// Samples (ordered pairs) per optimiser step.
+    /// Ordered pairs per optimiser step.
+    #[arg(long, default_value_t = 1024)]
     pub batch: usize,
-    /// Share of the negative samples drawn anew for each epoch (all positives are kept).
+    /// Share of the negatives drawn for each epoch (all positives are kept).
+    #[arg(long, default_value_t = 0.3)]
     pub neg_keep: f64,
-    /// L2 weight decay (Adam's `weight_decay`).
+    /// L2 weight decay (Adam's `weight_decay`; not a flag).
+    #[arg(skip = 1e-5)]
     pub weight_decay: f64,
     /// The label learned.
+    #[arg(long, value_enum, default_value = "fc")]
     pub target: Target,
-    /// Sample weights.
+    /// Sample weights: each view's classes weigh the same (`view`), or the classes over all pairs.
+    #[arg(long, value_enum, default_value = "view")]
     pub weighting: Weighting,
-    /// The val metric that keeps an epoch.
+    /// The val metric that keeps an epoch: top-100 FC share, per-view AP, top-100 FC ∧ collision-free share.
+    #[arg(long, value_enum, default_value = "p100")]
     pub select: Select,
-    /// Training pairs kept.
+    /// Training pairs kept: all, or those whose grasps hold no observed point (needs cloud counts).
+    #[arg(long, value_enum, default_value = "all")]
     pub train_subset: Subset,
-    /// Val pairs kept (those that choose the epoch).
+    /// The same for the val pairs (those that choose the epoch).
+    #[arg(long, value_enum, default_value = "all")]
     pub val_subset: Subset,
     /// Seed of the initial weights and of each epoch's negatives and order.
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
 }
 
 impl Default for RankerConfig {
     fn default() -> Self {
-        Self {
-            hidden: 32,
-            epochs: 12,
-            patience: 3,
-            lr: 1e-3,
-            schedule: Schedule::Constant,
-            batch: 1024,
-            neg_keep: 0.3,
-            weight_decay: 1e-5,
-            target: Target::Fc,
-            weighting: Weighting::View,
-            select: Select::P100,
-            train_subset: Subset::All,
-            val_subset: Subset::All,
-            seed: 0,
-        }
+        use clap::{Args, FromArgMatches};
+        let m = Self::augment_args(clap::Command::new("ranker")).get_matches_from(["ranker"]);
+        Self::from_arg_matches(&m).expect("the flags' defaults parse")
     }
 }
 
@@ -623,10 +625,7 @@ pub fn run(r: &RankerRun, cfg: &RankerConfig) -> Result<Report> {
             }
         }
     }
-    let cfg_path = r.weights.join("config.json");
-    let model: partialbigrasp::Config =
-        serde_json::from_str(&std::fs::read_to_string(&cfg_path).with_context(|| format!("reading {}", cfg_path.display()))?)
-            .with_context(|| format!("parsing {}", cfg_path.display()))?;
+    let model = crate::weights_io::read_config(&r.weights)?;
     let baseline = match &r.baseline {
         Some(d) => {
             let (w, h) = read_ranker(d).with_context(|| format!("the --baseline ranker of {}", d.display()))?;

@@ -83,12 +83,17 @@ pub fn init_model(cfg: &Config, seed: u64, dev: &Device) -> (Model, Canon) {
 
 /// Loads `dir/config.json` + `dir/model.safetensors` (validated by the engine's loader).
 pub fn load_dir(dir: &Path, dev: &Device) -> Result<(Config, Model, Canon)> {
-    let cfg_path = dir.join("config.json");
-    let cfg: Config = serde_json::from_str(&std::fs::read_to_string(&cfg_path).with_context(|| format!("reading {}", cfg_path.display()))?)
-        .with_context(|| format!("parsing {}", cfg_path.display()))?;
+    let cfg = read_config(dir)?;
     let w = Weights::load(&cfg, &dir.join("model.safetensors")).map_err(|e| anyhow::anyhow!("{e}"))?;
     let named: Named = w.tensors;
     Ok((cfg.clone(), Model::load(&cfg, &named, dev), Canon::from_named(&named)))
+}
+
+/// A model directory's `config.json`.
+pub fn read_config(dir: &Path) -> Result<Config> {
+    let p = dir.join("config.json");
+    serde_json::from_str(&std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?)
+        .with_context(|| format!("parsing {}", p.display()))
 }
 
 /// Writes the model (every SPEC tensor + the canonical points) into `dir`.
