@@ -8,6 +8,7 @@
 //! - [`train`]: the three stages, checkpoints, loss logs and plots.
 //! - [`metrics`]: validation metrics on the val split.
 //! - [`contact`]: the contact-geometry metric (fingers' landing on the field vs the true solid).
+//! - [`pose_breakdown`]: where the grasp heads' control-point error comes from (per head, the floor, oracles).
 //! - [`curve`]: the campaign's val curve, one row per evaluation during training.
 //! - [`profile`]: wall time per phase of a training step (`bench --profile`).
 //! - [`ranker`]: the learned pair ranker's stage (pair dumps → `ranker.safetensors`).
@@ -25,6 +26,7 @@ pub mod layers;
 pub mod metrics;
 pub mod model;
 pub mod plot;
+pub mod pose_breakdown;
 pub mod profile;
 pub mod ranker;
 pub mod rng;

@@ -125,6 +125,10 @@ enum Cmd {
         /// burn backend: `flex` (CPU) or `wgpu` (needs `--features wgpu`).
         #[arg(long, default_value = "flex")]
         backend: String,
+        /// Print the breakdown of the control-point error instead
+        /// (`pose_breakdown`: per head, the floor of the pose parametrisation, oracle heads).
+        #[arg(long)]
+        pose_breakdown: bool,
     },
     /// Print the metrics.json of model dirs as a markdown table (untrained vs after each stage).
     Report {
@@ -288,7 +292,7 @@ fn main() -> Result<()> {
         }
         Cmd::Report { dirs } => report(&dirs),
         Cmd::Bench { data, rows, steps, max_objects, backend, profile } => bench(&data, &rows, steps, max_objects, &backend, profile),
-        Cmd::Eval { data, model, random, split, views, backend } => {
+        Cmd::Eval { data, model, random, split, views, backend, pose_breakdown } => {
             let dev = base_device(&backend)?;
             let (cfg, m, canon) = match (model, random) {
                 (Some(dir), false) => load_dir(&dir, &dev)?,
@@ -299,6 +303,11 @@ fn main() -> Result<()> {
                 }
             };
             let ds = Dataset::load(&data, &split, &LoadParams { keep_observed: true, ..load_params(&cfg, 1, 0) })?;
+            if pose_breakdown {
+                let b = partialbigrasp_train::pose_breakdown::pose_breakdown(&m, &cfg, &canon, &ds, views, &dev);
+                println!("{}", serde_json::to_string_pretty(&b)?);
+                return Ok(());
+            }
             let met = evaluate(&m, &cfg, &canon, &ds, views, &dev);
             println!("{}", serde_json::to_string_pretty(&met)?);
             Ok(())
