@@ -48,6 +48,8 @@ pub struct PoseBreakdown {
     pub baseline_deg_median: f32,
     /// |o − o_gt| (mm), median.
     pub offset_mm_median: f32,
+    /// |o_gt| (mm), median: the offset error of a head that always says 0.
+    pub offset_gt_mm_median: f32,
     /// Floor (mm): GT rotation, best offset; mean / median.
     pub floor_mm_mean: f32,
     /// … median.
@@ -119,7 +121,7 @@ pub fn pose_breakdown(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, 
     let depth = cfg.gripper.depth;
     let (mut cp, mut ang_a, mut ang_b, mut off, mut floor, mut orb, mut ora, mut cn) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let (mut oro, mut orbd) = (Vec::new(), Vec::new());
+    let (mut oro, mut orbd, mut ogt) = (Vec::new(), Vec::new(), Vec::new());
     let nviews = ds.views.len().min(if max_views == 0 { usize::MAX } else { max_views });
     for v in ds.views.iter().take(nviews) {
         let (pts, s, centers) = batch_points(cfg, &[v]);
@@ -149,6 +151,7 @@ pub fn pose_breakdown(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, 
             let o_gt = (c - best.t - depth * ag).dot(bg);
             let o_pred = if pose.r.x_axis.dot(bg) >= 0.0 { o } else { -o };
             off.push(1000.0 * (o_pred - o_gt).abs());
+            ogt.push(1000.0 * o_gt.abs());
             let mut fl = f32::INFINITY;
             let (mut eb, mut ea, mut eo, mut ebd) = (f32::INFINITY, f32::INFINITY, f32::INFINITY, f32::INFINITY);
             for g in &gts {
@@ -192,6 +195,7 @@ pub fn pose_breakdown(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, 
         approach_deg_median: stats(ang_a).1,
         baseline_deg_median: stats(ang_b).1,
         offset_mm_median: stats(off).1,
+        offset_gt_mm_median: stats(ogt).1,
         floor_mm_mean: fl_mean,
         floor_mm_median: fl_med,
         oracle_b_mm_mean: ob_mean,
