@@ -10,7 +10,13 @@ hidden), control-point error, graspability precision / recall, critic AP.
 
 --offset adds the views the init had seen before the campaign (weights/default:
 5,000 steps of 4), so the x axis counts every view the model has seen;
---baseline draws the init's own evaluation there (stars).
+--baseline draws the init's own evaluation there (stars). --branch adds a
+branch's curve (its own logs/curve.csv, started from a campaign checkpoint)
+in the same colours, dashed, shifted by --branch-offset views (the views its
+init had seen, --offset included), e.g.
+
+    python3 tools/train/plot_campaign.py weights/campaign/logs/curve.csv docs/train/campaign.png \
+        --offset 20000 --branch weights/campaign_sharp/logs/curve.csv --branch-offset 201604 --branch-label "64² planes"
 
 Needs matplotlib (`pip install matplotlib`); not used by the tests.
 """
@@ -27,12 +33,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
 
-def main(src, dst, baseline=None, offset=0.0):
+def main(src, dst, baseline=None, offset=0.0, branch=None, branch_offset=0.0, branch_label="branch"):
     rows = list(csv.DictReader(open(src)))
+    brows = list(csv.DictReader(open(branch))) if branch else []
     base = json.load(open(baseline)) if baseline else None
     if not rows:
         sys.exit(f"{src}: no rows yet")
-    f = lambda k: [float(r[k]) if r[k] not in ("", "nan") else math.nan for r in rows]
+    f = lambda k, rs=rows: [float(r[k]) if r[k] not in ("", "nan") else math.nan for r in rs]
+    bx = [v + branch_offset for v in f("views_seen", brows)] if brows else []
     x = [v + offset for v in f("views_seen")]
     cpu = f("cpu_hours")
     panels = [
@@ -53,6 +61,8 @@ def main(src, dst, baseline=None, offset=0.0):
         for k, label in cols:
             if k in rows[0]:
                 line, = ax.plot(x, f(k), marker="o", ms=3, label=label)
+                if brows and k in brows[0]:
+                    ax.plot(bx, f(k, brows), marker="x", ms=4, ls="--", color=line.get_color(), label=f"{label} ({branch_label})")
                 if base is not None and base.get(k) is not None and offset > 0:
                     ax.plot([offset], [base[k]], marker="*", ms=9, color=line.get_color())
         if target is not None:
@@ -69,7 +79,10 @@ def main(src, dst, baseline=None, offset=0.0):
         top.set_xlabel("CPU-hours of the campaign", fontsize=8)
         for axis in (ax.xaxis, top.xaxis):
             axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-    fig.suptitle(f"stage-1 campaign, val: {len(rows)} evaluations, {x[-1]:.0f} views, {cpu[-1]:.2f} CPU-hours")
+    title = f"stage-1 campaign, val: {len(rows)} evaluations, {x[-1]:.0f} views, {cpu[-1]:.2f} CPU-hours"
+    if brows:
+        title += f"; dashed: {branch_label}, {len(brows)} evaluations, {f('cpu_hours', brows)[-1]:.2f} CPU-hours more"
+    fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(dst, dpi=90)
 
@@ -80,5 +93,8 @@ if __name__ == "__main__":
     ap.add_argument("png")
     ap.add_argument("--baseline", help="metrics JSON of the init (partialbigrasp-train eval)")
     ap.add_argument("--offset", type=float, default=0.0, help="views the init had seen")
+    ap.add_argument("--branch", help="a branch's curve.csv, drawn dashed")
+    ap.add_argument("--branch-offset", type=float, default=0.0, help="views the branch's init had seen (x shift)")
+    ap.add_argument("--branch-label", default="branch")
     a = ap.parse_args()
-    main(a.csv, a.png, a.baseline, a.offset)
+    main(a.csv, a.png, a.baseline, a.offset, a.branch, a.branch_offset, a.branch_label)
