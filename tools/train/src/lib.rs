@@ -12,6 +12,7 @@
 //! - [`curve`]: the campaign's val curve, one row per evaluation during training.
 //! - [`profile`]: wall time per phase of a training step (`bench --profile`).
 //! - [`ranker`]: the learned pair ranker's stage (pair dumps → `ranker.safetensors`).
+//! - [`widen`]: function-preserving widening of the grasp heads (an init for a branch with wider heads).
 //! - [`fixture`]: the parity fixture the engine's test reads.
 #![warn(missing_docs)]
 
@@ -32,3 +33,4 @@ pub mod ranker;
 pub mod rng;
 pub mod train;
 pub mod weights_io;
+pub mod widen;

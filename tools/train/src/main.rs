@@ -428,7 +428,24 @@ fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, init: Option<&
         eprintln!("resuming stage {} at step {}", st.stage, st.step);
         (m, c, st)
     } else if let Some(dir) = init {
-        let (_, m, c) = load_dir(dir, &dev)?;
+        let init_cfg = partialbigrasp_train::weights_io::read_config(dir)?;
+        let (m, c) = if partialbigrasp_train::widen::heads_wider(&init_cfg, cfg) {
+            // a branch with wider grasp heads: the init's heads, widened so that they compute the same
+            let w = partialbigrasp::model::weights::Weights::load(&init_cfg, &dir.join("model.safetensors")).map_err(|e| anyhow::anyhow!("{e}"))?;
+            let named = partialbigrasp_train::widen::widen_grasp(&w.tensors, &init_cfg, cfg, tc.seed)?;
+            eprintln!(
+                "init {}: grasp heads widened from g_lat {} / hidden {} to {} / {}",
+                dir.display(),
+                init_cfg.grasp.g_lat,
+                init_cfg.grasp.head_hidden,
+                cfg.grasp.g_lat,
+                cfg.grasp.head_hidden
+            );
+            (partialbigrasp_train::model::Model::load(cfg, &named, &dev), partialbigrasp_train::weights_io::Canon::from_named(&named))
+        } else {
+            let (_, m, c) = load_dir(dir, &dev)?;
+            (m, c)
+        };
         (m, c, State::at_stage(from_stage))
     } else {
         let (m, c) = init_model(cfg, tc.seed, &dev);

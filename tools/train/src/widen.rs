@@ -1,0 +1,109 @@
+//! Function-preserving widening of the grasp heads (issue 30's capacity
+//! branches): a model trained with `grasp.g_lat = g, grasp.head_hidden = h`
+//! becomes the init of a config with `g' ≥ g, h' ≥ h` and otherwise the same
+//! shapes, computing the same heads until training moves it.
+//!
+//! - `grasp.proj` keeps its `g` output rows; the `g' − g` new rows are the
+//!   seeded init (new latent features);
+//! - each head's first layer reads query `q`'s latent `l` at column
+//!   `q·g' + l`: the old weights move to their new columns, the columns of
+//!   the new latents are 0 (so they are unused at first) and the `h' − h`
+//!   new hidden units get the seeded init;
+//! - the second layer keeps its old block, reads the new units with 0
+//!   weights, and its new units get the seeded init;
+//! - the output layer reads the new units with 0 weights.
+//!
+//! Every other tensor must have the same shape in both configs and is copied.
+
+use anyhow::{bail, Result};
+use partialbigrasp::model::config::Config;
+use partialbigrasp::model::weights::HostTensor;
+
+use crate::layers::Named;
+use crate::weights_io::init_named;
+
+/// The four grasp heads.
+pub const HEADS: [&str; 4] = ["graspability", "approach", "baseline", "offset"];
+
+/// `old` (trained with `old_cfg`) as named tensors of `new_cfg`; the new
+/// units' weights are `init_named(new_cfg, seed)`'s.
+pub fn widen_grasp(old: &Named, old_cfg: &Config, new_cfg: &Config, seed: u64) -> Result<Named> {
+    let (go, gn) = (old_cfg.grasp.g_lat, new_cfg.grasp.g_lat);
+    let (ho, hn) = (old_cfg.grasp.head_hidden, new_cfg.grasp.head_hidden);
+    let nq = old_cfg.grasp.n_queries;
+    if gn < go || hn < ho || new_cfg.grasp.n_queries != nq {
+        bail!(
+            "widening the grasp heads needs g_lat and head_hidden at least the init's ({go}, {ho}; asked {gn}, {hn}) and the same n_queries ({nq}; asked {})",
+            new_cfg.grasp.n_queries
+        );
+    }
+    let mut out = init_named(new_cfg, seed);
+    let grasp_layer = |n: &str| n == "grasp.proj.weight" || n == "grasp.proj.bias" || HEADS.iter().any(|h| n.starts_with(&format!("grasp.{h}.")));
+    let mut mismatched = Vec::new();
+    for (name, t) in out.iter_mut() {
+        let Some(o) = old.get(name) else {
+            bail!("the init has no tensor {name}");
+        };
+        if grasp_layer(name) || name.starts_with("gripper.") || name.ends_with("query_offsets") || name.ends_with("query_points") {
+            continue;
+        }
+        if o.shape != t.shape {
+            mismatched.push(format!("{name} {:?} → {:?}", o.shape, t.shape));
+            continue;
+        }
+        *t = o.clone();
+    }
+    if !mismatched.is_empty() {
+        bail!("only the grasp heads can be widened; these tensors differ in shape: {}", mismatched.join(", "));
+    }
+    let get = |n: &str| -> Result<&HostTensor> { old.get(n).ok_or_else(|| anyhow::anyhow!("the init has no tensor {n}")) };
+    // proj [g', c]: the old rows
+    {
+        let (w, b) = (get("grasp.proj.weight")?, get("grasp.proj.bias")?);
+        let c = w.shape[1];
+        let nw = out.get_mut("grasp.proj.weight").expect("expected tensor");
+        nw.data[..go * c].copy_from_slice(&w.data);
+        out.get_mut("grasp.proj.bias").expect("expected tensor").data[..go].copy_from_slice(&b.data);
+    }
+    for h in HEADS {
+        let p = |l: &str| format!("grasp.{h}.{l}");
+        // layer 0: [h', nq·g']
+        let w0 = get(&p("0.weight"))?;
+        let n0 = out.get_mut(&p("0.weight")).expect("expected tensor");
+        let (ci, cn) = (nq * go, nq * gn);
+        for j in 0..ho {
+            let row = &mut n0.data[j * cn..(j + 1) * cn];
+            row.fill(0.0);
+            for q in 0..nq {
+                row[q * gn..q * gn + go].copy_from_slice(&w0.data[j * ci + q * go..j * ci + (q + 1) * go]);
+            }
+        }
+        out.get_mut(&p("0.bias")).expect("expected tensor").data[..ho].copy_from_slice(&get(&p("0.bias"))?.data);
+        // layer 1: [h', h']
+        let w1 = get(&p("1.weight"))?;
+        let n1 = out.get_mut(&p("1.weight")).expect("expected tensor");
+        for i in 0..ho {
+            let row = &mut n1.data[i * hn..(i + 1) * hn];
+            row[..ho].copy_from_slice(&w1.data[i * ho..(i + 1) * ho]);
+            row[ho..].fill(0.0);
+        }
+        out.get_mut(&p("1.bias")).expect("expected tensor").data[..ho].copy_from_slice(&get(&p("1.bias"))?.data);
+        // layer 2: [out, h']
+        let w2 = get(&p("2.weight"))?;
+        let n2 = out.get_mut(&p("2.weight")).expect("expected tensor");
+        let k = w2.shape[0];
+        for i in 0..k {
+            let row = &mut n2.data[i * hn..(i + 1) * hn];
+            row[..ho].copy_from_slice(&w2.data[i * ho..(i + 1) * ho]);
+            row[ho..].fill(0.0);
+        }
+        out.get_mut(&p("2.bias")).expect("expected tensor").data.copy_from_slice(&get(&p("2.bias"))?.data);
+    }
+    Ok(out)
+}
+
+/// Does `init_cfg` differ from `cfg` in the grasp heads' widths only?
+pub fn heads_wider(init_cfg: &Config, cfg: &Config) -> bool {
+    let (a, b) = (&init_cfg.grasp, &cfg.grasp);
+    (a.g_lat, a.head_hidden) != (b.g_lat, b.head_hidden) && a.n_queries == b.n_queries && a.query_radius == b.query_radius
+}
