@@ -13,6 +13,7 @@
 //! - [`profile`]: wall time per phase of a training step (`bench --profile`).
 //! - [`ranker`]: the learned pair ranker's stage (pair dumps → `ranker.safetensors`).
 //! - [`widen`]: function-preserving widening of the grasp heads (an init for a branch with wider heads).
+//! - [`heads_probe`]: the grasp heads trained alone on a model's frozen planes (which limits the poses: heads or planes).
 //! - [`fixture`]: the parity fixture the engine's test reads.
 #![warn(missing_docs)]
 
@@ -22,6 +23,7 @@ pub mod curve;
 pub mod data;
 pub mod fixture;
 pub mod geom;
+pub mod heads_probe;
 pub mod inputs;
 pub mod layers;
 pub mod metrics;

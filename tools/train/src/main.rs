@@ -159,6 +159,42 @@ enum Cmd {
         #[command(flatten)]
         cfg: ranker::RankerConfig,
     },
+    /// The heads-only probe: train the grasp heads alone on a model's frozen
+    /// global planes, at its widths or wider, and print the val breakdown of
+    /// the control-point error (`heads_probe`, tools/train/README.md).
+    HeadsProbe {
+        /// Dataset root.
+        #[arg(long)]
+        data: PathBuf,
+        /// Model dir whose planes (and heads, unless --fresh) are used.
+        #[arg(long)]
+        model: PathBuf,
+        /// Trainer config (`small`, `sharp`, `paper` or a JSON path): batch, n_gsp, n_pose, λ, lr[0] and its schedule.
+        #[arg(long, default_value = "small")]
+        train_config: String,
+        /// Steps.
+        #[arg(long, default_value_t = 3000)]
+        steps: usize,
+        /// Arms, comma-separated, each `[fresh:]G_LATxHIDDEN`: the heads' widths
+        /// (≥ the model's; its heads widened, or the seeded init with `fresh:`), on one cache of planes.
+        #[arg(long, value_delimiter = ',', required = true)]
+        arms: Vec<String>,
+        /// Val breakdown every N steps.
+        #[arg(long, default_value_t = 1000)]
+        eval_every: usize,
+        /// Val views.
+        #[arg(long, default_value_t = 96)]
+        eval_views: usize,
+        /// Training objects (0 = all).
+        #[arg(long, default_value_t = 0)]
+        max_objects: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Write each arm's model dir and `probe.json` (every arm's rows) here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Write the parity fixture (tiny config, trainer-initialised weights, burn forward outputs).
     Fixture {
         /// Output directory.
@@ -291,6 +327,53 @@ fn main() -> Result<()> {
             Ok(())
         }
         Cmd::Report { dirs } => report(&dirs),
+        Cmd::HeadsProbe { data, model, train_config, steps, arms, eval_every, eval_views, max_objects, seed, out } => {
+            use partialbigrasp_train::heads_probe::{cache_planes, probe_init, run, ProbeConfig};
+            let dev = Device::flex();
+            let base = partialbigrasp_train::weights_io::read_config(&model)?;
+            let w = partialbigrasp::model::weights::Weights::load(&base, &model.join("model.safetensors")).map_err(|e| anyhow::anyhow!("{e}"))?;
+            let tc = recipe(&train_config)?;
+            anyhow::ensure!(steps > 0 && eval_every > 0, "--steps and --eval-every must be ≥ 1");
+            // every arm checked before the data is loaded
+            let mut probes = Vec::new();
+            for a in &arms {
+                let (fresh, dims) = match a.strip_prefix("fresh:") {
+                    Some(d) => (true, d),
+                    None => (false, a.as_str()),
+                };
+                let (g, h) = dims
+                    .split_once('x')
+                    .and_then(|(g, h)| Some((g.parse::<usize>().ok()?, h.parse::<usize>().ok()?)))
+                    .with_context(|| format!("--arms {a:?}: [fresh:]G_LATxHIDDEN, e.g. 8x128 or fresh:16x256"))?;
+                let p = ProbeConfig { steps, g_lat: g, head_hidden: h, fresh, eval_every, eval_views, seed };
+                probe_init(&w.tensors, &base, &p).with_context(|| format!("--arms {a:?}"))?;
+                probes.push((a.clone(), p));
+            }
+            let lp = load_params(&base, seed, max_objects);
+            let train_ds = Dataset::load(&data, "train", &lp)?;
+            let val_ds = Dataset::load(&data, "val", &LoadParams { seed: 1, keep_observed: true, ..lp.clone() })?;
+            let cache = cache_planes(&w.tensors, &base, &train_ds, &dev);
+            let mut all = Vec::new();
+            for (name, p) in &probes {
+                let (rows, m, cfg) = run(&w.tensors, &base, p, &tc, &train_ds, &cache, &val_ds, &dev, |r| {
+                    println!(
+                        "{name} step {}: train gsp {:.4} cp {:.4} off {:.4} | val cp {:.2} / {:.2} mm, baseline {:.1} deg, offset {:.2} mm, approach {:.1} deg ({:.0} s)",
+                        r.step, r.train[0], r.train[1], r.train[2], r.val.cp_mm_mean, r.val.cp_mm_median, r.val.baseline_deg_median,
+                        r.val.offset_mm_median, r.val.approach_deg_median, r.seconds
+                    )
+                })?;
+                if let Some(o) = &out {
+                    save_dir(&o.join(name.replace(':', "_")), &cfg, &m)?;
+                }
+                all.push(json!({ "arm": name, "probe": p, "rows": rows }));
+            }
+            if let Some(o) = &out {
+                std::fs::create_dir_all(o)?;
+                std::fs::write(o.join("probe.json"), serde_json::to_string_pretty(&json!({ "model": model, "train_config": train_config, "arms": all }))?)?;
+                println!("wrote {}", o.display());
+            }
+            Ok(())
+        }
         Cmd::Bench { data, rows, steps, max_objects, backend, profile } => bench(&data, &rows, steps, max_objects, &backend, profile),
         Cmd::Eval { data, model, random, split, views, backend, pose_breakdown } => {
             let dev = base_device(&backend)?;

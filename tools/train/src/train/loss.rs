@@ -15,7 +15,8 @@ pub fn bce_logits(x: Tensor<1>, y: &[f32]) -> Tensor<1> {
     bce_terms(x, y).mean()
 }
 
-pub(super) fn scalar(t: &Tensor<1>) -> f32 {
+/// The value of a one-element tensor.
+pub fn scalar(t: &Tensor<1>) -> f32 {
     t.clone().into_data().convert::<f32>().try_to_vec::<f32>().expect("f32")[0]
 }
 

@@ -112,6 +112,43 @@ pub fn stage1_loss(
         }
     });
     let l_occ = phase("occupancy decoder + BCE", || bce_logits(model.global.decode(&planes, &q, &qb), &y));
+    let g = grasp_terms(model, cfg, tc, canon, ds, views, aug, &planes, &centers, rng, dev);
+    let (l_gsp, mut total) = (g.l_gsp.clone(), l_occ.clone() * tc.lambda[0] + g.l_gsp * tc.lambda[1]);
+    let (mut cp_v, mut off_v) = (0.0, 0.0);
+    if let Some((l_cp, l_off)) = g.pose {
+        cp_v = scalar(&l_cp);
+        off_v = scalar(&l_off);
+        total = total + l_cp * tc.lambda[2] + l_off * tc.lambda[3];
+    }
+    Stage1Loss { parts: [scalar(&l_occ), scalar(&l_gsp), cp_v, off_v], total }
+}
+
+/// The grasp heads' loss terms of a batch (stage 1's, and the heads-only
+/// probe's on frozen planes, `heads_probe`).
+pub struct GraspTerms {
+    /// Balanced graspability BCE.
+    pub l_gsp: Tensor<1>,
+    /// (control-point L1, offset L1) at the positives whose pose is scored; None without positives.
+    pub pose: Option<(Tensor<1>, Tensor<1>)>,
+}
+
+/// Graspability and pose terms of `views` on their `planes` (`centers[b]` =
+/// view `b`'s centre; `aug[b]` moves its GT grasps).
+#[allow(clippy::too_many_arguments)]
+pub fn grasp_terms(
+    model: &Model,
+    cfg: &Config,
+    tc: &TrainConfig,
+    canon: &Canon,
+    ds: &Dataset,
+    views: &[&View],
+    aug: &[Aug],
+    planes: &Tensor<4>,
+    centers: &[Vec3],
+    rng: &mut Rng,
+    dev: &Device,
+) -> GraspTerms {
+    use crate::profile::phase;
     // graspability, balanced: as many negatives as positives per view
     let mut contacts = Vec::new();
     let mut cb = Vec::new();
@@ -135,7 +172,7 @@ pub fn stage1_loss(
             gy.push(0.0);
         }
     }
-    let h = phase("grasp heads", || model.grasp.forward(&planes, &contacts, &cb, &centers, &canon.query_offsets, cfg.scene_size));
+    let h = phase("grasp heads", || model.grasp.forward(planes, &contacts, &cb, centers, &canon.query_offsets, cfg.scene_size));
     let _pose_phase = crate::profile::Scope::new("graspability + pose losses");
     let npos = gy.iter().filter(|&&x| x == 1.0).count();
     let nneg = gy.len() - npos;
@@ -147,8 +184,7 @@ pub fn stage1_loss(
     } else {
         bce_logits(h.logit.clone(), &gy)
     };
-    let mut total = l_occ.clone() * tc.lambda[0] + l_gsp.clone() * tc.lambda[1];
-    let (mut cp_v, mut off_v) = (0.0, 0.0);
+    let mut pose = None;
     if !pose_of.is_empty() {
         let rows: Vec<i64> = pose_of.iter().map(|x| x.0 as i64).collect();
         let mp = rows.len();
@@ -214,9 +250,7 @@ pub fn stage1_loss(
         }
         let tt = Tensor::<1>::from_data(TensorData::new(tgt, [mp]), dev);
         let l_off = (sub.offset - tt).abs().mean();
-        cp_v = scalar(&l_cp);
-        off_v = scalar(&l_off);
-        total = total + l_cp * tc.lambda[2] + l_off * tc.lambda[3];
+        pose = Some((l_cp, l_off));
     }
-    Stage1Loss { parts: [scalar(&l_occ), scalar(&l_gsp), cp_v, off_v], total }
+    GraspTerms { l_gsp, pose }
 }
