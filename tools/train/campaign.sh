@@ -8,12 +8,14 @@
 #   bash tools/train/campaign.sh stop       # SIGTERM: the step in progress ends, a checkpoint is written
 #   bash tools/train/campaign.sh status     # last progress line, last curve row
 #
-# Settings come from weights/campaign/recipe.json (network + trainer), so a
-# resume always trains what the run started with. DATA is the v2 dataset
+# Settings come from $OUT/recipe.json (network + trainer), so a resume always
+# trains what the run started with. OUT defaults to the campaign's current line,
+# weights/campaign64 (64² planes, since 2026-12-23); OUT=weights/campaign is the
+# 32² run, stopped at step 45,401. DATA is the v2 dataset
 # (tools/data: `partialbigrasp-data generate --out $DATA --recipe v2 --threads 2`).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-OUT=${OUT:-weights/campaign}
+OUT=${OUT:-weights/campaign64}
 DATA=${DATA:-/work/data/partialbigrasp-v2}
 BIN=${BIN:-target/release/partialbigrasp-train}
 LOG=${LOG:-/tmp/partialbigrasp-campaign-$(echo "$OUT" | tr / _).log}
