@@ -166,7 +166,7 @@ enum Cmd {
         /// Dataset root.
         #[arg(long)]
         data: PathBuf,
-        /// Model dir whose planes (and heads, unless --fresh) are used.
+        /// Model dir whose planes (and, for arms without `fresh:`, heads) are used.
         #[arg(long)]
         model: PathBuf,
         /// Trainer config (`small`, `sharp`, `paper` or a JSON path): batch, n_gsp, n_pose, λ, lr[0] and its schedule.
@@ -330,8 +330,7 @@ fn main() -> Result<()> {
         Cmd::HeadsProbe { data, model, train_config, steps, arms, eval_every, eval_views, max_objects, seed, out } => {
             use partialbigrasp_train::heads_probe::{cache_planes, probe_init, run, ProbeConfig};
             let dev = Device::flex();
-            let base = partialbigrasp_train::weights_io::read_config(&model)?;
-            let w = partialbigrasp::model::weights::Weights::load(&base, &model.join("model.safetensors")).map_err(|e| anyhow::anyhow!("{e}"))?;
+            let (base, named) = partialbigrasp_train::weights_io::load_named(&model)?;
             let tc = recipe(&train_config)?;
             anyhow::ensure!(steps > 0 && eval_every > 0, "--steps and --eval-every must be ≥ 1");
             // every arm checked before the data is loaded
@@ -346,16 +345,16 @@ fn main() -> Result<()> {
                     .and_then(|(g, h)| Some((g.parse::<usize>().ok()?, h.parse::<usize>().ok()?)))
                     .with_context(|| format!("--arms {a:?}: [fresh:]G_LATxHIDDEN, e.g. 8x128 or fresh:16x256"))?;
                 let p = ProbeConfig { steps, g_lat: g, head_hidden: h, fresh, eval_every, eval_views, seed };
-                probe_init(&w.tensors, &base, &p).with_context(|| format!("--arms {a:?}"))?;
+                probe_init(&named, &base, &p).with_context(|| format!("--arms {a:?}"))?;
                 probes.push((a.clone(), p));
             }
             let lp = load_params(&base, seed, max_objects);
             let train_ds = Dataset::load(&data, "train", &lp)?;
             let val_ds = Dataset::load(&data, "val", &LoadParams { seed: 1, keep_observed: true, ..lp.clone() })?;
-            let cache = cache_planes(&w.tensors, &base, &train_ds, &dev);
+            let cache = cache_planes(&named, &base, &train_ds, &dev);
             let mut all = Vec::new();
             for (name, p) in &probes {
-                let (rows, m, cfg) = run(&w.tensors, &base, p, &tc, &train_ds, &cache, &val_ds, &dev, |r| {
+                let (rows, m, cfg) = run(&named, &base, p, &tc, &train_ds, &cache, &val_ds, &dev, |r| {
                     println!(
                         "{name} step {}: train gsp {:.4} cp {:.4} off {:.4} | val cp {:.2} / {:.2} mm, baseline {:.1} deg, offset {:.2} mm, approach {:.1} deg ({:.0} s)",
                         r.step, r.train[0], r.train[1], r.train[2], r.val.cp_mm_mean, r.val.cp_mm_median, r.val.baseline_deg_median,
@@ -511,11 +510,9 @@ fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, init: Option<&
         eprintln!("resuming stage {} at step {}", st.stage, st.step);
         (m, c, st)
     } else if let Some(dir) = init {
-        let init_cfg = partialbigrasp_train::weights_io::read_config(dir)?;
-        let (m, c) = if partialbigrasp_train::widen::heads_wider(&init_cfg, cfg) {
+        let (init_cfg, init_named) = partialbigrasp_train::weights_io::load_named(dir)?;
+        let named = if partialbigrasp_train::widen::heads_wider(&init_cfg, cfg) {
             // a branch with wider grasp heads: the init's heads, widened so that they compute the same
-            let w = partialbigrasp::model::weights::Weights::load(&init_cfg, &dir.join("model.safetensors")).map_err(|e| anyhow::anyhow!("{e}"))?;
-            let named = partialbigrasp_train::widen::widen_grasp(&w.tensors, &init_cfg, cfg, tc.seed)?;
             eprintln!(
                 "init {}: grasp heads widened from g_lat {} / hidden {} to {} / {}",
                 dir.display(),
@@ -524,12 +521,15 @@ fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, init: Option<&
                 cfg.grasp.g_lat,
                 cfg.grasp.head_hidden
             );
-            (partialbigrasp_train::model::Model::load(cfg, &named, &dev), partialbigrasp_train::weights_io::Canon::from_named(&named))
+            partialbigrasp_train::widen::widen_grasp(&init_named, &init_cfg, cfg, tc.seed)?
         } else {
-            let (_, m, c) = load_dir(dir, &dev)?;
-            (m, c)
+            // the init's tensors must fit this run's config (the engine's check, with its message)
+            let w = partialbigrasp::model::weights::Weights { tensors: init_named };
+            partialbigrasp::model::weights::Weights::from_bytes(cfg, &w.to_bytes(), &dir.display().to_string())
+                .map_err(|e| anyhow::anyhow!("--init {} does not fit the run's config: {e}", dir.display()))?;
+            w.tensors
         };
-        (m, c, State::at_stage(from_stage))
+        (partialbigrasp_train::model::Model::load(cfg, &named, &dev), partialbigrasp_train::weights_io::Canon::from_named(&named), State::at_stage(from_stage))
     } else {
         let (m, c) = init_model(cfg, tc.seed, &dev);
         (m, c, State::at_stage(1))

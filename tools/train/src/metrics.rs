@@ -112,6 +112,12 @@ pub struct Metrics {
     pub crossing_local_hidden: f32,
 }
 
+/// Mean distance (m) between the control points of two poses: the
+/// control-point error of one pose against one GT grasp.
+pub fn cp_distance(canon: &Canon, a: &crate::geom::Pose, b: &crate::geom::Pose) -> f32 {
+    canon.control_points.iter().map(|c| a.apply(*c).distance(b.apply(*c))).sum::<f32>() / canon.control_points.len() as f32
+}
+
 fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32")
 }
@@ -304,10 +310,7 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
                         .grasps
                         .iter()
                         .flat_map(|&g| [obj.grasps[g], obj.grasps[g].jaw_flipped()])
-                        .map(|gt| {
-                            canon.control_points.iter().map(|c| pose.apply(*c).distance(gt.apply(*c))).sum::<f32>()
-                                / canon.control_points.len() as f32
-                        })
+                        .map(|gt| cp_distance(canon, &pose, &gt))
                         .fold(f32::INFINITY, f32::min);
                     cp_err.push(e * 1000.0);
                 }

@@ -24,6 +24,7 @@ use serde::Serialize;
 use crate::data::Dataset;
 use crate::geom::{pose_from_heads, Pose};
 use crate::inputs::batch_points;
+use crate::metrics::cp_distance;
 use crate::model::Model;
 use crate::rng::Rng;
 use crate::weights_io::Canon;
@@ -85,7 +86,7 @@ fn angle_deg(u: Vec3, v: Vec3, sign_free: bool) -> f32 {
 }
 
 fn cp_mm(p: &Pose, g: &Pose, canon: &Canon) -> f32 {
-    1000.0 * canon.control_points.iter().map(|c| p.apply(*c).distance(g.apply(*c))).sum::<f32>() / canon.control_points.len() as f32
+    1000.0 * cp_distance(canon, p, g)
 }
 
 /// The smallest-eigenvalue eigenvector of the covariance of `pts` (power
@@ -141,10 +142,10 @@ pub fn pose_breakdown(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, 
             let (a, b, o) = (Vec3::from_slice(&ap[3 * k..]), Vec3::from_slice(&bs[3 * k..]), of[k]);
             let pose = pose_from_heads(c, a, b, o, depth);
             let gts: Vec<Pose> = v.positives[pi].grasps.iter().flat_map(|&g| [obj.grasps[g], obj.grasps[g].jaw_flipped()]).collect();
-            let Some(best) = gts.iter().min_by(|x, y| cp_mm(&pose, x, canon).total_cmp(&cp_mm(&pose, y, canon))) else {
+            let Some((e, best)) = gts.iter().map(|g| (cp_mm(&pose, g, canon), g)).min_by(|x, y| x.0.total_cmp(&y.0)) else {
                 continue;
             };
-            cp.push(cp_mm(&pose, best, canon));
+            cp.push(e);
             let (bg, ag) = (best.r.x_axis, best.r.y_axis);
             ang_a.push(angle_deg(pose.r.y_axis, ag, false));
             ang_b.push(angle_deg(pose.r.x_axis, bg, true));

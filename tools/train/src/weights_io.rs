@@ -83,10 +83,16 @@ pub fn init_model(cfg: &Config, seed: u64, dev: &Device) -> (Model, Canon) {
 
 /// Loads `dir/config.json` + `dir/model.safetensors` (validated by the engine's loader).
 pub fn load_dir(dir: &Path, dev: &Device) -> Result<(Config, Model, Canon)> {
+    let (cfg, named) = load_named(dir)?;
+    Ok((cfg.clone(), Model::load(&cfg, &named, dev), Canon::from_named(&named)))
+}
+
+/// A model directory's config and named tensors (validated by the engine's
+/// loader), before they become a [`Model`].
+pub fn load_named(dir: &Path) -> Result<(Config, Named)> {
     let cfg = read_config(dir)?;
     let w = Weights::load(&cfg, &dir.join("model.safetensors")).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let named: Named = w.tensors;
-    Ok((cfg.clone(), Model::load(&cfg, &named, dev), Canon::from_named(&named)))
+    Ok((cfg, w.tensors))
 }
 
 /// A model directory's `config.json`.
