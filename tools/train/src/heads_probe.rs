@@ -89,7 +89,12 @@ pub fn cache_planes(named: &Named, base: &Config, train: &Dataset, dev: &Device)
     let t0 = Instant::now();
     let model = Model::load(base, named, dev);
     let cache = PlaneCache::build(&model.global, base, &train.views, 8, dev);
-    eprintln!("heads probe: planes of {} training views cached ({:.1} GB) in {:.0} s", train.views.len(), cache.bytes() as f64 / 1e9, t0.elapsed().as_secs_f64());
+    eprintln!(
+        "heads probe: planes of {} training views cached ({:.1} GB) in {:.0} s",
+        train.views.len(),
+        cache.bytes() as f64 / 1e9,
+        t0.elapsed().as_secs_f64()
+    );
     cache
 }
 

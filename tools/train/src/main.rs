@@ -368,7 +368,10 @@ fn main() -> Result<()> {
             }
             if let Some(o) = &out {
                 std::fs::create_dir_all(o)?;
-                std::fs::write(o.join("probe.json"), serde_json::to_string_pretty(&json!({ "model": model, "train_config": train_config, "arms": all }))?)?;
+                std::fs::write(
+                    o.join("probe.json"),
+                    serde_json::to_string_pretty(&json!({ "model": model, "train_config": train_config, "arms": all }))?,
+                )?;
                 println!("wrote {}", o.display());
             }
             Ok(())
@@ -529,7 +532,11 @@ fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, init: Option<&
                 .map_err(|e| anyhow::anyhow!("--init {} does not fit the run's config: {e}", dir.display()))?;
             w.tensors
         };
-        (partialbigrasp_train::model::Model::load(cfg, &named, &dev), partialbigrasp_train::weights_io::Canon::from_named(&named), State::at_stage(from_stage))
+        (
+            partialbigrasp_train::model::Model::load(cfg, &named, &dev),
+            partialbigrasp_train::weights_io::Canon::from_named(&named),
+            State::at_stage(from_stage),
+        )
     } else {
         let (m, c) = init_model(cfg, tc.seed, &dev);
         (m, c, State::at_stage(1))

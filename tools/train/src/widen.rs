@@ -38,7 +38,8 @@ pub fn widen_grasp(old: &Named, old_cfg: &Config, new_cfg: &Config, seed: u64) -
         );
     }
     let mut out = init_named(new_cfg, seed);
-    let grasp_layer = |n: &str| n == "grasp.proj.weight" || n == "grasp.proj.bias" || HEADS.iter().any(|h| n.starts_with(&format!("grasp.{h}.")));
+    let grasp_layer =
+        |n: &str| n == "grasp.proj.weight" || n == "grasp.proj.bias" || HEADS.iter().any(|h| n.starts_with(&format!("grasp.{h}.")));
     let mut mismatched = Vec::new();
     for (name, t) in out.iter_mut() {
         let Some(o) = old.get(name) else {
