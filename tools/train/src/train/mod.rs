@@ -36,4 +36,4 @@ pub mod stage3;
 pub mod stages;
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

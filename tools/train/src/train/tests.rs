@@ -210,7 +210,7 @@ fn cached_planes_equal_the_frozen_encoder() {
 }
 
 /// Stage 1 on two synthetic views of one object with one grasp.
-fn tiny_dataset(cfg: &Config) -> Dataset {
+pub(crate) fn tiny_dataset(cfg: &Config) -> Dataset {
     let g = Pose { r: glam::Mat3::IDENTITY, t: Vec3::new(0.0, 0.0, 0.3) };
     let object = crate::data::Object {
         id: "tiny".into(),
@@ -407,43 +407,4 @@ fn a_sharded_step_averages_its_shards_gradients_deterministically() {
     assert_eq!(c1, mean, "the logged columns are the shards' mean");
     // threads must divide the batch
     assert!(TrainConfig { batch: 3, threads: 2, ..TrainConfig::small() }.validate().is_err());
-}
-
-fn after_has_every_family(w: &crate::layers::Named) -> bool {
-    ["global.", "local.", "critic.", "grasp."].iter().all(|f| w.keys().any(|k| k.starts_with(f)))
-}
-
-/// The heads-only probe (`heads_probe`) trains the grasp heads and nothing
-/// else: on the tiny dataset its control-point loss falls, the global family
-/// (whose planes it caches) and the critic are untouched, and a widened arm
-/// starts from the narrow heads' outputs.
-#[test]
-fn the_heads_probe_trains_the_heads_alone() {
-    use crate::heads_probe::{cache_planes, run, ProbeConfig};
-    let cfg = fixture_config();
-    let mut ds = tiny_dataset(&cfg);
-    // the GT grasp holds the positive contact on its closing line at the gripper depth (a reachable pose)
-    let c = ds.views[0].cloud[ds.views[0].positives[0].point];
-    ds.views[1] = ds.views[0].clone();
-    ds.objects[0].grasps[0].t = c - cfg.gripper.depth * Vec3::Y - 0.01 * Vec3::X;
-    let dev = Device::flex();
-    let named = crate::weights_io::init_named(&cfg, 5);
-    let tc = TrainConfig { batch: 2, lr: [1e-2, 1e-3, 1e-3], ..TrainConfig::small() };
-    let cache = cache_planes(&named, &cfg, &ds, &dev);
-    let p = ProbeConfig { steps: 400, g_lat: 3, head_hidden: 20, fresh: false, eval_every: 100, eval_views: 2, seed: 1 };
-    let (rows, m, probe_cfg) = run(&named, &cfg, &p, &tc, &ds, &cache, &ds, &dev, |_| {}).unwrap();
-    assert_eq!(rows.len(), 4);
-    assert_eq!((probe_cfg.grasp.g_lat, probe_cfg.grasp.head_hidden), (3, 20));
-    let (first, last) = (rows[0].train[1], rows[3].train[1]);
-    eprintln!("probe: control-point loss {first} -> {last}");
-    assert!(last < 0.25 * first, "control-point loss {first} -> {last}");
-    assert!(after_has_every_family(&m.save()));
-    assert!(rows[3].val.positives > 0 && rows[3].val.cp_mm_mean.is_finite());
-    let after = m.save();
-    for (n, t) in &named {
-        if let (true, Some(a)) = (n.starts_with("global.") || n.starts_with("critic.") || n.starts_with("local."), after.get(n)) {
-            assert_eq!(a, t, "{n} must not move");
-        }
-    }
-    assert_ne!(after["grasp.baseline.2.weight"].data, named["grasp.baseline.2.weight"].data[..], "the heads moved");
 }
