@@ -10,13 +10,15 @@ hidden), control-point error, graspability precision / recall, critic AP.
 
 --offset adds the views the init had seen before the campaign (weights/default:
 5,000 steps of 4), so the x axis counts every view the model has seen;
---baseline draws the init's own evaluation there (stars). --branch adds a
+--baseline draws the init's own evaluation there (stars). Each --branch adds a
 branch's curve (its own logs/curve.csv, started from a campaign checkpoint)
-in the same colours, dashed, shifted by --branch-offset views (the views its
-init had seen, --offset included), e.g.
+in the same colours, dashed (then dash-dotted, dotted), shifted by its
+--branch-offset views (the views its init had seen, --offset included) and
+named by its --branch-label (the three repeat in the same order), e.g.
 
     python3 tools/train/plot_campaign.py weights/campaign/logs/curve.csv docs/train/campaign.png \
-        --offset 20000 --branch weights/campaign_sharp/logs/curve.csv --branch-offset 201604 --branch-label "64² planes"
+        --offset 20000 --branch weights/campaign_sharp/logs/curve.csv --branch-offset 201604 --branch-label "64² planes" \
+        --branch weights/campaign64/logs/curve.csv --branch-offset 249604 --branch-label "64², second cosine"
 
 Needs matplotlib (`pip install matplotlib`); not used by the tests.
 """
@@ -33,14 +35,19 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
 
-def main(src, dst, baseline=None, offset=0.0, branch=None, branch_offset=0.0, branch_label="branch"):
+STYLES = ["--", "-.", ":"]
+
+
+def main(src, dst, baseline=None, offset=0.0, branches=()):
+    """branches: (curve.csv, views offset, label) triples."""
     rows = list(csv.DictReader(open(src)))
-    brows = list(csv.DictReader(open(branch))) if branch else []
+    if len(branches) > len(STYLES):
+        sys.exit(f"at most {len(STYLES)} branches")
+    blist = [(list(csv.DictReader(open(b))), o, lab) for b, o, lab in branches]
     base = json.load(open(baseline)) if baseline else None
     if not rows:
         sys.exit(f"{src}: no rows yet")
     f = lambda k, rs=rows: [float(r[k]) if r[k] not in ("", "nan") else math.nan for r in rs]
-    bx = [v + branch_offset for v in f("views_seen", brows)] if brows else []
     x = [v + offset for v in f("views_seen")]
     cpu = f("cpu_hours")
     panels = [
@@ -61,8 +68,10 @@ def main(src, dst, baseline=None, offset=0.0, branch=None, branch_offset=0.0, br
         for k, label in cols:
             if k in rows[0]:
                 line, = ax.plot(x, f(k), marker="o", ms=3, label=label)
-                if brows and k in brows[0]:
-                    ax.plot(bx, f(k, brows), marker="x", ms=4, ls="--", color=line.get_color(), label=f"{label} ({branch_label})")
+                for (brows, boff, blab), ls in zip(blist, STYLES):
+                    if brows and k in brows[0]:
+                        bx = [v + boff for v in f("views_seen", brows)]
+                        ax.plot(bx, f(k, brows), marker="x", ms=4, ls=ls, color=line.get_color(), label=f"{label} ({blab})")
                 if base is not None and base.get(k) is not None and offset > 0:
                     ax.plot([offset], [base[k]], marker="*", ms=9, color=line.get_color())
         if target is not None:
@@ -80,8 +89,9 @@ def main(src, dst, baseline=None, offset=0.0, branch=None, branch_offset=0.0, br
         for axis in (ax.xaxis, top.xaxis):
             axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     title = f"stage-1 campaign, val: {len(rows)} evaluations, {x[-1]:.0f} views, {cpu[-1]:.2f} CPU-hours"
-    if brows:
-        title += f"; dashed: {branch_label}, {len(brows)} evaluations, {f('cpu_hours', brows)[-1]:.2f} CPU-hours more"
+    for (brows, _, blab), ls in zip(blist, STYLES):
+        if brows:
+            title += f"\n{ls} {blab}: {len(brows)} evaluations, {f('cpu_hours', brows)[-1]:.2f} CPU-hours more"
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(dst, dpi=90)
@@ -93,8 +103,13 @@ if __name__ == "__main__":
     ap.add_argument("png")
     ap.add_argument("--baseline", help="metrics JSON of the init (partialbigrasp-train eval)")
     ap.add_argument("--offset", type=float, default=0.0, help="views the init had seen")
-    ap.add_argument("--branch", help="a branch's curve.csv, drawn dashed")
-    ap.add_argument("--branch-offset", type=float, default=0.0, help="views the branch's init had seen (x shift)")
-    ap.add_argument("--branch-label", default="branch")
+    ap.add_argument("--branch", action="append", default=[], help="a branch's curve.csv, drawn dashed (repeatable)")
+    ap.add_argument("--branch-offset", type=float, action="append", default=[], help="views that branch's init had seen (x shift)")
+    ap.add_argument("--branch-label", action="append", default=[], help="that branch's name")
     a = ap.parse_args()
-    main(a.csv, a.png, a.baseline, a.offset, a.branch, a.branch_offset, a.branch_label)
+    n = len(a.branch)
+    if len(a.branch_offset) not in (0, n) or len(a.branch_label) not in (0, n):
+        ap.error("give each --branch its --branch-offset and --branch-label, or none of them")
+    offs = a.branch_offset or [0.0] * n
+    labs = a.branch_label or [f"branch {i + 1}" for i in range(n)]
+    main(a.csv, a.png, a.baseline, a.offset, list(zip(a.branch, offs, labs)))
