@@ -197,9 +197,9 @@ mod tests {
         let (first, last) = (rows[0].train[1], rows[3].train[1]);
         eprintln!("probe: control-point loss {first} -> {last}");
         assert!(last < 0.25 * first, "control-point loss {first} -> {last}");
-        assert!(after_has_every_family(&m.save()));
-        assert!(rows[3].val.positives > 0 && rows[3].val.cp_mm_mean.is_finite());
         let after = m.save();
+        assert!(after_has_every_family(&after));
+        assert!(rows[3].val.positives > 0 && rows[3].val.cp_mm_mean.is_finite());
         for (n, t) in &named {
             if let (true, Some(a)) = (n.starts_with("global.") || n.starts_with("critic.") || n.starts_with("local."), after.get(n)) {
                 assert_eq!(a, t, "{n} must not move");

@@ -527,10 +527,10 @@ fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, init: Option<&
             partialbigrasp_train::widen::widen_grasp(&init_named, &init_cfg, cfg, tc.seed)?
         } else {
             // the init's tensors must fit this run's config (the engine's check, with its message)
-            let w = partialbigrasp::model::weights::Weights { tensors: init_named };
-            partialbigrasp::model::weights::Weights::from_bytes(cfg, &w.to_bytes(), &dir.display().to_string())
-                .map_err(|e| anyhow::anyhow!("--init {} does not fit the run's config: {e}", dir.display()))?;
-            w.tensors
+            let bytes = partialbigrasp::model::weights::Weights { tensors: init_named }.to_bytes();
+            partialbigrasp::model::weights::Weights::from_bytes(cfg, &bytes, &dir.display().to_string())
+                .map_err(|e| anyhow::anyhow!("--init {} does not fit the run's config: {e}", dir.display()))?
+                .tensors
         };
         (
             partialbigrasp_train::model::Model::load(cfg, &named, &dev),

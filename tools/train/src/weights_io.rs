@@ -84,7 +84,8 @@ pub fn init_model(cfg: &Config, seed: u64, dev: &Device) -> (Model, Canon) {
 /// Loads `dir/config.json` + `dir/model.safetensors` (validated by the engine's loader).
 pub fn load_dir(dir: &Path, dev: &Device) -> Result<(Config, Model, Canon)> {
     let (cfg, named) = load_named(dir)?;
-    Ok((cfg.clone(), Model::load(&cfg, &named, dev), Canon::from_named(&named)))
+    let model = Model::load(&cfg, &named, dev);
+    Ok((cfg, model, Canon::from_named(&named)))
 }
 
 /// A model directory's config and named tensors (validated by the engine's
