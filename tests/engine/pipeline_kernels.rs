@@ -1291,7 +1291,7 @@ fn pair_rank_features_invariances() {
 /// trainer `tools/train/ranker.py --fixture`, since replaced by
 /// `partialbigrasp-train ranker`, with the shipped ranker's weights): the same features for both orders of
 /// dumped val pairs, the same logits and scores; and the shipped
-/// `weights/default/ranker.safetensors` holds exactly the fixture's weights.
+/// `weights/v2-small/ranker.safetensors` (the default until 2026-12-23) holds exactly the fixture's weights.
 #[test]
 fn pair_rank_cpu_twin_matches_the_trainers_numpy_forward() {
     use partialbigrasp::kernels::pair_rank::{features, forward, logit, RankGrasp};
@@ -1343,7 +1343,7 @@ fn pair_rank_cpu_twin_matches_the_trainers_numpy_forward() {
     }
     assert!(labels[0] > 0 && labels[1] > 0, "the fixture holds both classes: {labels:?}");
     let mut wt = partialbigrasp::model::weights::random_weights(&crate::pipeline::small(), 1);
-    wt.load_ranker(&root.join("weights/default/ranker.safetensors")).unwrap();
+    wt.load_ranker(&root.join("weights/v2-small/ranker.safetensors")).unwrap();
     assert_eq!(wt.ranker_hidden(), Some(h));
-    assert_eq!(wt.tensors[partialbigrasp::model::weights::RANKER].data, w, "the shipped ranker is the fixture's");
+    assert_eq!(wt.tensors[partialbigrasp::model::weights::RANKER].data, w, "v2-small's ranker is the fixture's");
 }
