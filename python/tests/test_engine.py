@@ -220,9 +220,11 @@ def test_occupancy_is_the_completed_shape_at_the_query_points(engine):
 def test_com_estimate_reaches_the_engine_and_equals_the_cli(engine, tmp_path):
     pts = box_cloud(7)
     np.save(tmp_path / "box.npy", pts)
-    occ = json.loads(engine.grasp(pts, com_estimate="occupancy", **FAST).to_json())
-    same_pairs(occ, cli(tmp_path, "--cloud", str(tmp_path / "box.npy"), "--refine", "none", "--com-estimate", "occupancy"))
-    box = json.loads(engine.grasp(pts, **FAST).to_json())
+    # validation off: the pairs carry the estimate; the shipped thresholds may keep none of this synthetic box
+    occ = json.loads(engine.grasp(pts, com_estimate="occupancy", validation=False, **FAST).to_json())
+    same_pairs(occ, cli(tmp_path, "--cloud", str(tmp_path / "box.npy"), "--refine", "none", "--com-estimate", "occupancy",
+                        "--no-validation"))
+    box = json.loads(engine.grasp(pts, validation=False, **FAST).to_json())
     assert box["com"]["source"] == "box" and occ["com"]["source"] == "occupancy"
     # the box estimate is the cloud's bounding-box centre (1500 points: no resampling)
     np.testing.assert_allclose(box["com"]["xy"], 0.5 * (pts.min(0) + pts.max(0))[:2], atol=1e-6)
@@ -326,7 +328,8 @@ def test_the_example_writes_the_gripper_meshes(tmp_path):
 def test_the_json_gives_a_robot_its_poses_arms_and_frame(engine, tmp_path):
     """Schema 2: per grasp position, quaternion (x, y, z, w) and centre; a = the smaller centre y;
     frame_id; and the ROS 2 example turns it into a PoseArray-shaped message."""
-    r = engine.grasp(box_cloud(3), **FAST)
+    # validation off: this is the layout of the pairs; the shipped thresholds may keep none of this synthetic box
+    r = engine.grasp(box_cloud(3), validation=False, **FAST)
     doc = json.loads(r.to_json(frame_id="base_link"))
     assert doc["frame_id"] == "base_link" and doc["gripper"]["max_width"] > 0
     depth = doc["gripper"]["depth"]
