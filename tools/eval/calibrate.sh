@@ -8,7 +8,7 @@
 # picks the one with the best scene success (sweep.rs). Writes docs/eval/thresholds.{md,json};
 # copy the choice into the model's config.json (`inference.max_outer_occ`,
 # `inference.min_inner_occ`) by hand. Knobs: DATA, VPO (views per val object, 4),
-# DEVICE (cpu), OUT (target-eval/calib).
+# DEVICE (cpu), OUT (target-eval/calib), TABLE (docs/eval/thresholds: where the .md and .json go).
 #
 # Every pair the engine validates must be written out, or the sweep sees a
 # truncated pool: that is `k_pairs` with critic pairing and `physics.k_pairs`
@@ -33,6 +33,7 @@ VPO=${VPO:-4}
 DEVICE=${DEVICE:-cpu}
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target-eval}
 OUT=${OUT:-$CARGO_TARGET_DIR/calib}
+TABLE=${TABLE:-docs/eval/thresholds}
 # the validated pool and the cloud check, from the model's config
 read -r POOL HITS BOTH FB < <(python3 -c "
 import json, sys
@@ -62,4 +63,4 @@ if [ "$BOTH" = 1 ]; then
   SWEEP_BOTH=(--unrefined "$OUT"/val_none_novalid_*.jsonl)
   [ "$FB" = 1 ] && SWEEP_BOTH+=(--fallback)
 fi
-"$BIN" sweep --runs "$OUT"/val_local_novalid_*.jsonl "${SWEEP_BOTH[@]}" "${SWEEP_HITS[@]}" --out docs/eval/thresholds.json | tee docs/eval/thresholds.md
+"$BIN" sweep --runs "$OUT"/val_local_novalid_*.jsonl "${SWEEP_BOTH[@]}" "${SWEEP_HITS[@]}" --out "$TABLE.json" | tee "$TABLE.md"
