@@ -11,7 +11,8 @@
 #    never trains either) and BASE's config.json and ranker. weights/default's own
 #    chain started its local field from weights/v2-small's (LOCAL_FROM=weights/v2-small);
 #    the default here, BASE's trained 16² local field, is a warmer start;
-# 3. stage 3 on it (BASE's train_config_stage3.json: 1,500 steps, cosine, cached planes);
+# 3. stage 3 on it (S3_TRAIN, by default BASE's train_config_stage3.json: 1,500 steps,
+#    cosine, cached planes);
 # 4. the ranker on the candidates of WORK/hp (`refine none` dumps: view 0 of the
 #    first 80 train and 24 val objects of DATA; stage 3 does not change them);
 # 5. OUT = stage 3's model, BASE's config (name NAME), the new ranker; its
@@ -23,11 +24,11 @@
 #
 # Knobs: BASE (weights/default), LOCAL_FROM (BASE), NAME (the config's name; basename of OUT),
 # DATA (v2, the training data), VAL_DATA (v1, the calibration views),
-# WORK (OUT.work), HP_STEPS (5000), ARM (BASE's g_lat x hidden).
+# WORK (OUT.work), HP_STEPS (5000), S3_TRAIN (stage 3's trainer config), ARM (BASE's g_lat x hidden).
 # About 1.5 hours on 2 cores with nothing else running.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-[ $# -eq 2 ] || { sed -n 2,29p "$0"; exit 2; }
+[ $# -eq 2 ] || { sed -n 2,30p "$0"; exit 2; }
 CK=$1
 OUT=$2
 BASE=${BASE:-weights/default}
@@ -37,8 +38,9 @@ DATA=${DATA:-/work/data/partialbigrasp-v2}
 VAL_DATA=${VAL_DATA:-/work/data/partialbigrasp-v1}
 WORK=${WORK:-$OUT.work}
 HP_STEPS=${HP_STEPS:-5000}
+S3_TRAIN=${S3_TRAIN:-$BASE/train_config_stage3.json}
 for f in "$CK/model.safetensors" "$CK/config.json" "$BASE/model.safetensors" "$LOCAL_FROM/model.safetensors" "$BASE/config.json" \
-    "$BASE/ranker.safetensors" "$BASE/train_config_stage3.json" "$DATA/dataset.json" "$VAL_DATA/dataset.json"; do
+    "$BASE/ranker.safetensors" "$S3_TRAIN" "$DATA/dataset.json" "$VAL_DATA/dataset.json"; do
     [ -f "$f" ] || { echo "chain.sh: missing $f" >&2; exit 2; }
 done
 if [ -z "${ARM:-}" ]; then
@@ -55,7 +57,7 @@ cargo build --release -p partialbigrasp-train
 cargo build --release -p partialbigrasp-eval
 T=$CARGO_TARGET_DIR/release/partialbigrasp-train
 E=$CARGO_TARGET_DIR/release/partialbigrasp-eval
-step "chain: CK=$CK OUT=$OUT BASE=$BASE LOCAL_FROM=$LOCAL_FROM ARM=$ARM HP_STEPS=$HP_STEPS"
+step "chain: CK=$CK OUT=$OUT BASE=$BASE LOCAL_FROM=$LOCAL_FROM ARM=$ARM HP_STEPS=$HP_STEPS S3_TRAIN=$S3_TRAIN"
 
 # 1. heads on the frozen planes, with the campaign's stage-1 recipe (its grasp terms)
 if [ ! -f "$WORK/hprobe/$ARM/model.safetensors" ]; then
@@ -80,7 +82,7 @@ fi
 if [ ! -f "$WORK/s3/model.safetensors" ]; then
     step "stage 3"
     "$T" train --data "$DATA" --out "$WORK/s3" --init "$HP" --from-stage 3 --to-stage 3 --config "$HP/config.json" \
-        --train-config "$BASE/train_config_stage3.json" --seed 0 --eval-views 96 > "$WORK/s3.log" 2>&1
+        --train-config "$S3_TRAIN" --seed 0 --eval-views 96 > "$WORK/s3.log" 2>&1
 fi
 
 # 4. the ranker on the model's own candidates (ceiling dumps, refine none)
@@ -109,7 +111,7 @@ c["name"] = sys.argv[3]
 json.dump(c, open(sys.argv[2], "w"), indent=4)
 EOF
 cp "$WORK/s3/metrics.json" "$OUT/metrics_stage3.json"
-cp "$BASE/train_config_stage3.json" "$OUT/"
+cp "$WORK/s3/train_config.json" "$OUT/train_config_stage3.json"
 if [ ! -f "$WORK/calib.done" ]; then
     step "calibrate on val"
     CAND=$OUT
