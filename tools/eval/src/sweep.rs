@@ -91,9 +91,11 @@ pub struct SweepResult {
     pub best: usize,
 }
 
-/// `max_outer` ∈ {0.1, 0.15, …, 0.6, 1.01 (off)} × `min_inner` ∈ {−1 (off), 0.1, 0.15, …, 0.8}.
+/// `max_outer` ∈ {0.02, 0.05, 0.1, 0.15, …, 0.6, 1.01 (off)} × `min_inner` ∈ {−1 (off), 0.1, 0.15, …, 0.8}.
+/// (0.02 and 0.05 since 2026-12-24: a sharper local field keeps less occupancy
+/// around a colliding finger, so its best `max_outer` can lie below 0.1.)
 pub fn default_grid() -> Vec<(f32, f32)> {
-    let outer: Vec<f32> = (2..=12).map(|i| i as f32 * 0.05).chain([1.01]).collect();
+    let outer: Vec<f32> = [0.02].into_iter().chain((1..=12).map(|i| i as f32 * 0.05)).chain([1.01]).collect();
     let inner: Vec<f32> = [-1.0].into_iter().chain((2..=16).map(|i| i as f32 * 0.05)).collect();
     outer.iter().flat_map(|&o| inner.iter().map(move |&i| (o, i))).collect()
 }
