@@ -8,9 +8,10 @@
 #    (`heads-probe`, one arm at the base model's widths, HP_STEPS steps);
 # 2. the start of stage 3 (WORK/hp): those global and grasp tensors, with the
 #    `local.*` tensors of LOCAL_FROM and the `critic.*` tensors of BASE (stage 1
-#    never trains either) and BASE's config.json and ranker. weights/default's own
-#    chain started its local field from weights/v2-small's (LOCAL_FROM=weights/v2-small);
-#    the default here, BASE's trained 16² local field, is a warmer start;
+#    never trains either) and BASE's config.json and ranker. LOCAL_FROM is
+#    weights/v2-small, as in weights/default's own chain: a local field trained
+#    longer grasped worse on val (docs/eval/runs/2026-12-24-stage3_long_val96), so
+#    BASE's trained 16² field is not the default start;
 # 3. stage 3 on it (S3_TRAIN, by default BASE's train_config_stage3.json: 1,500 steps,
 #    cosine, cached planes);
 # 4. the ranker on the candidates of WORK/hp (`refine none` dumps: view 0 of the
@@ -22,17 +23,17 @@
 # and log goes to WORK; `WORK/chain.log` has a line with the time per step.
 # A step whose output exists is not run again, so a stopped chain resumes.
 #
-# Knobs: BASE (weights/default), LOCAL_FROM (BASE), NAME (the config's name; basename of OUT),
+# Knobs: BASE (weights/default), LOCAL_FROM (weights/v2-small), NAME (the config's name; basename of OUT),
 # DATA (v2, the training data), VAL_DATA (v1, the calibration views),
 # WORK (OUT.work), HP_STEPS (5000), S3_TRAIN (stage 3's trainer config), ARM (BASE's g_lat x hidden).
 # About 1.5 hours on 2 cores with nothing else running.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-[ $# -eq 2 ] || { sed -n 2,30p "$0"; exit 2; }
+[ $# -eq 2 ] || { sed -n 2,31p "$0"; exit 2; }
 CK=$1
 OUT=$2
 BASE=${BASE:-weights/default}
-LOCAL_FROM=${LOCAL_FROM:-$BASE}
+LOCAL_FROM=${LOCAL_FROM:-weights/v2-small}
 NAME=${NAME:-$(basename "$OUT")}
 DATA=${DATA:-/work/data/partialbigrasp-v2}
 VAL_DATA=${VAL_DATA:-/work/data/partialbigrasp-v1}
