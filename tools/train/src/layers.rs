@@ -5,8 +5,8 @@
 use std::collections::BTreeMap;
 
 use burn::module::{Module, Param};
-use burn::tensor::module::{conv2d, conv_transpose2d};
-use burn::tensor::ops::{ConvOptions, ConvTransposeOptions};
+use burn::tensor::module::conv_transpose2d;
+use burn::tensor::ops::ConvTransposeOptions;
 use burn::tensor::{Device, Tensor, TensorData};
 use partialbigrasp::model::weights::HostTensor;
 
@@ -110,7 +110,7 @@ impl Conv {
     }
     /// `x [n, in, h, w] → [n, out, h, w]`.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
-        conv2d(x, self.weight.val(), Some(self.bias.val()), ConvOptions::new([1, 1], [self.pad, self.pad], [1, 1], 1))
+        crate::fastconv::conv2d_s1(x, self.weight.val(), self.bias.val(), self.pad)
     }
 }
 

@@ -21,6 +21,7 @@
 pub use partialbigrasp_data::contact;
 pub mod curve;
 pub mod data;
+pub mod fastconv;
 pub mod fixture;
 pub mod geom;
 pub mod heads_probe;

@@ -89,7 +89,7 @@ enum Cmd {
         /// Dataset root.
         #[arg(long)]
         data: PathBuf,
-        /// Rows `net:recipe` (each `small`, `sharp` or a JSON path).
+        /// Rows `net:recipe[:burn-conv]` (net `small` or `sharp`, recipe `small`, `sharp` or a JSON path; `:burn-conv` runs burn's own `conv2d` instead of `fastconv`).
         #[arg(long, value_delimiter = ',', default_value = "small:small,small:sharp,sharp:sharp")]
         rows: Vec<String>,
         /// Timed steps per stage and row (after one warm-up step).
@@ -249,7 +249,13 @@ fn recipe(name: &str) -> Result<TrainConfig> {
 fn bench(data: &Path, rows: &[String], steps: usize, max_objects: usize, backend: &str, profile: bool) -> Result<()> {
     let mut table = Vec::new();
     for row in rows {
-        let (net, recipe_name) = row.split_once(':').with_context(|| format!("--rows {row:?}: net:recipe, e.g. small:sharp"))?;
+        let (row_main, burn_conv) = match row.rsplit_once(':') {
+            Some((head, "burn-conv")) => (head, true),
+            _ => (row.as_str(), false),
+        };
+        let (net, recipe_name) =
+            row_main.split_once(':').with_context(|| format!("--rows {row:?}: net:recipe[:burn-conv], e.g. small:sharp"))?;
+        partialbigrasp_train::fastconv::set_burn_conv(burn_conv);
         let cfg = net_config(net)?;
         cfg.validate().map_err(anyhow::Error::msg)?;
         let tc = recipe(recipe_name)?;
