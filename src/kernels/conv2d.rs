@@ -65,49 +65,28 @@ impl Conv2dParams {
 
 use rayon::prelude::*;
 
+use super::hostmm::ConvShape;
 
-/// Stride-1 convolution with zero padding `k/2`, optional ReLU.
+/// Stride-1 convolution with zero padding `k/2`, optional ReLU: per image, a
+/// matrix product `[cout, cin·k²] × im2col` over tiles of output rows
+/// ([`super::hostmm`]).
 pub fn forward(p: &Conv2dParams, x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
-    let hw = (p.h * p.w) as usize;
-    // one task per output plane (image, channel), like a workgroup
-    y[..p.batch as usize * p.cout as usize * hw].par_chunks_mut(hw).enumerate().for_each(|(plane, out)| conv_plane(p, x, w, b, plane, out));
-}
-
-/// Output plane `plane = image · cout + channel`.
-fn conv_plane(p: &Conv2dParams, x: &[f32], w: &[f32], b: &[f32], plane: usize, out: &mut [f32]) {
-    let (ci_n, co_n, h, wd, k) = (p.cin as usize, p.cout as usize, p.h as usize, p.w as usize, p.ksize as usize);
-    let pad = (k / 2) as isize;
+    let (k, h, wd) = (p.ksize as usize, p.h as usize, p.w as usize);
+    if p.batch == 0 || p.cout == 0 || h * wd == 0 {
+        return;
+    }
+    let shape = ConvShape::new(&[p.batch as usize, p.cin as usize, h, wd], &[p.cout as usize, p.cin as usize, k, k], k / 2)
+        .expect("conv2d: checked shapes");
     let hw = h * wd;
-    let (bi, co) = (plane / co_n, plane % co_n);
-    out.fill(b[co]);
-    for ci in 0..ci_n {
-        let inp = &x[(bi * ci_n + ci) * hw..(bi * ci_n + ci + 1) * hw];
-        for ky in 0..k {
-            for kx in 0..k {
-                let wv = w[((co * ci_n + ci) * k + ky) * k + kx];
-                let dy = ky as isize - pad;
-                let dx = kx as isize - pad;
-                let x0 = (-dx).max(0) as usize;
-                let x1 = (wd as isize - dx).min(wd as isize).max(0) as usize;
-                if x1 <= x0 {
-                    continue;
-                }
-                for yy in 0..h {
-                    let iy = yy as isize + dy;
-                    if iy < 0 || iy >= h as isize {
-                        continue;
-                    }
-                    let row = &inp[iy as usize * wd..(iy as usize + 1) * wd];
-                    let orow = &mut out[yy * wd + x0..yy * wd + x1];
-                    let src = &row[(x0 as isize + dx) as usize..(x1 as isize + dx) as usize];
-                    for (o, &v) in orow.iter_mut().zip(src) {
-                        *o += wv * v;
-                    }
-                }
+    // one task per image
+    y[..p.batch as usize * p.cout as usize * hw].par_chunks_mut(p.cout as usize * hw).enumerate().for_each_init(Vec::new, |cols, (bi, out)| {
+        shape.forward_image(x, w, bi, out, cols);
+        for (plane, &bias) in out.chunks_exact_mut(hw).zip(b) {
+            if p.relu != 0 {
+                plane.iter_mut().for_each(|v| *v = (*v + bias).max(0.0));
+            } else {
+                plane.iter_mut().for_each(|v| *v += bias);
             }
         }
-    }
-    if p.relu != 0 {
-        out.iter_mut().for_each(|v| *v = v.max(0.0));
-    }
+    });
 }

@@ -58,21 +58,31 @@ impl ConvTransposeParams {
 
 use rayon::prelude::*;
 
-/// `y[b,o,2i+dy,2j+dx] = bias[o] + Σ_c x[b,c,i,j] w[c,o,dy,dx]`.
+use super::hostmm::{matmul, View};
+
+/// `y[b,o,2i+dy,2j+dx] = bias[o] + Σ_c x[b,c,i,j] w[c,o,dy,dx]`: per image, one
+/// matrix product `[cout·4, cin] × x_b [cin, h·w]` ([`super::hostmm`]), then
+/// each of the four taps written to its pixels.
 pub fn forward(p: &ConvTransposeParams, x: &[f32], w: &[f32], bias: &[f32], y: &mut [f32]) {
     let (ci_n, co_n, h, wd) = (p.cin as usize, p.cout as usize, p.h as usize, p.w as usize);
-    let (h2, w2) = (2 * h, 2 * wd);
-    y[..p.batch as usize * co_n * h2 * w2].par_chunks_mut(h2 * w2).enumerate().for_each(|(plane, yp)| {
-        let (bi, o) = (plane / co_n, plane % co_n);
-        {
-            for i in 0..h2 {
-                for j in 0..w2 {
-                    let q = (i % 2) * 2 + j % 2;
-                    let mut acc = bias[o];
-                    for c in 0..ci_n {
-                        acc += x[((bi * ci_n + c) * h + i / 2) * wd + j / 2] * w[(c * co_n + o) * 4 + q];
+    let (h2, w2, hw) = (2 * h, 2 * wd, h * wd);
+    if p.batch == 0 || co_n == 0 || hw == 0 {
+        return;
+    }
+    let images = y[..p.batch as usize * co_n * h2 * w2].par_chunks_mut(co_n * h2 * w2).enumerate();
+    images.for_each_init(Vec::new, |z: &mut Vec<f32>, (bi, yb)| {
+        z.resize(co_n * 4 * hw, 0.0);
+        let xb = &x[bi * ci_n * hw..][..ci_n * hw];
+        matmul(z, hw, false, View::transposed(w, ci_n, co_n * 4), View::rows(xb, ci_n, hw));
+        for (o, yp) in yb.chunks_exact_mut(h2 * w2).enumerate() {
+            for q in 0..4 {
+                let (dy, dx) = (q / 2, q % 2);
+                let zq = &z[(o * 4 + q) * hw..][..hw];
+                for i in 0..h {
+                    let row = &mut yp[(2 * i + dy) * w2..][..w2];
+                    for j in 0..wd {
+                        row[2 * j + dx] = zq[i * wd + j] + bias[o];
                     }
-                    yp[i * w2 + j] = acc;
                 }
             }
         }

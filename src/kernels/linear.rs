@@ -64,35 +64,40 @@ impl LinearParams {
 
 use rayon::prelude::*;
 
-/// `y = act(W act(x) + b) (+ add)`, row-major `x [rows][fin]`, `w [fout][fin]`.
-pub fn forward(p: &LinearParams, x: &[f32], w: &[f32], b: &[f32], add: Option<&[f32]>, y: &mut [f32]) {
-    let fout = p.fout as usize;
-    // one task per group of rows, like a workgroup
-    let rows = y[..p.rows as usize * fout].par_chunks_mut(fout).enumerate().with_min_len(16);
-    rows.for_each_init(|| vec![0f32; p.fin as usize], |xr, (r, yr)| linear_row(p, x, w, b, add, r, xr, yr));
-}
+use super::hostmm::{matmul, View};
 
-/// Row `r` of `y`; `xr` is scratch of `fin` floats.
-#[allow(clippy::too_many_arguments)]
-fn linear_row(p: &LinearParams, x: &[f32], w: &[f32], b: &[f32], add: Option<&[f32]>, r: usize, xr: &mut [f32], yr: &mut [f32]) {
+/// Rows per task of the twin (fixed, so the result does not depend on the thread count).
+const ROWS_PER_TASK: usize = 64;
+
+/// `y = act(W act(x) + b) (+ add)`, row-major `x [rows][fin]`, `w [fout][fin]`:
+/// a matrix product per chunk of rows ([`super::hostmm`]).
+pub fn forward(p: &LinearParams, x: &[f32], w: &[f32], b: &[f32], add: Option<&[f32]>, y: &mut [f32]) {
     let (fin, fout) = (p.fin as usize, p.fout as usize);
-    for (v, &t) in xr.iter_mut().zip(&x[r * fin..(r + 1) * fin]) {
-        *v = if p.flags & RELU_IN != 0 { t.max(0.0) } else { t };
+    if fout == 0 {
+        return;
     }
-    let add = if p.flags & ADD != 0 { add.map(|a| &a[r * fout..(r + 1) * fout]) } else { None };
-    for (o, yo) in yr.iter_mut().enumerate() {
-        let wr = &w[o * fin..(o + 1) * fin];
-        let mut acc = 0f32;
-        for (&wk, &xk) in wr.iter().zip(xr.iter()) {
-            acc += wk * xk;
+    let add = if p.flags & ADD != 0 { add } else { None };
+    let chunks = y[..p.rows as usize * fout].par_chunks_mut(ROWS_PER_TASK * fout).enumerate();
+    chunks.for_each_init(Vec::new, |xr: &mut Vec<f32>, (c, yc)| {
+        let (r0, n) = (c * ROWS_PER_TASK, yc.len() / fout);
+        let xc = &x[r0 * fin..(r0 + n) * fin];
+        let xc = if p.flags & RELU_IN != 0 {
+            xr.clear();
+            xr.extend(xc.iter().map(|&t| t.max(0.0)));
+            &xr[..]
+        } else {
+            xc
+        };
+        matmul(yc, fout, false, View::rows(xc, n, fin), View::transposed(w, fout, fin));
+        for (i, yr) in yc.chunks_exact_mut(fout).enumerate() {
+            let ar = add.map(|a| &a[(r0 + i) * fout..(r0 + i + 1) * fout]);
+            for (o, v) in yr.iter_mut().enumerate() {
+                let mut t = *v + b[o];
+                if p.flags & RELU_OUT != 0 {
+                    t = t.max(0.0);
+                }
+                *v = t + ar.map_or(0.0, |a| a[o]);
+            }
         }
-        let mut v = acc + b[o];
-        if p.flags & RELU_OUT != 0 {
-            v = v.max(0.0);
-        }
-        if let Some(a) = add {
-            v += a[o];
-        }
-        *yo = v;
-    }
+    });
 }

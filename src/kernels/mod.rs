@@ -14,6 +14,7 @@
 //! record layouts ([`layout`], mirrored in `shaders/common/layout.wgsl`), and
 //! the shader registry ([`Shader`]).
 
+pub mod hostmm;
 pub mod layout;
 pub mod rng;
 #[macro_use]

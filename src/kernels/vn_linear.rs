@@ -55,24 +55,36 @@ impl VnLinearParams {
 
 use rayon::prelude::*;
 
-/// `y[p,o,a] = Σ_k w[o,k] x[p,k,a] (+ add[p,o,a])`.
+use super::hostmm::{matmul_strided, View};
+
+/// Points per task of the twin (fixed, so the result does not depend on the thread count).
+const POINTS_PER_TASK: usize = 256;
+
+/// `y[p,o,a] = Σ_k w[o,k] x[p,k,a] (+ add[p,o,a])`: per chunk of points and
+/// per axis `a`, one matrix product `[points, cin] × wᵀ` on strided views of
+/// `x` and `y` ([`super::hostmm`]).
 pub fn forward(p: &VnLinearParams, x: &[f32], w: &[f32], add: Option<&[f32]>, y: &mut [f32]) {
     let (cin, cout) = (p.cin as usize, p.cout as usize);
-    // one task per group of points
-    y[..p.n as usize * cout * 3].par_chunks_mut(cout * 3).enumerate().with_min_len(16).for_each(|(pt, yp)| {
-        let xs = &x[pt * cin * 3..(pt + 1) * cin * 3];
-        for o in 0..cout {
-            let wr = &w[o * cin..(o + 1) * cin];
-            let mut acc = [0f32; 3];
-            for k in 0..cin {
-                for a in 0..3 {
-                    acc[a] += wr[k] * xs[k * 3 + a];
-                }
+    if cout == 0 {
+        return;
+    }
+    let chunks = y[..p.n as usize * cout * 3].par_chunks_mut(POINTS_PER_TASK * cout * 3).enumerate();
+    chunks.for_each(|(c, yc)| {
+        let (p0, n) = (c * POINTS_PER_TASK, yc.len() / (cout * 3));
+        if let Some(t) = add {
+            yc.copy_from_slice(&t[p0 * cout * 3..][..yc.len()]);
+        }
+        if cin == 0 {
+            if add.is_none() {
+                yc.fill(0.0);
             }
-            for a in 0..3 {
-                let i = (pt * cout + o) * 3 + a;
-                yp[o * 3 + a] = acc[a] + add.map_or(0.0, |t| t[i]);
-            }
+            return;
+        }
+        let xc = &x[p0 * cin * 3..][..n * cin * 3];
+        for a in 0..3 {
+            // rows: points, columns: input channels of axis a
+            let xa = View { data: &xc[a..], rows: n, cols: cin, rs: 3 * cin, cs: 3 };
+            matmul_strided(&mut yc[a..], 3 * cout, 3, add.is_some(), xa, View::transposed(w, cout, cin));
         }
     });
 }

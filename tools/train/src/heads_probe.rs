@@ -161,7 +161,6 @@ pub fn run(
 
 #[cfg(test)]
 mod tests {
-    use burn::module::Module;
     use burn::tensor::Device;
     use glam::Vec3;
 
