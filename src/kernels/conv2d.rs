@@ -80,13 +80,9 @@ pub fn forward(p: &Conv2dParams, x: &[f32], w: &[f32], b: &[f32], y: &mut [f32])
     let hw = h * wd;
     // one task per image
     y[..p.batch as usize * p.cout as usize * hw].par_chunks_mut(p.cout as usize * hw).enumerate().for_each_init(Vec::new, |cols, (bi, out)| {
-        shape.forward_image(x, w, bi, out, cols);
-        for (plane, &bias) in out.chunks_exact_mut(hw).zip(b) {
-            if p.relu != 0 {
-                plane.iter_mut().for_each(|v| *v = (*v + bias).max(0.0));
-            } else {
-                plane.iter_mut().for_each(|v| *v += bias);
-            }
+        shape.forward_image(x, w, b, bi, out, cols);
+        if p.relu != 0 {
+            out.iter_mut().for_each(|v| *v = v.max(0.0));
         }
     });
 }

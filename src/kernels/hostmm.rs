@@ -1,5 +1,5 @@
-//! Host matrix products: the CPU twins of `linear`, `vn_linear` and `conv2d`
-//! and the trainer's own convolution (`tools/train/src/fastconv.rs`) are
+//! Host matrix products: the CPU twins of `linear`, `vn_linear`, `conv2d` and
+//! `conv_transpose` and the trainer's own convolution (`tools/train/src/fastconv.rs`) are
 //! matrix products on the `gemm` crate (the kernel burn's `flex` backend uses).
 //!
 //! - [`matmul`]: `dst (+)= a·b` on strided views, one thread, bounds-checked;
@@ -160,8 +160,8 @@ impl ConvShape {
         (oy + ky).checked_sub(self.pad).filter(|&iy| iy < self.h)
     }
 
-    /// The tiles `(image, first output row, rows)` of one image: whole output
-    /// rows, about [`TILE_FLOATS`] column floats each.
+    /// The tiles `(first output row, rows)` of one image: whole output rows,
+    /// about [`TILE_FLOATS`] column floats each.
     pub fn tiles(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
         let rows_t = (TILE_FLOATS / (self.kk() * self.wo).max(1)).clamp(1, self.ho.max(1));
         (0..self.ho).step_by(rows_t).map(move |oy0| (oy0, rows_t.min(self.ho - oy0)))
@@ -216,15 +216,22 @@ impl ConvShape {
         }
     }
 
-    /// Forward of image `b`: `y_b [co, ho, wo] = W · columns` (no bias), with
-    /// `cols` as scratch. `w` is `[co, ci, k, k]`, `y_b` that image's output.
-    pub fn forward_image(&self, x: &[f32], w: &[f32], b: usize, y_b: &mut [f32], cols: &mut Vec<f32>) {
+    /// Forward of image `b`: `y_b [co, ho, wo] = W · columns + bias`, with
+    /// `cols` as scratch. `w` is `[co, ci, k, k]`, `bias` `[co]`, `y_b` that
+    /// image's output.
+    pub fn forward_image(&self, x: &[f32], w: &[f32], bias: &[f32], b: usize, y_b: &mut [f32], cols: &mut Vec<f32>) {
         let (kk, ohw) = (self.kk(), self.ho * self.wo);
+        if ohw == 0 {
+            return;
+        }
         let wm = View::rows(w, self.co, kk);
         for (oy0, rows) in self.tiles() {
             self.im2col_tile(x, b, oy0, rows, cols);
             let nt = rows * self.wo;
             matmul(&mut y_b[oy0 * self.wo..], ohw, false, wm, View::rows(cols, kk, nt));
+        }
+        for (plane, &bo) in y_b.chunks_exact_mut(ohw).zip(bias) {
+            plane.iter_mut().for_each(|v| *v += bo);
         }
     }
 }

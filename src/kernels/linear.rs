@@ -92,11 +92,13 @@ pub fn forward(p: &LinearParams, x: &[f32], w: &[f32], b: &[f32], add: Option<&[
         for (i, yr) in yc.chunks_exact_mut(fout).enumerate() {
             let ar = add.map(|a| &a[(r0 + i) * fout..(r0 + i + 1) * fout]);
             for (o, v) in yr.iter_mut().enumerate() {
-                let mut t = *v + b[o];
+                *v += b[o];
                 if p.flags & RELU_OUT != 0 {
-                    t = t.max(0.0);
+                    *v = v.max(0.0);
                 }
-                *v = t + ar.map_or(0.0, |a| a[o]);
+                if let Some(a) = ar {
+                    *v += a[o];
+                }
             }
         }
     });

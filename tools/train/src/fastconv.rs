@@ -80,11 +80,7 @@ impl FastConv for Flex {
         let mut cols = Vec::new();
         if ohw > 0 && d.co > 0 {
             for (b, yb) in out.chunks_exact_mut(d.co * ohw).enumerate() {
-                d.forward_image(&xv, &wv, b, yb, &mut cols);
-            }
-            for (i, plane) in out.chunks_exact_mut(ohw).enumerate() {
-                let bias = bv[i % d.co];
-                plane.iter_mut().for_each(|v| *v += bias);
+                d.forward_image(&xv, &wv, &bv, b, yb, &mut cols);
             }
         }
         flex(out, [d.n, d.co, d.ho, d.wo])
