@@ -12,7 +12,7 @@
 //! - [`curve`]: the campaign's val curve, one row per evaluation during training.
 //! - [`profile`]: wall time per phase of a training step (`bench --profile`).
 //! - [`ranker`]: the learned pair ranker's stage (pair dumps → `ranker.safetensors`).
-//! - [`widen`]: function-preserving widening of the grasp heads (an init for a branch with wider heads).
+//! - [`widen`]: function-preserving widening of the grasp heads or the plane channels (an init for a wider branch).
 //! - [`heads_probe`]: the grasp heads trained alone on a model's frozen planes (which limits the poses: heads or planes).
 //! - [`fixture`]: the parity fixture the engine's test reads.
 #![warn(missing_docs)]

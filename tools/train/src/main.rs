@@ -531,6 +531,10 @@ fn train(data: &Path, out: &Path, cfg: &Config, tc: &TrainConfig, init: Option<&
                 cfg.grasp.head_hidden
             );
             partialbigrasp_train::widen::widen_grasp(&init_named, &init_cfg, cfg, tc.seed)?
+        } else if partialbigrasp_train::widen::planes_wider(&init_cfg, cfg) {
+            // a line with more plane channels: the init's planes, widened so that the model computes the same
+            eprintln!("init {}: plane channels widened from c_vec {} to {}", dir.display(), init_cfg.net.c_vec, cfg.net.c_vec);
+            partialbigrasp_train::widen::widen_planes(&init_named, &init_cfg, cfg, tc.seed)?
         } else {
             // the init's tensors must fit this run's config (the engine's check, with its message)
             let bytes = partialbigrasp::model::weights::Weights { tensors: init_named }.to_bytes();

@@ -1,7 +1,11 @@
-//! Function-preserving widening of the grasp heads (issue 30's capacity
-//! branches): a model trained with `grasp.g_lat = g, grasp.head_hidden = h`
-//! becomes the init of a config with `g' ≥ g, h' ≥ h` and otherwise the same
-//! shapes, computing the same heads until training moves it.
+//! Function-preserving widening (issue 30's capacity branches): a trained
+//! model becomes the init of a wider config and computes the same until
+//! training moves it.
+//!
+//! ## The grasp heads ([`widen_grasp`])
+//!
+//! A model trained with `grasp.g_lat = g, grasp.head_hidden = h` becomes the
+//! init of a config with `g' ≥ g, h' ≥ h` and otherwise the same shapes.
 //!
 //! - `grasp.proj` keeps its `g` output rows; the `g' − g` new rows are the
 //!   seeded init (new latent features);
@@ -14,6 +18,24 @@
 //! - the output layer reads the new units with 0 weights.
 //!
 //! Every other tensor must have the same shape in both configs and is copied.
+//!
+//! ## The plane channels ([`widen_planes`])
+//!
+//! `net.c_vec = v` becomes `v' ≥ v` (the planes' `c_dim = 3v` becomes `3v'`;
+//! a point feature's scalar index is `3k + axis`, so the new channels are the
+//! last `3(v' − v)`), in both families, with every other shape the same:
+//!
+//! - `encoder.fc_c` keeps its `v` rows; the new rows are 0, so the new plane
+//!   channels splat as 0;
+//! - the U-Net's first convolution reads the new input channels with the
+//!   seeded init where they are 0 (the global family; the local one without
+//!   the residual), so that `fc_c`'s new rows get a gradient, and with 0 in
+//!   the local family with the residual (there the global planes' new
+//!   channels are added to them);
+//! - `unet.final` keeps its `3v` output rows, and its new rows are the seeded
+//!   init (new features);
+//! - every reader of the planes (`decoder.fc_c.i`, `grasp.proj`,
+//!   `critic.proj`) reads the new channels with 0 weights.
 
 use anyhow::{bail, Result};
 use partialbigrasp::model::config::Config;
@@ -107,4 +129,79 @@ pub fn widen_grasp(old: &Named, old_cfg: &Config, new_cfg: &Config, seed: u64) -
 pub fn heads_wider(init_cfg: &Config, cfg: &Config) -> bool {
     let (a, b) = (&init_cfg.grasp, &cfg.grasp);
     (a.g_lat, a.head_hidden) != (b.g_lat, b.head_hidden) && a.n_queries == b.n_queries && a.query_radius == b.query_radius
+}
+
+/// `old` (trained with `old_cfg`) as named tensors of `new_cfg`, whose
+/// `net.c_vec` is at least `old_cfg`'s and whose shapes are otherwise the
+/// same; new weights are `init_named(new_cfg, seed)`'s or 0 (module docs).
+pub fn widen_planes(old: &Named, old_cfg: &Config, new_cfg: &Config, seed: u64) -> Result<Named> {
+    let (vo, vn) = (old_cfg.net.c_vec, new_cfg.net.c_vec);
+    if vn < vo {
+        bail!("widening the planes needs net.c_vec at least the init's ({vo}; asked {vn})");
+    }
+    let (co, cn) = (3 * vo, 3 * vn);
+    let mut out = init_named(new_cfg, seed);
+    let get = |n: &str| -> Result<&HostTensor> { old.get(n).ok_or_else(|| anyhow::anyhow!("the init has no tensor {n}")) };
+    let mut mismatched = Vec::new();
+    for (name, t) in out.iter_mut() {
+        let o = get(name)?;
+        let fam = name.split('.').next().unwrap_or("");
+        // which axis carries the plane channels (and its new size), if any
+        let widened: Option<(usize, usize)> = if name.ends_with("encoder.fc_c.weight") {
+            Some((0, vn))
+        } else if name.ends_with("unet.final.weight") || name.ends_with("unet.final.bias") {
+            Some((0, cn))
+        } else if name.ends_with("unet.down.0.conv1.weight")
+            || (name.ends_with(".weight") && (name.contains("decoder.fc_c.") || name == "grasp.proj.weight" || name == "critic.proj.weight"))
+        {
+            Some((1, cn))
+        } else {
+            None
+        };
+        let expect = match widened {
+            Some((axis, n)) if axis < o.shape.len() => {
+                let mut s = o.shape.clone();
+                s[axis] = n;
+                s
+            }
+            _ => o.shape.clone(),
+        };
+        if t.shape != expect {
+            mismatched.push(format!("{name} {:?} → {:?}", o.shape, t.shape));
+            continue;
+        }
+        if widened.is_none() {
+            *t = o.clone();
+        } else if name.ends_with("encoder.fc_c.weight") {
+            // [v', h]: the old rows, the new ones 0
+            t.data.fill(0.0);
+            t.data[..o.data.len()].copy_from_slice(&o.data);
+        } else if name.contains("unet.final") {
+            // [c', f, 1, 1] / [c']: the old output rows, the new ones init
+            t.data[..o.data.len()].copy_from_slice(&o.data);
+        } else {
+            // [out, c', …]: the old input channels at their place; the new ones 0, or the init
+            // in the first convolution where its new input channels are 0 (module docs)
+            let per = o.shape[2..].iter().product::<usize>();
+            let keep_init = name.ends_with("unet.down.0.conv1.weight") && !(fam == "local" && new_cfg.local.residual);
+            for j in 0..o.shape[0] {
+                let row = &mut t.data[j * cn * per..(j + 1) * cn * per];
+                row[..co * per].copy_from_slice(&o.data[j * co * per..(j + 1) * co * per]);
+                if !keep_init {
+                    row[co * per..].fill(0.0);
+                }
+            }
+        }
+    }
+    if !mismatched.is_empty() {
+        bail!("only net.c_vec can be widened here; these tensors differ otherwise: {}", mismatched.join(", "));
+    }
+    Ok(out)
+}
+
+/// Does `init_cfg` differ from `cfg` in `net.c_vec` only (among the shapes)?
+pub fn planes_wider(init_cfg: &Config, cfg: &Config) -> bool {
+    let mut a = init_cfg.net.clone();
+    a.c_vec = cfg.net.c_vec;
+    init_cfg.net.c_vec != cfg.net.c_vec && a == cfg.net && init_cfg.grasp == cfg.grasp && init_cfg.plane_res == cfg.plane_res
 }

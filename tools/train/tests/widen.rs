@@ -1,7 +1,10 @@
 //! Widening the grasp heads (`widen::widen_grasp`) keeps what they compute:
 //! the widened model's logits, approach, baseline and offset equal the old
 //! model's on the tiny fixture config, every other tensor is copied, and a
-//! widening that is not one (narrower, other shapes) is refused.
+//! widening that is not one (narrower, other shapes) is refused. Widening the
+//! plane channels (`widen::widen_planes`) keeps every output of the fixture's
+//! case (occupancy, heads, critic, the local field with its residual) and the
+//! old channels of both families' planes.
 
 use burn::tensor::{Device, Tensor};
 use glam::Vec3;
@@ -11,7 +14,8 @@ use partialbigrasp_train::layers::Named;
 use partialbigrasp_train::model::{Model, Splat};
 use partialbigrasp_train::rng::Rng;
 use partialbigrasp_train::weights_io::{init_named, Canon};
-use partialbigrasp_train::widen::{heads_wider, widen_grasp};
+use partialbigrasp_train::fixture::compute_case;
+use partialbigrasp_train::widen::{heads_wider, planes_wider, widen_grasp, widen_planes};
 
 fn heads(cfg: &partialbigrasp::model::config::Config, named: &Named, cloud: &[Vec3]) -> Vec<Vec<f32>> {
     let dev = Device::flex();
@@ -71,4 +75,81 @@ fn a_widening_that_is_not_one_is_refused() {
     let e = widen_grasp(&old, &old_cfg, &other, 0).unwrap_err().to_string();
     assert!(e.contains("global.decoder") && e.contains("differ in shape"), "{e}");
     assert!(!heads_wider(&old_cfg, &old_cfg));
+}
+
+/// The fixture case of `named` (config `cfg`) on one synthetic cloud.
+fn case(cfg: &partialbigrasp::model::config::Config, named: &Named) -> Vec<(String, Vec<usize>, Vec<f32>)> {
+    let dev = Device::flex();
+    let model = Model::load(cfg, named, &dev);
+    let canon = Canon::from_named(named);
+    let cloud = synthetic_cloud(cfg.inference.n_points, &mut Rng::new(5, 3));
+    compute_case(cfg, &model, &canon, &cloud, 11, &dev).tensors
+}
+
+#[test]
+fn widened_planes_compute_what_the_narrow_ones_did() {
+    for residual in [true, false] {
+        let mut old_cfg = fixture_config();
+        old_cfg.local.residual = residual;
+        let mut new_cfg = old_cfg.clone();
+        new_cfg.net.c_vec = old_cfg.net.c_vec + 3;
+        assert!(planes_wider(&old_cfg, &new_cfg) && !heads_wider(&old_cfg, &new_cfg));
+        let old = init_named(&old_cfg, 7);
+        let new = widen_planes(&old, &old_cfg, &new_cfg, 8).unwrap();
+        let (co, cn) = (old_cfg.net.c_dim(), new_cfg.net.c_dim());
+        assert_eq!(new["global.unet.final.weight"].shape[0], cn);
+        let (a, b) = (case(&old_cfg, &old), case(&new_cfg, &new));
+        let mut compared = 0;
+        for ((na, sa, xa), (nb, sb, xb)) in a.iter().zip(&b) {
+            assert_eq!(na, nb);
+            let close = |u: f32, v: f32| (u - v).abs() <= 1e-4 * (1.0 + u.abs());
+            if na.ends_with("planes") {
+                // [n, c, R, R]: the old channels are the same; the new ones are features of their own
+                let (n, rr) = (sa[0], sa[2] * sa[3]);
+                assert_eq!((sb[0], sb[1]), (n, cn), "{na}");
+                for i in 0..n {
+                    for c in 0..co {
+                        for k in 0..rr {
+                            let (u, v) = (xa[(i * co + c) * rr + k], xb[(i * cn + c) * rr + k]);
+                            assert!(close(u, v), "{na} (residual {residual}) [{i}, {c}, {k}]: {u} vs {v}");
+                        }
+                    }
+                }
+                assert!(xb.iter().any(|v| v.abs() > 1e-4), "{na} is not trivially zero");
+            } else {
+                assert_eq!(sa, sb, "{na}");
+                assert!(!na.ends_with("logits") || xa.iter().any(|v| v.abs() > 1e-3), "{na} is not trivially zero");
+                for (u, v) in xa.iter().zip(xb) {
+                    assert!(close(*u, *v), "{na} (residual {residual}): {u} vs {v}");
+                }
+            }
+            compared += 1;
+        }
+        assert!(compared >= 10 && b.iter().any(|(n, ..)| n == "local_logits") && b.iter().any(|(n, ..)| n == "critic_logits"));
+        // the new channels are alive: unet.final's new rows are the init, and the first convolution
+        // reads them with the init where its input is 0 (global; local without the residual)
+        let fin = &new["global.unet.final.weight"].data;
+        assert!(fin[fin.len() / cn * co..].iter().any(|&v| v != 0.0));
+        let c1 = &new["local.unet.down.0.conv1.weight"];
+        let per = c1.shape[2] * c1.shape[3];
+        let new_cols: Vec<f32> = (0..c1.shape[0]).flat_map(|j| c1.data[(j * cn + co) * per..(j + 1) * cn * per].to_vec()).collect();
+        assert_eq!(new_cols.iter().all(|&v| v == 0.0), residual, "local conv1's new input channels (residual {residual})");
+    }
+}
+
+#[test]
+fn a_plane_widening_that_is_not_one_is_refused() {
+    let old_cfg = fixture_config();
+    let old = init_named(&old_cfg, 7);
+    let mut narrow = old_cfg.clone();
+    narrow.net.c_vec -= 1;
+    let e = widen_planes(&old, &old_cfg, &narrow, 0).unwrap_err().to_string();
+    assert!(e.contains("at least"), "{e}");
+    let mut other = old_cfg.clone();
+    other.net.c_vec += 2;
+    other.net.dec_hidden += 4;
+    assert!(!planes_wider(&old_cfg, &other));
+    let e = widen_planes(&old, &old_cfg, &other, 0).unwrap_err().to_string();
+    assert!(e.contains("decoder") && e.contains("differ"), "{e}");
+    assert!(!planes_wider(&old_cfg, &old_cfg));
 }
