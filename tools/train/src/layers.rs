@@ -176,7 +176,12 @@ impl VnLeaky {
     /// Forward on `[P, 3, C]`.
     pub fn forward(&self, x: Tensor<3>) -> Tensor<3> {
         let d = self.dir.forward(x.clone());
-        crate::fastvn::vn_leaky(x, d)
+        let dot = (x.clone() * d.clone()).sum_dim(1);
+        let dn = (d.clone() * d.clone()).sum_dim(1);
+        let pos = dot.clone().greater_equal_elem(0.0);
+        let coef = (dot / (dn + 1e-6)).mask_fill(pos, 0.0);
+        let q = x.clone() - d * coef;
+        x * 0.2 + q * 0.8
     }
 }
 

@@ -12,7 +12,6 @@
 //! - [`curve`]: the campaign's val curve, one row per evaluation during training.
 //! - [`profile`]: wall time per phase of a training step (`bench --profile`).
 //! - [`ranker`]: the learned pair ranker's stage (pair dumps → `ranker.safetensors`).
-//! - [`fastvn`]: the VN leaky ReLU's elementwise part as one op with its own backward.
 //! - [`widen`]: function-preserving widening of the grasp heads or the plane channels (an init for a wider branch).
 //! - [`heads_probe`]: the grasp heads trained alone on a model's frozen planes (which limits the poses: heads or planes).
 //! - [`fixture`]: the parity fixture the engine's test reads.
@@ -23,7 +22,6 @@ pub use partialbigrasp_data::contact;
 pub mod curve;
 pub mod data;
 pub mod fastconv;
-pub mod fastvn;
 pub mod fixture;
 pub mod geom;
 pub mod heads_probe;

@@ -89,7 +89,7 @@ enum Cmd {
         /// Dataset root.
         #[arg(long)]
         data: PathBuf,
-        /// Rows `net:recipe[:burn-conv|:burn]` (net `small` or `sharp`, recipe `small`, `sharp` or a JSON path; `:burn-conv` runs burn's own `conv2d` instead of `fastconv`, `:burn` also the VN leaky ReLU's chain of burn ops instead of `fastvn`).
+        /// Rows `net:recipe[:burn-conv]` (net `small` or `sharp`, recipe `small`, `sharp` or a JSON path; `:burn-conv` runs burn's own `conv2d` instead of `fastconv`).
         #[arg(long, value_delimiter = ',', default_value = "small:small,small:sharp,sharp:sharp")]
         rows: Vec<String>,
         /// Timed steps per stage and row (after one warm-up step).
@@ -249,16 +249,13 @@ fn recipe(name: &str) -> Result<TrainConfig> {
 fn bench(data: &Path, rows: &[String], steps: usize, max_objects: usize, backend: &str, profile: bool) -> Result<()> {
     let mut table = Vec::new();
     for row in rows {
-        // the suffix turns the trainer's own ops off: `burn-conv` the convolution, `burn` every one
-        let (row_main, burn_conv, burn_vn) = match row.rsplit_once(':') {
-            Some((head, "burn-conv")) => (head, true, false),
-            Some((head, "burn")) => (head, true, true),
-            _ => (row.as_str(), false, false),
+        let (row_main, burn_conv) = match row.rsplit_once(':') {
+            Some((head, "burn-conv")) => (head, true),
+            _ => (row.as_str(), false),
         };
         let (net, recipe_name) =
-            row_main.split_once(':').with_context(|| format!("--rows {row:?}: net:recipe[:burn-conv|:burn], e.g. small:sharp"))?;
+            row_main.split_once(':').with_context(|| format!("--rows {row:?}: net:recipe[:burn-conv], e.g. small:sharp"))?;
         partialbigrasp_train::fastconv::set_burn_conv(burn_conv);
-        partialbigrasp_train::fastvn::set_burn_vn(burn_vn);
         let cfg = net_config(net)?;
         cfg.validate().map_err(anyhow::Error::msg)?;
         let tc = recipe(recipe_name)?;
