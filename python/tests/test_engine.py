@@ -311,17 +311,19 @@ def test_read_cloud_reads_what_the_cli_reads(tmp_path):
 
 
 def test_the_example_writes_the_gripper_meshes(tmp_path):
+    """On the shipped demo scene (the example's default cloud), where the shipped model finds pairs;
+    a synthetic box may get none from a model, with the reason printed (the result's own check)."""
     import sys
 
-    np.save(tmp_path / "box.npy", box_cloud(9))
     out = tmp_path / "g.obj"
     ex = ROOT / "python" / "examples" / "grasp_file.py"
-    subprocess.run([sys.executable, str(ex), str(tmp_path / "box.npy"), "--refine", "none", "--out", str(out)], check=True, capture_output=True)
+    subprocess.run([sys.executable, str(ex), "--refine", "none", "--device", "cpu", "--out", str(out)], check=True, capture_output=True)
+    n_cloud = len(pbg.demo_cloud())
     lines = out.read_text().splitlines()
     verts = [l for l in lines if l.startswith("v ")]
     faces = [l for l in lines if l.startswith("f ")]
     groups = [l for l in lines if l.startswith("g ")]
-    assert len(groups) > 0 and len(faces) == 12 * (len(verts) - 1500) // 8
+    assert len(groups) > 0 and len(faces) == 12 * (len(verts) - n_cloud) // 8
     assert max(int(i) for f in faces for i in f.split()[1:]) == len(verts)
 
 
