@@ -131,6 +131,15 @@ pub fn heads_wider(init_cfg: &Config, cfg: &Config) -> bool {
     (a.g_lat, a.head_hidden) != (b.g_lat, b.head_hidden) && a.n_queries == b.n_queries && a.query_radius == b.query_radius
 }
 
+/// What the widened part of a tensor starts as.
+#[derive(Clone, Copy, PartialEq)]
+enum New {
+    /// 0: the new channels are unused at first.
+    Zero,
+    /// `init_named`'s values.
+    Init,
+}
+
 /// `old` (trained with `old_cfg`) as named tensors of `new_cfg`, whose
 /// `net.c_vec` is at least `old_cfg`'s and whose shapes are otherwise the
 /// same; new weights are `init_named(new_cfg, seed)`'s or 0 (module docs).
@@ -145,50 +154,48 @@ pub fn widen_planes(old: &Named, old_cfg: &Config, new_cfg: &Config, seed: u64) 
     let mut mismatched = Vec::new();
     for (name, t) in out.iter_mut() {
         let o = get(name)?;
-        let fam = name.split('.').next().unwrap_or("");
-        // which axis carries the plane channels (and its new size), if any
-        let widened: Option<(usize, usize)> = if name.ends_with("encoder.fc_c.weight") {
-            Some((0, vn))
+        // how the tensor carries the plane channels: (the axis, its new size, the rule for the new part)
+        let kind = if name.ends_with("encoder.fc_c.weight") {
+            Some((0, vn, New::Zero))
         } else if name.ends_with("unet.final.weight") || name.ends_with("unet.final.bias") {
-            Some((0, cn))
-        } else if name.ends_with("unet.down.0.conv1.weight")
-            || (name.ends_with(".weight") && (name.contains("decoder.fc_c.") || name == "grasp.proj.weight" || name == "critic.proj.weight"))
-        {
-            Some((1, cn))
+            Some((0, cn, New::Init))
+        } else if name.ends_with("unet.down.0.conv1.weight") {
+            // the init where its new input channels are 0 (module docs)
+            let residual_in = name.starts_with("local.") && new_cfg.local.residual;
+            Some((1, cn, if residual_in { New::Zero } else { New::Init }))
+        } else if name.ends_with(".weight") && (name.contains("decoder.fc_c.") || name == "grasp.proj.weight" || name == "critic.proj.weight") {
+            Some((1, cn, New::Zero))
         } else {
             None
         };
-        let expect = match widened {
-            Some((axis, n)) if axis < o.shape.len() => {
-                let mut s = o.shape.clone();
-                s[axis] = n;
-                s
+        let mut expect = o.shape.clone();
+        if let Some((axis, n, _)) = kind {
+            if axis < expect.len() {
+                expect[axis] = n;
             }
-            _ => o.shape.clone(),
-        };
+        }
         if t.shape != expect {
             mismatched.push(format!("{name} {:?} → {:?}", o.shape, t.shape));
             continue;
         }
-        if widened.is_none() {
-            *t = o.clone();
-        } else if name.ends_with("encoder.fc_c.weight") {
-            // [v', h]: the old rows, the new ones 0
-            t.data.fill(0.0);
-            t.data[..o.data.len()].copy_from_slice(&o.data);
-        } else if name.contains("unet.final") {
-            // [c', f, 1, 1] / [c']: the old output rows, the new ones init
-            t.data[..o.data.len()].copy_from_slice(&o.data);
-        } else {
-            // [out, c', …]: the old input channels at their place; the new ones 0, or the init
-            // in the first convolution where its new input channels are 0 (module docs)
-            let per = o.shape[2..].iter().product::<usize>();
-            let keep_init = name.ends_with("unet.down.0.conv1.weight") && !(fam == "local" && new_cfg.local.residual);
-            for j in 0..o.shape[0] {
-                let row = &mut t.data[j * cn * per..(j + 1) * cn * per];
-                row[..co * per].copy_from_slice(&o.data[j * co * per..(j + 1) * co * per]);
-                if !keep_init {
-                    row[co * per..].fill(0.0);
+        match kind {
+            None => *t = o.clone(),
+            // [v', h] / [c', …]: the old rows first, the new rows after them
+            Some((0, _, rule)) => {
+                if rule == New::Zero {
+                    t.data.fill(0.0);
+                }
+                t.data[..o.data.len()].copy_from_slice(&o.data);
+            }
+            // [out, c', …]: the old input channels at their place in every row
+            Some((_, _, rule)) => {
+                let per = o.shape[2..].iter().product::<usize>();
+                for j in 0..o.shape[0] {
+                    let row = &mut t.data[j * cn * per..(j + 1) * cn * per];
+                    row[..co * per].copy_from_slice(&o.data[j * co * per..(j + 1) * co * per]);
+                    if rule == New::Zero {
+                        row[co * per..].fill(0.0);
+                    }
                 }
             }
         }
