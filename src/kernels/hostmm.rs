@@ -4,7 +4,7 @@
 //!
 //! - [`matmul`]: `dst (+)= a·b` on strided views, one thread, bounds-checked;
 //! - [`ConvShape`] with [`ConvShape::tiles`], [`ConvShape::im2col_tile`] and
-//!   [`ConvShape::col2im_tile`]: a stride-1 convolution as products over
+//!   [`ConvShape::forward_image`]: a stride-1 convolution as products over
 //!   tiles of whole output rows, each tile's columns about [`TILE_FLOATS`].
 //!
 //! A product's result does not depend on how many threads the caller runs:
@@ -187,28 +187,6 @@ impl ConvShape {
                                 dst[x1..].fill(0.0);
                             }
                             _ => dst.fill(0.0),
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    /// The transpose of [`ConvShape::im2col_tile`]: adds column gradients
-    /// `[ci·k², rows·wo]` of the tile into `dx [n, ci, h, w]`.
-    pub fn col2im_tile(&self, dcols: &[f32], b: usize, oy0: usize, rows: usize, dx: &mut [f32]) {
-        let (hw, nt, k) = (self.h * self.w, rows * self.wo, self.k);
-        for c in 0..self.ci {
-            let dst = &mut dx[(b * self.ci + c) * hw..][..hw];
-            for ky in 0..k {
-                for kx in 0..k {
-                    let row = &dcols[((c * k + ky) * k + kx) * nt..][..nt];
-                    let (x0, x1) = self.valid_x(kx);
-                    for (j, src) in row.chunks_exact(self.wo).enumerate() {
-                        let Some(iy) = self.in_row(oy0 + j, ky) else { continue };
-                        if x0 < x1 {
-                            let s0 = iy * self.w + x0 + kx - self.pad;
-                            dst[s0..s0 + (x1 - x0)].iter_mut().zip(&src[x0..x1]).for_each(|(o, &g)| *o += g);
                         }
                     }
                 }

@@ -48,6 +48,12 @@ pub struct CeilingView {
     pub collision_free: usize,
     /// Grasps that close and are collision-free.
     pub closed_free: usize,
+    /// Colliding grasps whose fingers intersect the object (older records: 0).
+    #[serde(default)]
+    pub collide_fingers: usize,
+    /// Colliding grasps whose palm or stem intersects the object (older records: 0).
+    #[serde(default)]
+    pub collide_palm: usize,
     /// Candidate pairs scored.
     pub pairs: usize,
     /// Force-closed pairs.
@@ -64,8 +70,18 @@ pub struct CeilingView {
     pub best_p100: f64,
 }
 
-/// Close one grasp on the solid: (contacts, normals) or None; collision.
-pub type GraspOutcome = (Option<([Vec3; 2], [Vec3; 2])>, bool);
+/// One grasp closed on the solid.
+#[derive(Clone, Copy, Debug)]
+pub struct GraspOutcome {
+    /// Contacts and outward normals when both fingers touch, else None.
+    pub closed: Option<([Vec3; 2], [Vec3; 2])>,
+    /// The open gripper intersects the object.
+    pub collides: bool,
+    /// Its fingers do.
+    pub fingers: bool,
+    /// Its palm or stem does.
+    pub palm: bool,
+}
 
 fn key(m: &Mat4) -> [u32; 16] {
     m.to_cols_array().map(f32::to_bits)
@@ -76,13 +92,24 @@ fn key(m: &Mat4) -> [u32; 16] {
 /// outcome of each distinct grasp.
 pub fn pair_labels(obj: &Object, pairs: &[(f32, Mat4, Mat4)]) -> (Vec<(bool, bool)>, Vec<GraspOutcome>) {
     let boxes = swept_boxes(&obj.gripper, 0.0);
+    // `GripperConfig::collision_boxes`: the two fingers first, then the palm and the stem
+    let (finger_boxes, palm_boxes) = boxes.split_at(2.min(boxes.len()));
     let mut grasps: HashMap<[u32; 16], GraspOutcome> = HashMap::new();
     let mut outcome = |m: &Mat4| -> GraspOutcome {
-        *grasps.entry(key(m)).or_insert_with(|| (close_on(&obj.solid, *m, &obj.gripper), gripper_collides(&obj.solid, &boxes, *m, false)))
+        *grasps.entry(key(m)).or_insert_with(|| {
+            let collides = gripper_collides(&obj.solid, &boxes, *m, false);
+            GraspOutcome {
+                closed: close_on(&obj.solid, *m, &obj.gripper),
+                collides,
+                fingers: collides && gripper_collides(&obj.solid, finger_boxes, *m, false),
+                palm: collides && gripper_collides(&obj.solid, palm_boxes, *m, false),
+            }
+        })
     };
     let mut labels = Vec::with_capacity(pairs.len());
     for (_, a, b) in pairs {
-        let ((ca, pa), (cb, pb)) = (outcome(a), outcome(b));
+        let (oa, ob) = (outcome(a), outcome(b));
+        let (ca, pa, cb, pb) = (oa.closed, oa.collides, ob.closed, ob.collides);
         let fc = match (ca, cb) {
             (Some((pa_, na)), Some((pb_, nb))) => {
                 let c = |p: Vec3, n: Vec3| Contact { p: p.as_dvec3(), n: n.as_dvec3() };
@@ -122,9 +149,11 @@ pub fn ceiling_from_labels(
         category: obj.category.clone(),
         view,
         grasps: outcomes.len(),
-        closed: outcomes.iter().filter(|o| o.0.is_some()).count(),
-        collision_free: outcomes.iter().filter(|o| !o.1).count(),
-        closed_free: outcomes.iter().filter(|o| o.0.is_some() && !o.1).count(),
+        closed: outcomes.iter().filter(|o| o.closed.is_some()).count(),
+        collision_free: outcomes.iter().filter(|o| !o.collides).count(),
+        closed_free: outcomes.iter().filter(|o| o.closed.is_some() && !o.collides).count(),
+        collide_fingers: outcomes.iter().filter(|o| o.fingers).count(),
+        collide_palm: outcomes.iter().filter(|o| o.palm).count(),
         pairs: labels.len(),
         fc,
         fc_free: labels.iter().filter(|l| l.1).count(),
@@ -133,6 +162,36 @@ pub fn ceiling_from_labels(
         critic_ap: average_precision(&ranked),
         best_p100: share(fc.min(top)),
     }
+}
+
+/// Grasps the truth ceiling pairs up ([`truth_ceiling`]): the engine's candidate count.
+pub const TRUTH_GRASPS: usize = 200;
+
+/// The ceiling of grasps sampled on the true solid, not predicted: the
+/// dataset's own antipodal, collision-free sampler
+/// (`partialbigrasp_data::grasps::sample_grasps`, default settings, at most
+/// [`TRUTH_GRASPS`] of them), every pair whose centres are at least `min_dist`
+/// apart, labelled as the candidates are ([`pair_labels`]). What a candidate
+/// set on the true surface could reach on this object, whatever the view
+/// (`view` is the record's view field); `ranking` is `truth`, and its ranking
+/// fields are those of the sampler's order (no ranking).
+pub fn truth_ceiling(obj: &Object, view: usize, seed: u64, min_dist: f32) -> CeilingView {
+    use partialbigrasp_data::grasps::{sample_grasps, GraspConfig};
+    let mut rng = partialbigrasp_data::rng::Rng::new(seed, 0x7_2075);
+    let gs = sample_grasps(&obj.solid, &obj.gripper, &GraspConfig::default(), &mut rng);
+    let poses: Vec<Mat4> = gs.iter().take(TRUTH_GRASPS).map(|g| g.pose).collect();
+    let centre = |m: &Mat4| partialbigrasp::geometry::se3::grasp_centre(*m, obj.gripper.depth);
+    let mut pairs = Vec::new();
+    for (i, a) in poses.iter().enumerate() {
+        for b in &poses[i + 1..] {
+            if centre(a).distance(centre(b)) >= min_dist {
+                pairs.push((0.0, *a, *b));
+            }
+        }
+    }
+    let mut c = ceiling_view(obj, view, &pairs);
+    c.ranking = "truth".into();
+    c
 }
 
 /// The ceiling table over views (markdown), pooled and per category.
@@ -149,7 +208,7 @@ pub fn table(views: &[CeilingView]) -> String {
     names.dedup();
     let r = if names.is_empty() { "critic".to_string() } else { names.join(" + ") };
     let mut s = format!(
-        "| subset | views | candidate grasps | close on the object % | collision-free % | close ∧ collision-free % | candidate pairs | FC pairs | FC ∧ collision-free pairs | views with an FC pair | best possible top-100 FC % | {r} top-100 FC % | {r} top-100 FC ∧ ¬PC % | {r} per-view AP (views with FC) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| subset | views | candidate grasps | close on the object % | collision-free % | fingers collide % | palm or stem collides % | close ∧ collision-free % | candidate pairs | FC pairs | FC ∧ collision-free pairs | views with an FC pair | best possible top-100 FC % | {r} top-100 FC % | {r} top-100 FC ∧ ¬PC % | {r} per-view AP (views with FC) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut row = |name: &str, vs: &[&CeilingView]| {
         let sum = |f: fn(&CeilingView) -> usize| vs.iter().map(|v| f(v)).sum::<usize>();
@@ -159,11 +218,13 @@ pub fn table(views: &[CeilingView]) -> String {
         let ap =
             if aps.is_empty() { "—".to_string() } else { format!("{:.3} ({})", aps.iter().sum::<f64>() / aps.len() as f64, aps.len()) };
         s.push_str(&format!(
-            "| {name} | {} | {} | {:.1} | {:.1} | {:.1} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {ap} |\n",
+            "| {name} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {ap} |\n",
             vs.len(),
             sum(|v| v.grasps),
             100.0 * sum(|v| v.closed) as f64 / g,
             100.0 * sum(|v| v.collision_free) as f64 / g,
+            100.0 * sum(|v| v.collide_fingers) as f64 / g,
+            100.0 * sum(|v| v.collide_palm) as f64 / g,
             100.0 * sum(|v| v.closed_free) as f64 / g,
             sum(|v| v.pairs),
             sum(|v| v.fc),

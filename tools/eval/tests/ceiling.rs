@@ -23,3 +23,50 @@ fn the_table_pools_counts_and_averages_shares_per_view() {
     assert!(all.ends_with("| 0.500 (1) |"), "{all}");
     assert_eq!(t.lines().count(), 5, "header, rule, all, one row per category");
 }
+
+/// A 6 kg board, 0.6 × 0.04 × 0.3 m, upright on the floor: x ∈ ±0.3, y ∈ ±0.02, z ∈ [0, 0.3].
+fn board() -> partialbigrasp_eval::data::Object {
+    use partialbigrasp_data::solid::PrimSpec;
+    let prims = vec![PrimSpec::Cuboid { center: [0.0, 0.0, 0.15], half_extents: [0.3, 0.02, 0.15], rotation: [0.0, 0.0, 0.0, 1.0] }];
+    partialbigrasp_eval::data::Object::from_prims(prims, glam::Vec3::new(0.0, 0.0, 0.15), 6.0, &[], 0.01).unwrap()
+}
+
+/// Approached from above, centred at (x, 0, z): baseline along y pinches the board's faces (the
+/// palm clears the top edge by 1 cm at z = 0.29, and is 1 cm into it at z = 0.27); baseline along
+/// x puts both fingers through the board.
+fn from_above(x: f32, z: f32, baseline: glam::Vec3) -> glam::Mat4 {
+    let g = partialbigrasp::geometry::gripper::GripperConfig::default();
+    partialbigrasp::geometry::se3::grasp_pose(glam::Vec3::new(x, 0.0, z), baseline, -glam::Vec3::Z, 0.0, g.depth).unwrap()
+}
+
+#[test]
+fn the_ceiling_says_which_part_of_a_colliding_gripper_hits() {
+    use glam::Vec3;
+    use partialbigrasp_eval::ceiling::{ceiling_view, pair_labels};
+    let obj = board();
+    let clear = from_above(-0.2, 0.29, Vec3::Y);
+    let palm = from_above(0.2, 0.27, Vec3::Y);
+    let fingers = from_above(0.2, 0.29, Vec3::X);
+    let pairs = [(1.0, clear, palm), (0.5, clear, fingers)];
+    let (_, outcomes) = pair_labels(&obj, &pairs);
+    assert_eq!(outcomes.len(), 3, "three distinct grasps");
+    let c = ceiling_view(&obj, 0, &pairs);
+    assert_eq!((c.grasps, c.collision_free, c.collide_palm, c.collide_fingers), (3, 1, 1, 1), "{c:?}");
+    // the pinch with its palm in the board still closes on it; the crossed one does too (its fingers are inside)
+    assert!(outcomes.iter().filter(|o| !o.collides).all(|o| o.closed.is_some() && !o.fingers && !o.palm));
+}
+
+#[test]
+fn the_truth_ceiling_pairs_sampled_grasps_that_all_close_free_and_repeat() {
+    use partialbigrasp_eval::ceiling::{truth_ceiling, TRUTH_GRASPS};
+    let obj = board();
+    let a = truth_ceiling(&obj, 0, 5, 0.1);
+    assert_eq!(a.ranking, "truth");
+    assert!(a.grasps > 10 && a.grasps <= TRUTH_GRASPS, "{a:?}");
+    // the sampler's grasps are antipodal and collision-free on the solid, and the labeller agrees
+    assert_eq!((a.closed, a.collision_free, a.collide_fingers, a.collide_palm), (a.grasps, a.grasps, 0, 0), "{a:?}");
+    assert!(a.pairs > 0 && a.pairs < a.grasps * (a.grasps - 1) / 2, "pairs closer than 0.1 m are left out: {a:?}");
+    assert!(a.fc > 0 && a.fc_free == a.fc, "pinches on both faces of a board hold it: {a:?}");
+    let b = truth_ceiling(&obj, 0, 5, 0.1);
+    assert_eq!((a.grasps, a.pairs, a.fc), (b.grasps, b.pairs, b.fc), "seeded");
+}

@@ -8,7 +8,9 @@
 //! (`docs/train/profile.md`, `examples/convbench.rs`). Here every product is
 //! a `[co, ci·k²] × [ci·k², pixels]` matrix product over tiles of whole
 //! output rows (the engine's `partialbigrasp::kernels::hostmm`, which the
-//! CPU twins use too), forward, `dx`, `dw` and `db` in one pass over the tiles.
+//! CPU twins use too): forward, `dw` and `db` over tiles of the input's
+//! columns, and `dx` as the forward convolution of the output gradient with
+//! the turned kernel (inner size `co·k²`).
 //!
 //! It is a burn backend extension: [`FastConv`] is implemented for `Flex`
 //! (the host code below) and for `Autodiff<B>` (the backward node). On any
@@ -18,7 +20,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use burn::backend::tensor::FloatTensor;
-use burn::backend::{Backend, DispatchDevice, Flex, backend_extension};
+use burn::backend::{backend_extension, Backend, DispatchDevice, Flex};
 use burn::tensor::ops::ConvOptions;
 use burn::tensor::{Tensor, TensorData};
 use burn_autodiff::checkpoint::base::Checkpointer;
@@ -68,7 +70,10 @@ fn flex(v: Vec<f32>, shape: impl Into<Vec<usize>>) -> FloatTensor<Flex> {
 }
 
 fn shape(xs: &[usize], ws: &[usize], pad: usize) -> ConvShape {
-    ConvShape::new(xs, ws, pad).unwrap_or_else(|e| panic!("conv_s1: {e}"))
+    let d = ConvShape::new(xs, ws, pad).unwrap_or_else(|e| panic!("conv_s1: {e}"));
+    // the input gradient is a convolution padded by k − 1 − pad ([`input_gradient_shape`])
+    assert!(pad < d.k, "conv_s1: padding {pad} must be below the kernel size {}", d.k);
+    d
 }
 
 impl FastConv for Flex {
@@ -99,10 +104,8 @@ impl FastConv for Flex {
         let mut dx = vec![0f32; xv.len()];
         let mut dw = vec![0f32; wv.len()];
         let mut db = vec![0f32; d.co];
-        let (mut cols, mut dcols) = (Vec::new(), Vec::new());
+        let mut cols = Vec::new();
         if ohw > 0 && d.co > 0 {
-            // Wᵀ as a `[ci·k², co]` view of the `[co, ci·k²]` weight
-            let wt = View::transposed(&wv, d.co, kk);
             for b in 0..d.n {
                 for (oy0, rows) in d.tiles() {
                     let nt = rows * d.wo;
@@ -113,15 +116,48 @@ impl FastConv for Flex {
                     d.im2col_tile(&xv, b, oy0, rows, &mut cols);
                     // dW += G · colsᵀ
                     matmul(&mut dw, kk, true, g, View::transposed(&cols, kk, nt));
-                    // dcols = Wᵀ · G, then back onto the image
-                    dcols.resize(kk * nt, 0.0);
-                    matmul(&mut dcols, nt, false, wt, g);
-                    d.col2im_tile(&dcols, b, oy0, rows, &mut dx);
+                }
+            }
+            // dx is the forward convolution of G with the kernel turned by 180°
+            // and its two channel axes swapped, padded by k − 1 − pad: a product
+            // of inner size co·k², where Wᵀ·G then col2im had inner size co
+            let t = input_gradient_shape(&d);
+            let wt = turned_kernel(&wv, &d);
+            let zero = vec![0f32; d.ci];
+            let hw = d.h * d.w;
+            if hw > 0 && d.ci > 0 {
+                for (b, dxb) in dx.chunks_exact_mut(d.ci * hw).enumerate() {
+                    t.forward_image(&gv, &wt, &zero, b, dxb, &mut cols);
                 }
             }
         }
         (flex(dx, xs), flex(dw, ws), flex(db, [d.co]))
     }
+}
+
+/// The convolution whose output is the input gradient of `d`: input `[n, co,
+/// ho, wo]`, weight `[ci, co, k, k]`, padding `k − 1 − pad`, output `[n, ci, h, w]`.
+fn input_gradient_shape(d: &ConvShape) -> ConvShape {
+    let t = ConvShape::new(&[d.n, d.co, d.ho, d.wo], &[d.ci, d.co, d.k, d.k], d.k - 1 - d.pad)
+        .unwrap_or_else(|e| panic!("conv_s1 backward: {e}"));
+    debug_assert_eq!((t.ho, t.wo), (d.h, d.w));
+    t
+}
+
+/// `w [co, ci, k, k]` as `[ci, co, k, k]` turned by 180°: `t[i][o][ky][kx] = w[o][i][k−1−ky][k−1−kx]`.
+fn turned_kernel(w: &[f32], d: &ConvShape) -> Vec<f32> {
+    let kk = d.k * d.k;
+    let mut t = vec![0f32; w.len()];
+    for o in 0..d.co {
+        for i in 0..d.ci {
+            let src = &w[(o * d.ci + i) * kk..][..kk];
+            let dst = &mut t[(i * d.co + o) * kk..][..kk];
+            for (j, v) in dst.iter_mut().enumerate() {
+                *v = src[kk - 1 - j];
+            }
+        }
+    }
+    t
 }
 
 impl<B: Backend + FastConv, C: CheckpointStrategy> FastConv for Autodiff<B, C> {
@@ -182,12 +218,7 @@ fn fast_on(dev: &burn::tensor::Device) -> bool {
 /// [`FastConv`] on `flex`, burn's `conv2d` elsewhere (or after [`set_burn_conv`]).
 pub fn conv2d_s1(x: Tensor<4>, w: Tensor<4>, b: Tensor<1>, pad: usize) -> Tensor<4> {
     if fast_on(&x.device()) {
-        Tensor::from_dispatch(<burn::backend::Dispatch as FastConv>::conv_s1(
-            x.into_dispatch(),
-            w.into_dispatch(),
-            b.into_dispatch(),
-            pad,
-        ))
+        Tensor::from_dispatch(<burn::backend::Dispatch as FastConv>::conv_s1(x.into_dispatch(), w.into_dispatch(), b.into_dispatch(), pad))
     } else {
         burn::tensor::module::conv2d(x, w, Some(b), options(pad))
     }

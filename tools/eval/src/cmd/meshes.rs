@@ -31,19 +31,34 @@ pub struct Args {
     set: Vec<String>,
     #[arg(long)]
     out: PathBuf,
+    /// Diagnostic: instead of scoring the method's pairs, write each view's
+    /// pairing ceiling to `--out`, as `ceiling` does on a dataset: every pair of
+    /// the model's candidates (refinement off, no filter) scored on the true
+    /// mesh, against the model's own ranking of them; and once per mesh, in
+    /// `OUT.truth.jsonl`, the ceiling of grasps sampled on the true mesh
+    /// (`truth`: what a perfect candidate set could reach there).
+    #[arg(long)]
+    ceiling: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let Args { meshes, mesh_unit, views, seed, m: MethodArgs { method, model, refine, name, gs_pairs, device }, set, out } = a;
+    let Args { meshes, mesh_unit, views, seed, m: MethodArgs { method, model, refine, name, gs_pairs, device }, set, out, ceiling } = a;
     use partialbigrasp_data::{grasps, mesh_import, rng::Rng, solid::Solid, views as gen_views};
     if matches!(method, Method::Labels) {
         bail!("--method labels needs a dataset (use `run`)");
     }
+    if ceiling && (!matches!(method, Method::Model) || refine != "none") {
+        bail!("--ceiling scores the model's candidates before refinement: it needs --method model and --refine none");
+    }
     let (engine, opts) = load_engine(method, &model, device, &refine)?;
-    let opts = opts.map(|o| apply_overrides(o, &set)).transpose()?;
+    let opts = match opts {
+        Some(o) if ceiling => Some(super::ceiling::ceiling_options(o, &set, false)?),
+        Some(o) => Some(apply_overrides(o, &set)?),
+        None => None,
+    };
     let sim_cfg = SimConfig::default();
     let force = ForceConfig::default();
-    let done = done_keys(&out)?;
+    let done = if ceiling { super::ceiling::ceiling_done(&out) } else { done_keys(&out)? };
     let t_all = Instant::now();
     let total = meshes.len() * views;
     let mut k = 0;
@@ -66,11 +81,23 @@ pub fn run(a: Args) -> Result<()> {
                 continue;
             }
             let cloud: Vec<[f32; 3]> = view.cloud.iter().map(|p| p.to_array()).collect();
+            if ceiling {
+                let (Some(e), Some(o)) = (engine.as_ref(), opts.as_ref()) else { bail!("--ceiling needs a model") };
+                super::ceiling::ceiling_one(e, o, &obj, &cloud, v, false, None, &out, t_all)?;
+                if v == 0 {
+                    super::ceiling::truth_one(&obj, o.min_pair_distance, &out)?;
+                }
+                continue;
+            }
             let eye = view.cam_to_world.w_axis.truncate();
             let rec = eval_view(engine.as_ref(), None, opts.as_ref(), &obj, &sim, &force, &cloud, eye, v, &name, gs_pairs, &sim_cfg)?;
             log(k, total, &rec, t_all.elapsed().as_secs_f64());
             append(&out, &rec)?;
         }
+    }
+    if ceiling {
+        super::ceiling::print_table([&out])?;
+        super::ceiling::print_table([&super::ceiling::truth_path(&out)])?;
     }
     Ok(())
 }
