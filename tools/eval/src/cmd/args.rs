@@ -50,7 +50,7 @@ pub struct MethodArgs {
 }
 
 /// Which views of a split a command visits (shared by `run` and `ceiling`).
-#[derive(clap::Args, Clone, Copy)]
+#[derive(clap::Args, Clone)]
 pub struct Selection {
     /// Views per object (the first N; default all).
     #[arg(long)]
@@ -61,12 +61,22 @@ pub struct Selection {
     /// Skip the split's first N objects (with --limit: run a slice, e.g. in parallel into separate files).
     #[arg(long, default_value_t = 0)]
     offset: usize,
+    /// Only objects of these categories (comma-separated; applied before --offset and --limit).
+    #[arg(long, value_delimiter = ',')]
+    categories: Vec<String>,
 }
 
 impl Selection {
     /// The selected object ids of `split` and the views per object.
     pub fn apply(&self, ds: &Dataset, split: &str) -> Result<(Vec<String>, usize)> {
         let mut ids = ds.split(split)?;
+        if !self.categories.is_empty() {
+            let cat = ds.categories();
+            if let Some(c) = self.categories.iter().find(|c| !cat.values().any(|v| v == *c)) {
+                bail!("--categories: the dataset has no category {c:?}");
+            }
+            ids.retain(|id| cat.get(id).is_some_and(|c| self.categories.contains(c)));
+        }
         ids.drain(..self.offset.min(ids.len()));
         if self.limit > 0 {
             ids.truncate(self.limit);
