@@ -54,6 +54,15 @@ pub struct CeilingView {
     /// Colliding grasps whose palm or stem intersects the object (older records: 0).
     #[serde(default)]
     pub collide_palm: usize,
+    /// How well the engine's max outer occupancy (the field the validation
+    /// reads) tells a grasp whose fingers enter the object from a
+    /// collision-free one ([`separation`]; None without both kinds, and in
+    /// older records).
+    #[serde(default)]
+    pub fingers_auc_outer_occ: Option<f64>,
+    /// The same for the observed points inside the open gripper.
+    #[serde(default)]
+    pub fingers_auc_cloud_hits: Option<f64>,
     /// Candidate pairs scored.
     pub pairs: usize,
     /// Force-closed pairs.
@@ -87,25 +96,67 @@ fn key(m: &Mat4) -> [u32; 16] {
     m.to_cols_array().map(f32::to_bits)
 }
 
+/// Close grasp `m` on the object and test its open gripper (`boxes`:
+/// [`swept_boxes`] with no sweep) as a whole and by part.
+pub fn grasp_outcome(obj: &Object, boxes: &[(parry3d::math::Pose, parry3d::shape::Cuboid)], m: &Mat4) -> GraspOutcome {
+    // `GripperConfig::collision_boxes`: the two fingers first, then the palm and the stem
+    let (finger_boxes, palm_boxes) = boxes.split_at(2.min(boxes.len()));
+    let collides = gripper_collides(&obj.solid, boxes, *m, false);
+    GraspOutcome {
+        closed: close_on(&obj.solid, *m, &obj.gripper),
+        collides,
+        fingers: collides && gripper_collides(&obj.solid, finger_boxes, *m, false),
+        palm: collides && gripper_collides(&obj.solid, palm_boxes, *m, false),
+    }
+}
+
+/// The probability that a score of `pos` exceeds one of `neg` (ties count ½):
+/// the area under the ROC curve of the score for telling them apart; None
+/// when either is empty.
+pub fn separation(pos: &[f32], neg: &[f32]) -> Option<f64> {
+    if pos.is_empty() || neg.is_empty() {
+        return None;
+    }
+    let wins: f64 = pos
+        .iter()
+        .map(|p| {
+            neg.iter()
+                .map(|n| {
+                    if p > n {
+                        1.0
+                    } else if p == n {
+                        0.5
+                    } else {
+                        0.0
+                    }
+                })
+                .sum::<f64>()
+        })
+        .sum();
+    Some(wins / (pos.len() * neg.len()) as f64)
+}
+
+/// [`separation`] of the grasps whose fingers enter the object from the
+/// collision-free ones, for each per-grasp figure of `grasps` `(pose, figures)`
+/// (distinct poses; the figures are higher where the engine expects a collision).
+pub fn fingers_separation<const F: usize>(obj: &Object, grasps: &[(Mat4, [f32; F])]) -> [Option<f64>; F] {
+    let boxes = swept_boxes(&obj.gripper, 0.0);
+    let outcomes: Vec<GraspOutcome> = grasps.iter().map(|(m, _)| grasp_outcome(obj, &boxes, m)).collect();
+    std::array::from_fn(|f| {
+        let pick = |keep: fn(&GraspOutcome) -> bool| -> Vec<f32> {
+            grasps.iter().zip(&outcomes).filter(|(_, o)| keep(o)).map(|(g, _)| g.1[f]).collect()
+        };
+        separation(&pick(|o| o.fingers), &pick(|o| !o.collides))
+    })
+}
+
 /// Label every pair `(score, A, B)` of one view on the true object, in input
 /// order: (force-closed, force-closed with neither gripper colliding), and the
 /// outcome of each distinct grasp.
 pub fn pair_labels(obj: &Object, pairs: &[(f32, Mat4, Mat4)]) -> (Vec<(bool, bool)>, Vec<GraspOutcome>) {
     let boxes = swept_boxes(&obj.gripper, 0.0);
-    // `GripperConfig::collision_boxes`: the two fingers first, then the palm and the stem
-    let (finger_boxes, palm_boxes) = boxes.split_at(2.min(boxes.len()));
     let mut grasps: HashMap<[u32; 16], GraspOutcome> = HashMap::new();
-    let mut outcome = |m: &Mat4| -> GraspOutcome {
-        *grasps.entry(key(m)).or_insert_with(|| {
-            let collides = gripper_collides(&obj.solid, &boxes, *m, false);
-            GraspOutcome {
-                closed: close_on(&obj.solid, *m, &obj.gripper),
-                collides,
-                fingers: collides && gripper_collides(&obj.solid, finger_boxes, *m, false),
-                palm: collides && gripper_collides(&obj.solid, palm_boxes, *m, false),
-            }
-        })
-    };
+    let mut outcome = |m: &Mat4| -> GraspOutcome { *grasps.entry(key(m)).or_insert_with(|| grasp_outcome(obj, &boxes, m)) };
     let mut labels = Vec::with_capacity(pairs.len());
     for (_, a, b) in pairs {
         let (oa, ob) = (outcome(a), outcome(b));
@@ -154,6 +205,8 @@ pub fn ceiling_from_labels(
         closed_free: outcomes.iter().filter(|o| o.closed.is_some() && !o.collides).count(),
         collide_fingers: outcomes.iter().filter(|o| o.fingers).count(),
         collide_palm: outcomes.iter().filter(|o| o.palm).count(),
+        fingers_auc_outer_occ: None,
+        fingers_auc_cloud_hits: None,
         pairs: labels.len(),
         fc,
         fc_free: labels.iter().filter(|l| l.1).count(),
@@ -208,7 +261,7 @@ pub fn table(views: &[CeilingView]) -> String {
     names.dedup();
     let r = if names.is_empty() { "critic".to_string() } else { names.join(" + ") };
     let mut s = format!(
-        "| subset | views | candidate grasps | close on the object % | collision-free % | fingers collide % | palm or stem collides % | close ∧ collision-free % | candidate pairs | FC pairs | FC ∧ collision-free pairs | views with an FC pair | best possible top-100 FC % | {r} top-100 FC % | {r} top-100 FC ∧ ¬PC % | {r} per-view AP (views with FC) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| subset | views | candidate grasps | close on the object % | collision-free % | fingers collide % | palm or stem collides % | close ∧ collision-free % | candidate pairs | FC pairs | FC ∧ collision-free pairs | views with an FC pair | best possible top-100 FC % | {r} top-100 FC % | {r} top-100 FC ∧ ¬PC % | {r} per-view AP (views with FC) | fingers inside vs free, AUC: outer occupancy / cloud hits (views) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut row = |name: &str, vs: &[&CeilingView]| {
         let sum = |f: fn(&CeilingView) -> usize| vs.iter().map(|v| f(v)).sum::<usize>();
@@ -217,8 +270,13 @@ pub fn table(views: &[CeilingView]) -> String {
         let aps: Vec<f64> = vs.iter().filter_map(|v| v.critic_ap).collect();
         let ap =
             if aps.is_empty() { "—".to_string() } else { format!("{:.3} ({})", aps.iter().sum::<f64>() / aps.len() as f64, aps.len()) };
+        let mean_of = |f: fn(&CeilingView) -> Option<f64>| -> (String, usize) {
+            let xs: Vec<f64> = vs.iter().filter_map(|v| f(v)).collect();
+            (if xs.is_empty() { "—".into() } else { format!("{:.2}", xs.iter().sum::<f64>() / xs.len() as f64) }, xs.len())
+        };
+        let ((occ, n_occ), (hits, _)) = (mean_of(|v| v.fingers_auc_outer_occ), mean_of(|v| v.fingers_auc_cloud_hits));
         s.push_str(&format!(
-            "| {name} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {ap} |\n",
+            "| {name} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {ap} | {occ} / {hits} ({n_occ}) |\n",
             vs.len(),
             sum(|v| v.grasps),
             100.0 * sum(|v| v.closed) as f64 / g,

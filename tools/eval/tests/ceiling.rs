@@ -70,3 +70,27 @@ fn the_truth_ceiling_pairs_sampled_grasps_that_all_close_free_and_repeat() {
     let b = truth_ceiling(&obj, 0, 5, 0.1);
     assert_eq!((a.grasps, a.pairs, a.fc), (b.grasps, b.pairs, b.fc), "seeded");
 }
+
+#[test]
+fn separation_is_the_share_of_ordered_pairs_with_ties_at_half() {
+    use partialbigrasp_eval::ceiling::separation;
+    assert_eq!(separation(&[0.9, 0.8], &[0.1, 0.2]), Some(1.0));
+    assert_eq!(separation(&[0.1], &[0.9]), Some(0.0));
+    // 0.5 beats 0.1, ties 0.5, loses to 0.9: (1 + 0.5 + 0) / 3
+    assert_eq!(separation(&[0.5], &[0.1, 0.5, 0.9]), Some(0.5));
+    assert_eq!(separation(&[], &[0.1]), None);
+}
+
+#[test]
+fn fingers_separation_scores_the_finger_colliding_grasps_against_the_free_ones() {
+    use glam::Vec3;
+    use partialbigrasp_eval::ceiling::fingers_separation;
+    let obj = board();
+    let clear = from_above(-0.2, 0.29, Vec3::Y);
+    let palm = from_above(0.2, 0.27, Vec3::Y);
+    let fingers = from_above(0.2, 0.29, Vec3::X);
+    // figure 0 ranks the finger collision above the free grasp, figure 1 below; the palm-only grasp is in neither set
+    let [a, b] = fingers_separation(&obj, &[(clear, [0.1, 5.0]), (palm, [0.0, 9.0]), (fingers, [0.9, 1.0])]);
+    assert_eq!((a, b), (Some(1.0), Some(0.0)));
+    assert_eq!(fingers_separation(&obj, &[(clear, [0.1])]), [None], "no finger collision to separate");
+}
