@@ -12,7 +12,7 @@ use partialbigrasp::model::config::Config;
 use partialbigrasp_train::data::{Dataset, LoadParams};
 use partialbigrasp_train::metrics::evaluate;
 use partialbigrasp_train::ranker;
-use partialbigrasp_train::train::checkpoint::{write_ckpt, Interrupted, State};
+use partialbigrasp_train::train::checkpoint::{Interrupted, State, write_ckpt};
 use partialbigrasp_train::train::config::TrainConfig;
 use partialbigrasp_train::train::epochs::train_critic_epochs;
 use partialbigrasp_train::train::stages::run_with_hook;
@@ -129,6 +129,9 @@ enum Cmd {
         /// (`pose_breakdown`: per head, the floor of the pose parametrisation, oracle heads).
         #[arg(long)]
         pose_breakdown: bool,
+        /// Only the split's objects of these categories (comma-separated).
+        #[arg(long, value_delimiter = ',')]
+        categories: Vec<String>,
     },
     /// Print the metrics.json of model dirs as a markdown table (untrained vs after each stage).
     Report {
@@ -309,6 +312,7 @@ fn load_params(cfg: &Config, seed: u64, max_objects: usize) -> LoadParams {
         seed,
         max_objects,
         keep_observed: false,
+        categories: Vec::new(),
     }
 }
 
@@ -334,7 +338,7 @@ fn main() -> Result<()> {
         }
         Cmd::Report { dirs } => report(&dirs),
         Cmd::HeadsProbe { data, model, train_config, steps, arms, eval_every, eval_views, max_objects, seed, out } => {
-            use partialbigrasp_train::heads_probe::{cache_planes, probe_init, run, ProbeConfig};
+            use partialbigrasp_train::heads_probe::{ProbeConfig, cache_planes, probe_init, run};
             let dev = Device::flex();
             let (base, named) = partialbigrasp_train::weights_io::load_named(&model)?;
             let tc = recipe(&train_config)?;
@@ -363,8 +367,16 @@ fn main() -> Result<()> {
                 let (rows, m, cfg) = run(&named, &base, p, &tc, &train_ds, &cache, &val_ds, &dev, |r| {
                     println!(
                         "{name} step {}: train gsp {:.4} cp {:.4} off {:.4} | val cp {:.2} / {:.2} mm, baseline {:.1} deg, offset {:.2} mm, approach {:.1} deg ({:.0} s)",
-                        r.step, r.train[0], r.train[1], r.train[2], r.val.cp_mm_mean, r.val.cp_mm_median, r.val.baseline_deg_median,
-                        r.val.offset_mm_median, r.val.approach_deg_median, r.seconds
+                        r.step,
+                        r.train[0],
+                        r.train[1],
+                        r.train[2],
+                        r.val.cp_mm_mean,
+                        r.val.cp_mm_median,
+                        r.val.baseline_deg_median,
+                        r.val.offset_mm_median,
+                        r.val.approach_deg_median,
+                        r.seconds
                     )
                 })?;
                 if let Some(o) = &out {
@@ -383,7 +395,7 @@ fn main() -> Result<()> {
             Ok(())
         }
         Cmd::Bench { data, rows, steps, max_objects, backend, profile } => bench(&data, &rows, steps, max_objects, &backend, profile),
-        Cmd::Eval { data, model, random, split, views, backend, pose_breakdown } => {
+        Cmd::Eval { data, model, random, split, views, backend, pose_breakdown, categories } => {
             let dev = base_device(&backend)?;
             let (cfg, m, canon) = match (model, random) {
                 (Some(dir), false) => load_dir(&dir, &dev)?,
@@ -393,7 +405,7 @@ fn main() -> Result<()> {
                     (cfg, m, c)
                 }
             };
-            let ds = Dataset::load(&data, &split, &LoadParams { keep_observed: true, ..load_params(&cfg, 1, 0) })?;
+            let ds = Dataset::load(&data, &split, &LoadParams { keep_observed: true, categories, ..load_params(&cfg, 1, 0) })?;
             if pose_breakdown {
                 let b = partialbigrasp_train::pose_breakdown::pose_breakdown(&m, &cfg, &canon, &ds, views, &dev);
                 println!("{}", serde_json::to_string_pretty(&b)?);
