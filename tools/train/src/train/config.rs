@@ -20,6 +20,12 @@ pub struct TrainConfig {
     pub n_gsp: usize,
     /// Positive contacts per view with pose losses (≤ n_gsp).
     pub n_pose: usize,
+    /// Graspability negatives per view: 0 draws as many as the view's
+    /// positives (`n_gsp / 4` when it has none), so every view is balanced;
+    /// N > 0 draws N whatever the positives, so a view with few graspable
+    /// points (a closed box) weighs its negatives more than one with many.
+    /// The loss gives each class half the weight over the batch either way.
+    pub gsp_negatives: usize,
     /// Pairs per class per view (stage 2).
     pub n_pairs: usize,
     /// Crops per view (stage 3).
@@ -95,6 +101,7 @@ impl TrainConfig {
             n_occ: 1024,
             n_gsp: 32,
             n_pose: 24,
+            gsp_negatives: 0,
             n_pairs: 16,
             n_crops: 8,
             n_local_q: 256,

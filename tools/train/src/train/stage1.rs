@@ -12,7 +12,7 @@ use super::loss::{bce_logits, bce_terms, scalar, to_vec};
 use crate::data::{Dataset, View};
 use crate::geom::{Aug, Pose};
 use crate::inputs::batch_points;
-use crate::model::{pose_tensors, transform_points, Model};
+use crate::model::{Model, pose_tensors, transform_points};
 use crate::rng::Rng;
 use crate::weights_io::Canon;
 
@@ -149,7 +149,7 @@ pub fn grasp_terms(
     dev: &Device,
 ) -> GraspTerms {
     use crate::profile::phase;
-    // graspability, balanced: as many negatives as positives per view
+    // graspability: as many negatives as positives per view, or `gsp_negatives`
     let mut contacts = Vec::new();
     let mut cb = Vec::new();
     let mut gy = Vec::new();
@@ -165,7 +165,11 @@ pub fn grasp_terms(
             cb.push(b);
             gy.push(1.0);
         }
-        let nn = if np > 0 { np } else { tc.n_gsp / 4 };
+        let nn = match (tc.gsp_negatives, np) {
+            (0, 0) => tc.n_gsp / 4,
+            (0, np) => np,
+            (n, _) => n,
+        };
         for &ni in &rng.choose(v.negatives.len(), nn) {
             contacts.push(v.cloud[v.negatives[ni]]);
             cb.push(b);
