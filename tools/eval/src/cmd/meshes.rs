@@ -73,6 +73,10 @@ pub fn run(a: Args) -> Result<()> {
         let id = path.file_stem().and_then(|s| s.to_str()).unwrap_or("mesh").to_string();
         let obj = Object::from_solid(&id, "mesh", solid, None, com, 6.0, &contacts, 0.005);
         let sim = sim_object(&obj);
+        if let (true, Some(o)) = (ceiling, opts.as_ref()) {
+            // once per mesh, whichever of its views a resumed run still has to do (skipped when recorded)
+            super::ceiling::truth_one(&obj, o.min_pair_distance, &out)?;
+        }
         for v in 0..views {
             k += 1;
             let mut vr = Rng::new(seed ^ 0x5EED_0000_0000, mi as u64 * 1000 + v as u64);
@@ -84,9 +88,6 @@ pub fn run(a: Args) -> Result<()> {
             if ceiling {
                 let (Some(e), Some(o)) = (engine.as_ref(), opts.as_ref()) else { bail!("--ceiling needs a model") };
                 super::ceiling::ceiling_one(e, o, &obj, &cloud, v, false, None, &out, t_all)?;
-                if v == 0 {
-                    super::ceiling::truth_one(&obj, o.min_pair_distance, &out)?;
-                }
                 continue;
             }
             let eye = view.cam_to_world.w_axis.truncate();
