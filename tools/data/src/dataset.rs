@@ -102,6 +102,25 @@ pub struct ObjectSummary {
     pub seconds: f32,
 }
 
+/// The ids of `ids` whose category, in the manifest's `objects` ([`ObjectSummary`]
+/// records of `dataset.json`), is one of `wanted`, each with its index in `ids`
+/// (every id when `wanted` is empty). An error names a wanted category that no
+/// object of the manifest has.
+pub fn select_categories(manifest: &serde_json::Value, ids: Vec<String>, wanted: &[String]) -> Result<Vec<(usize, String)>> {
+    let mut out: Vec<(usize, String)> = ids.into_iter().enumerate().collect();
+    if wanted.is_empty() {
+        return Ok(out);
+    }
+    let objs = manifest["objects"].as_array().map(Vec::as_slice).unwrap_or_default();
+    let cat: std::collections::HashMap<&str, &str> =
+        objs.iter().filter_map(|o| Some((o["id"].as_str()?, o["category"].as_str()?))).collect();
+    if let Some(c) = wanted.iter().find(|c| !cat.values().any(|v| v == c)) {
+        anyhow::bail!("no object of category {c:?}");
+    }
+    out.retain(|(_, id)| cat.get(id.as_str()).is_some_and(|c| wanted.iter().any(|w| w == c)));
+    Ok(out)
+}
+
 fn m4(m: Mat4) -> [[f32; 4]; 4] {
     to_row_major(m)
 }

@@ -92,7 +92,11 @@ pub struct GraspOutcome {
     pub palm: bool,
 }
 
-fn key(m: &Mat4) -> [u32; 16] {
+/// A grasp's identity in [`pair_labels`]' outcomes: its pose, bit for bit.
+pub type GraspKey = [u32; 16];
+
+/// The [`GraspKey`] of pose `m`.
+pub fn grasp_key(m: &Mat4) -> GraspKey {
     m.to_cols_array().map(f32::to_bits)
 }
 
@@ -137,26 +141,23 @@ pub fn separation(pos: &[f32], neg: &[f32]) -> Option<f64> {
 }
 
 /// [`separation`] of the grasps whose fingers enter the object from the
-/// collision-free ones, for each per-grasp figure of `grasps` `(pose, figures)`
-/// (distinct poses; the figures are higher where the engine expects a collision).
-pub fn fingers_separation<const F: usize>(obj: &Object, grasps: &[(Mat4, [f32; F])]) -> [Option<f64>; F] {
-    let boxes = swept_boxes(&obj.gripper, 0.0);
-    let outcomes: Vec<GraspOutcome> = grasps.iter().map(|(m, _)| grasp_outcome(obj, &boxes, m)).collect();
+/// collision-free ones, for each per-grasp figure of `grasps` `(outcome,
+/// figures)` (distinct grasps; the figures are higher where the engine expects
+/// a collision).
+pub fn fingers_separation<const F: usize>(grasps: &[(GraspOutcome, [f32; F])]) -> [Option<f64>; F] {
     std::array::from_fn(|f| {
-        let pick = |keep: fn(&GraspOutcome) -> bool| -> Vec<f32> {
-            grasps.iter().zip(&outcomes).filter(|(_, o)| keep(o)).map(|(g, _)| g.1[f]).collect()
-        };
+        let pick = |keep: fn(&GraspOutcome) -> bool| -> Vec<f32> { grasps.iter().filter(|(o, _)| keep(o)).map(|g| g.1[f]).collect() };
         separation(&pick(|o| o.fingers), &pick(|o| !o.collides))
     })
 }
 
 /// Label every pair `(score, A, B)` of one view on the true object, in input
 /// order: (force-closed, force-closed with neither gripper colliding), and the
-/// outcome of each distinct grasp.
-pub fn pair_labels(obj: &Object, pairs: &[(f32, Mat4, Mat4)]) -> (Vec<(bool, bool)>, Vec<GraspOutcome>) {
+/// outcome of each distinct grasp, by its [`grasp_key`].
+pub fn pair_labels(obj: &Object, pairs: &[(f32, Mat4, Mat4)]) -> (Vec<(bool, bool)>, HashMap<GraspKey, GraspOutcome>) {
     let boxes = swept_boxes(&obj.gripper, 0.0);
-    let mut grasps: HashMap<[u32; 16], GraspOutcome> = HashMap::new();
-    let mut outcome = |m: &Mat4| -> GraspOutcome { *grasps.entry(key(m)).or_insert_with(|| grasp_outcome(obj, &boxes, m)) };
+    let mut grasps: HashMap<GraspKey, GraspOutcome> = HashMap::new();
+    let mut outcome = |m: &Mat4| -> GraspOutcome { *grasps.entry(grasp_key(m)).or_insert_with(|| grasp_outcome(obj, &boxes, m)) };
     let mut labels = Vec::with_capacity(pairs.len());
     for (_, a, b) in pairs {
         let (oa, ob) = (outcome(a), outcome(b));
@@ -171,7 +172,7 @@ pub fn pair_labels(obj: &Object, pairs: &[(f32, Mat4, Mat4)]) -> (Vec<(bool, boo
         };
         labels.push((fc, fc && !pa && !pb));
     }
-    (labels, grasps.into_values().collect())
+    (labels, grasps)
 }
 
 /// Score every pair `(ranking score, A, B)` of one view on the true object.
@@ -186,7 +187,7 @@ pub fn ceiling_from_labels(
     view: usize,
     pairs: &[(f32, Mat4, Mat4)],
     l: &[(bool, bool)],
-    outcomes: &[GraspOutcome],
+    outcomes: &HashMap<GraspKey, GraspOutcome>,
 ) -> CeilingView {
     let scores: Vec<f32> = pairs.iter().map(|p| p.0).collect();
     let labels = partialbigrasp_data::ranking::ranked(&scores, l);
@@ -200,11 +201,11 @@ pub fn ceiling_from_labels(
         category: obj.category.clone(),
         view,
         grasps: outcomes.len(),
-        closed: outcomes.iter().filter(|o| o.closed.is_some()).count(),
-        collision_free: outcomes.iter().filter(|o| !o.collides).count(),
-        closed_free: outcomes.iter().filter(|o| o.closed.is_some() && !o.collides).count(),
-        collide_fingers: outcomes.iter().filter(|o| o.fingers).count(),
-        collide_palm: outcomes.iter().filter(|o| o.palm).count(),
+        closed: outcomes.values().filter(|o| o.closed.is_some()).count(),
+        collision_free: outcomes.values().filter(|o| !o.collides).count(),
+        closed_free: outcomes.values().filter(|o| o.closed.is_some() && !o.collides).count(),
+        collide_fingers: outcomes.values().filter(|o| o.fingers).count(),
+        collide_palm: outcomes.values().filter(|o| o.palm).count(),
         fingers_auc_outer_occ: None,
         fingers_auc_cloud_hits: None,
         pairs: labels.len(),

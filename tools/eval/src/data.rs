@@ -48,12 +48,6 @@ impl Dataset {
         Ok(v.iter().filter_map(|x| x.as_str().map(String::from)).collect())
     }
 
-    /// Each object's category, by id, from the manifest's `objects`.
-    pub fn categories(&self) -> std::collections::HashMap<String, String> {
-        let objs = self.manifest["objects"].as_array().map(Vec::as_slice).unwrap_or_default();
-        objs.iter().filter_map(|o| Some((o["id"].as_str()?.to_string(), o["category"].as_str()?.to_string()))).collect()
-    }
-
     /// Views per object.
     pub fn views_per_object(&self) -> usize {
         self.manifest["views_per_object"].as_u64().unwrap_or(4) as usize

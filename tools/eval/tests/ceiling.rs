@@ -41,21 +41,25 @@ fn from_above(x: f32, z: f32, baseline: glam::Vec3) -> glam::Mat4 {
     partialbigrasp::geometry::se3::grasp_pose(glam::Vec3::new(x, 0.0, z), baseline, -glam::Vec3::Z, 0.0, g.depth).unwrap()
 }
 
+/// The three grasps the tests use: `clear` pinches the board's faces, `palm`
+/// does too with its palm 1 cm into the top edge, `fingers` puts both fingers through it.
+fn three_grasps() -> [glam::Mat4; 3] {
+    use glam::Vec3;
+    [from_above(-0.2, 0.29, Vec3::Y), from_above(0.2, 0.27, Vec3::Y), from_above(0.2, 0.29, Vec3::X)]
+}
+
 #[test]
 fn the_ceiling_says_which_part_of_a_colliding_gripper_hits() {
-    use glam::Vec3;
     use partialbigrasp_eval::ceiling::{ceiling_view, pair_labels};
     let obj = board();
-    let clear = from_above(-0.2, 0.29, Vec3::Y);
-    let palm = from_above(0.2, 0.27, Vec3::Y);
-    let fingers = from_above(0.2, 0.29, Vec3::X);
+    let [clear, palm, fingers] = three_grasps();
     let pairs = [(1.0, clear, palm), (0.5, clear, fingers)];
     let (_, outcomes) = pair_labels(&obj, &pairs);
     assert_eq!(outcomes.len(), 3, "three distinct grasps");
     let c = ceiling_view(&obj, 0, &pairs);
     assert_eq!((c.grasps, c.collision_free, c.collide_palm, c.collide_fingers), (3, 1, 1, 1), "{c:?}");
     // the pinch with its palm in the board still closes on it; the crossed one does too (its fingers are inside)
-    assert!(outcomes.iter().filter(|o| !o.collides).all(|o| o.closed.is_some() && !o.fingers && !o.palm));
+    assert!(outcomes.values().filter(|o| !o.collides).all(|o| o.closed.is_some() && !o.fingers && !o.palm));
 }
 
 #[test]
@@ -85,14 +89,12 @@ fn separation_is_the_share_of_ordered_pairs_with_ties_at_half() {
 
 #[test]
 fn fingers_separation_scores_the_finger_colliding_grasps_against_the_free_ones() {
-    use glam::Vec3;
-    use partialbigrasp_eval::ceiling::fingers_separation;
+    use partialbigrasp_eval::ceiling::{fingers_separation, grasp_outcome};
     let obj = board();
-    let clear = from_above(-0.2, 0.29, Vec3::Y);
-    let palm = from_above(0.2, 0.27, Vec3::Y);
-    let fingers = from_above(0.2, 0.29, Vec3::X);
+    let boxes = partialbigrasp_data::grasps::swept_boxes(&obj.gripper, 0.0);
+    let [clear, palm, fingers] = three_grasps().map(|m| grasp_outcome(&obj, &boxes, &m));
     // figure 0 ranks the finger collision above the free grasp, figure 1 below; the palm-only grasp is in neither set
-    let [a, b] = fingers_separation(&obj, &[(clear, [0.1, 5.0]), (palm, [0.0, 9.0]), (fingers, [0.9, 1.0])]);
+    let [a, b] = fingers_separation(&[(clear, [0.1, 5.0]), (palm, [0.0, 9.0]), (fingers, [0.9, 1.0])]);
     assert_eq!((a, b), (Some(1.0), Some(0.0)));
-    assert_eq!(fingers_separation(&obj, &[(clear, [0.1])]), [None], "no finger collision to separate");
+    assert_eq!(fingers_separation(&[(clear, [0.1])]), [None], "no finger collision to separate");
 }

@@ -7,12 +7,12 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{bail, Context, Result};
 use glam::Vec3;
 use safetensors::{Dtype, SafeTensors};
 
-use crate::geom::{Pose, aabb_center};
-use crate::rng::{Rng, resample_indices};
+use crate::geom::{aabb_center, Pose};
+use crate::rng::{resample_indices, Rng};
 
 /// A tensor of a safetensors file as f32 / i64 / u8 values.
 fn f32s(st: &SafeTensors, name: &str) -> Result<Vec<f32>> {
@@ -180,31 +180,13 @@ pub fn split_ids(root: &Path, split: &str) -> Result<Vec<String>> {
     Ok(ids.iter().filter_map(|v| v.as_str().map(String::from)).collect())
 }
 
-/// Each object's category, by id, from `root/dataset.json`'s `objects`.
-pub fn categories(root: &Path) -> Result<std::collections::HashMap<String, String>> {
-    let p = root.join("dataset.json");
-    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?)?;
-    let objs = j["objects"].as_array().with_context(|| format!("{}: no objects list", p.display()))?;
-    Ok(objs.iter().filter_map(|o| Some((o["id"].as_str()?.to_string(), o["category"].as_str()?.to_string()))).collect())
-}
-
 /// The objects [`Dataset::load`] loads: `(index in the split, id)` of the ids
-/// whose category (`cat`) is in `wanted` (every id when `wanted` is empty), at
+/// whose category in `manifest` (`dataset.json`) is in `wanted` (every id when
+/// `wanted` is empty; `partialbigrasp_data::dataset::select_categories`), at
 /// most `max_objects` of them (0 = all). The index seeds each view's
 /// resampling, so an object's views are the same with or without a filter.
-pub fn select_ids(
-    ids: Vec<String>,
-    cat: &std::collections::HashMap<String, String>,
-    wanted: &[String],
-    max_objects: usize,
-) -> Result<Vec<(usize, String)>> {
-    if let Some(c) = wanted.iter().find(|c| !cat.values().any(|v| v == *c)) {
-        bail!("no object of category {c:?}");
-    }
-    let mut out: Vec<(usize, String)> = ids.into_iter().enumerate().collect();
-    if !wanted.is_empty() {
-        out.retain(|(_, id)| cat.get(id).is_some_and(|c| wanted.contains(c)));
-    }
+pub fn select_ids(manifest: &serde_json::Value, ids: Vec<String>, wanted: &[String], max_objects: usize) -> Result<Vec<(usize, String)>> {
+    let mut out = partialbigrasp_data::dataset::select_categories(manifest, ids, wanted)?;
     if max_objects > 0 {
         out.truncate(max_objects);
     }
@@ -214,9 +196,14 @@ pub fn select_ids(
 impl Dataset {
     /// Loads every view of `split`.
     pub fn load(root: &Path, split: &str, lp: &LoadParams) -> Result<Self> {
-        let cat = if lp.categories.is_empty() { Default::default() } else { categories(root)? };
-        let ids = select_ids(split_ids(root, split)?, &cat, &lp.categories, lp.max_objects)
-            .with_context(|| format!("selecting from {}", root.join("dataset.json").display()))?;
+        let p = root.join("dataset.json");
+        let manifest: serde_json::Value = if lp.categories.is_empty() {
+            serde_json::Value::Null
+        } else {
+            serde_json::from_str(&std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?)?
+        };
+        let ids = select_ids(&manifest, split_ids(root, split)?, &lp.categories, lp.max_objects)
+            .with_context(|| format!("selecting from {}", p.display()))?;
         let mut objects = Vec::new();
         let mut views = Vec::new();
         for (oi, (si, id)) in ids.iter().enumerate() {
@@ -346,8 +333,10 @@ mod select_tests {
     #[test]
     fn a_category_filter_keeps_each_objects_index_in_the_split() {
         let ids: Vec<String> = ["a", "b", "c", "d"].map(String::from).to_vec();
-        let cat = [("a", "box"), ("b", "tray"), ("c", "box"), ("d", "chair")].map(|(i, c)| (i.to_string(), c.to_string())).into();
-        let s = |w: &[&str], max| select_ids(ids.clone(), &cat, &w.iter().map(|x| x.to_string()).collect::<Vec<_>>(), max);
+        let manifest = serde_json::json!({"objects": [
+            {"id": "a", "category": "box"}, {"id": "b", "category": "tray"},
+            {"id": "c", "category": "box"}, {"id": "d", "category": "chair"}]});
+        let s = |w: &[&str], max| select_ids(&manifest, ids.clone(), &w.iter().map(|x| x.to_string()).collect::<Vec<_>>(), max);
         assert_eq!(s(&["box"], 0).unwrap(), vec![(0, "a".to_string()), (2, "c".to_string())]);
         assert_eq!(s(&["box", "chair"], 2).unwrap(), vec![(0, "a".to_string()), (2, "c".to_string())], "max after the filter");
         assert_eq!(s(&[], 3).unwrap().len(), 3, "no filter: the first 3");

@@ -12,7 +12,7 @@ use partialbigrasp::model::config::Config;
 use partialbigrasp_train::data::{Dataset, LoadParams};
 use partialbigrasp_train::metrics::evaluate;
 use partialbigrasp_train::ranker;
-use partialbigrasp_train::train::checkpoint::{Interrupted, State, write_ckpt};
+use partialbigrasp_train::train::checkpoint::{write_ckpt, Interrupted, State};
 use partialbigrasp_train::train::config::TrainConfig;
 use partialbigrasp_train::train::epochs::train_critic_epochs;
 use partialbigrasp_train::train::stages::run_with_hook;
@@ -338,7 +338,7 @@ fn main() -> Result<()> {
         }
         Cmd::Report { dirs } => report(&dirs),
         Cmd::HeadsProbe { data, model, train_config, steps, arms, eval_every, eval_views, max_objects, seed, out } => {
-            use partialbigrasp_train::heads_probe::{ProbeConfig, cache_planes, probe_init, run};
+            use partialbigrasp_train::heads_probe::{cache_planes, probe_init, run, ProbeConfig};
             let dev = Device::flex();
             let (base, named) = partialbigrasp_train::weights_io::load_named(&model)?;
             let tc = recipe(&train_config)?;

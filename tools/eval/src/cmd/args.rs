@@ -69,14 +69,11 @@ pub struct Selection {
 impl Selection {
     /// The selected object ids of `split` and the views per object.
     pub fn apply(&self, ds: &Dataset, split: &str) -> Result<(Vec<String>, usize)> {
-        let mut ids = ds.split(split)?;
-        if !self.categories.is_empty() {
-            let cat = ds.categories();
-            if let Some(c) = self.categories.iter().find(|c| !cat.values().any(|v| v == *c)) {
-                bail!("--categories: the dataset has no category {c:?}");
-            }
-            ids.retain(|id| cat.get(id).is_some_and(|c| self.categories.contains(c)));
-        }
+        let mut ids: Vec<String> = partialbigrasp_data::dataset::select_categories(&ds.manifest, ds.split(split)?, &self.categories)
+            .context("--categories")?
+            .into_iter()
+            .map(|(_, id)| id)
+            .collect();
         ids.drain(..self.offset.min(ids.len()));
         if self.limit > 0 {
             ids.truncate(self.limit);

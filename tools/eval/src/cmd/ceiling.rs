@@ -146,15 +146,18 @@ pub(crate) fn ceiling_one(
     let pairs: Vec<(f32, Mat4, Mat4)> = r.pairs.iter().map(|p| (p.score, from_row_major(p.a.pose), from_row_major(p.b.pose))).collect();
     let (labels, outcomes) = ceiling::pair_labels(obj, &pairs);
     let mut c = ceiling::ceiling_from_labels(obj, v, &pairs, &labels, &outcomes);
+    // each distinct grasp's outcome (labelled once, above) beside the engine's own figures for it
     let mut seen = std::collections::HashSet::new();
-    let figures: Vec<(Mat4, [f32; 2])> = r
+    let figures: Vec<(ceiling::GraspOutcome, [f32; 2])> = r
         .pairs
         .iter()
         .flat_map(|p| [&p.a, &p.b])
-        .filter(|g| seen.insert(g.pose.as_flattened().iter().map(|x| x.to_bits()).collect::<Vec<_>>()))
-        .map(|g| (from_row_major(g.pose), [g.max_outer_occupancy, g.cloud_hits as f32]))
+        .filter_map(|g| {
+            let k = ceiling::grasp_key(&from_row_major(g.pose));
+            seen.insert(k).then(|| (outcomes[&k], [g.max_outer_occupancy, g.cloud_hits as f32]))
+        })
         .collect();
-    [c.fingers_auc_outer_occ, c.fingers_auc_cloud_hits] = ceiling::fingers_separation(obj, &figures);
+    [c.fingers_auc_outer_occ, c.fingers_auc_cloud_hits] = ceiling::fingers_separation(&figures);
     if let Some(path) = dump {
         dump_pairs(path, obj, v, &r, &labels)?;
     }

@@ -12,7 +12,7 @@ use super::loss::{bce_logits, bce_terms, scalar, to_vec};
 use crate::data::{Dataset, View};
 use crate::geom::{Aug, Pose};
 use crate::inputs::batch_points;
-use crate::model::{Model, pose_tensors, transform_points};
+use crate::model::{pose_tensors, transform_points, Model};
 use crate::rng::Rng;
 use crate::weights_io::Canon;
 
