@@ -59,7 +59,10 @@ pub fn matmul_strided(dst: &mut [f32], dst_rs: usize, dst_cs: usize, accumulate:
     if m == 0 || n == 0 {
         return;
     }
-    let disjoint = m == 1 && (n == 1 || dst_cs > 0) || n == 1 && dst_rs > 0 || dst_cs > 0 && dst_rs >= n * dst_cs || dst_rs > 0 && dst_cs >= m * dst_rs;
+    let disjoint = m == 1 && (n == 1 || dst_cs > 0)
+        || n == 1 && dst_rs > 0
+        || dst_cs > 0 && dst_rs >= n * dst_cs
+        || dst_rs > 0 && dst_cs >= m * dst_rs;
     assert!(disjoint, "matmul: destination elements overlap ({m}×{n}, strides {dst_rs} / {dst_cs})");
     assert!((m - 1) * dst_rs + (n - 1) * dst_cs < dst.len(), "matmul: destination too short");
     if k == 0 {

@@ -51,7 +51,11 @@ fn main() {
         tot_f += fb;
         println!(
             "| {ci}→{co} | {r}² | {gflop:.3} | {:.2} | {:.2} | {:.2} | {:.2} | ×{:.2} |",
-            bf * 1e3, ff * 1e3, bb * 1e3, fb * 1e3, bb / fb
+            bf * 1e3,
+            ff * 1e3,
+            bb * 1e3,
+            fb * 1e3,
+            bb / fb
         );
     }
     println!("all shapes, fwd+bwd: burn {:.1} ms, fast {:.1} ms (×{:.2})", tot_b * 1e3, tot_f * 1e3, tot_b / tot_f);

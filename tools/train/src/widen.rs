@@ -163,7 +163,9 @@ pub fn widen_planes(old: &Named, old_cfg: &Config, new_cfg: &Config, seed: u64) 
             // the init where its new input channels are 0 (module docs)
             let residual_in = name.starts_with("local.") && new_cfg.local.residual;
             Some((1, cn, if residual_in { New::Zero } else { New::Init }))
-        } else if name.ends_with(".weight") && (name.contains("decoder.fc_c.") || name == "grasp.proj.weight" || name == "critic.proj.weight") {
+        } else if name.ends_with(".weight")
+            && (name.contains("decoder.fc_c.") || name == "grasp.proj.weight" || name == "critic.proj.weight")
+        {
             Some((1, cn, New::Zero))
         } else {
             None

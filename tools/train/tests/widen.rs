@@ -8,13 +8,13 @@
 
 use burn::tensor::{Device, Tensor};
 use glam::Vec3;
+use partialbigrasp_train::fixture::compute_case;
 use partialbigrasp_train::fixture::{fixture_config, synthetic_cloud};
 use partialbigrasp_train::geom::aabb_center;
 use partialbigrasp_train::layers::Named;
 use partialbigrasp_train::model::{Model, Splat};
 use partialbigrasp_train::rng::Rng;
 use partialbigrasp_train::weights_io::{init_named, Canon};
-use partialbigrasp_train::fixture::compute_case;
 use partialbigrasp_train::widen::{heads_wider, planes_wider, widen_grasp, widen_planes};
 
 fn heads(cfg: &partialbigrasp::model::config::Config, named: &Named, cloud: &[Vec3]) -> Vec<Vec<f32>> {
