@@ -194,6 +194,17 @@ pub fn select_ids(manifest: &serde_json::Value, ids: Vec<String>, wanted: &[Stri
 }
 
 impl Dataset {
+    /// Graspability negatives per positive over every view of the split (1
+    /// when it has no positives): the positives' weight of `gsp_weights`
+    /// "prior" ([`TrainConfig`](crate::train::config::TrainConfig)).
+    pub fn graspable_odds(&self) -> f32 {
+        let (p, n) = self.views.iter().fold((0usize, 0usize), |(p, n), v| (p + v.positives.len(), n + v.negatives.len()));
+        if p == 0 {
+            1.0
+        } else {
+            n as f32 / p as f32
+        }
+    }
     /// Loads every view of `split`.
     pub fn load(root: &Path, split: &str, lp: &LoadParams) -> Result<Self> {
         let p = root.join("dataset.json");

@@ -24,8 +24,18 @@ pub struct TrainConfig {
     /// positives (`n_gsp / 4` when it has none), so every view is balanced;
     /// N > 0 draws N whatever the positives, so a view with few graspable
     /// points (a closed box) weighs its negatives more than one with many.
-    /// The loss gives each class half the weight over the batch either way.
+    /// The loss gives each class half the weight over the batch either way
+    /// (`gsp_weights` "balanced").
     pub gsp_negatives: usize,
+    /// Graspability BCE weights: "balanced" gives each class half the weight
+    /// over the batch, which teaches every view a 50 % prior whatever its
+    /// shape; "prior" weighs each drawn point by the number of its view's
+    /// points of its class that it stands for, positives scaled by the
+    /// training set's negatives-to-positives ratio
+    /// ([`Dataset::graspable_odds`](crate::data::Dataset::graspable_odds)),
+    /// so the average view stays balanced while a closed box, with a tenth of
+    /// the average share of graspable points, keeps that share in the loss.
+    pub gsp_weights: String,
     /// Pairs per class per view (stage 2).
     pub n_pairs: usize,
     /// Crops per view (stage 3).
@@ -102,6 +112,7 @@ impl TrainConfig {
             n_gsp: 32,
             n_pose: 24,
             gsp_negatives: 0,
+            gsp_weights: "balanced".into(),
             n_pairs: 16,
             n_crops: 8,
             n_local_q: 256,
@@ -172,6 +183,7 @@ impl TrainConfig {
             "lr_schedule {:?}: constant or cosine",
             self.lr_schedule
         );
+        anyhow::ensure!(matches!(self.gsp_weights.as_str(), "balanced" | "prior"), "gsp_weights {:?}: balanced or prior", self.gsp_weights);
         anyhow::ensure!((0.0..1.0).contains(&self.warmup) && (0.0..=1.0).contains(&self.lr_min), "warmup in [0, 1), lr_min in [0, 1]");
         if let Some(m) = self.occ_mix {
             anyhow::ensure!(

@@ -1,7 +1,7 @@
 //! Stage 1: the global encoder, decoder and grasp heads. Its batch's views
 //! moved by the yaw / mirror augmentation ([`augmented`]), its occupancy
 //! queries ([`occ_queries`]) and its loss ([`stage1_loss`]: occupancy BCE,
-//! balanced graspability BCE, control-point and offset L1).
+//! graspability BCE (`gsp_weights`), control-point and offset L1).
 
 use burn::tensor::{Device, Tensor, TensorData};
 use glam::Vec3;
@@ -123,10 +123,25 @@ pub fn stage1_loss(
     Stage1Loss { parts: [scalar(&l_occ), scalar(&l_gsp), cp_v, off_v], total }
 }
 
+/// Per-point weights (mean 1) of the graspability BCE over the drawn points
+/// `gy` (1 positive, 0 negative): with `prior`, `pw` (how many of its view's
+/// points of its class each stands for, positives times the odds) normalised;
+/// otherwise each class half the weight. None: one class only, plain BCE.
+pub fn gsp_loss_weights(gy: &[f32], pw: &[f32], prior: bool) -> Option<Vec<f32>> {
+    let n = gy.len();
+    if prior && n > 0 {
+        let s: f32 = pw.iter().sum();
+        return Some(pw.iter().map(|&x| x * n as f32 / s).collect());
+    }
+    let npos = gy.iter().filter(|&&x| x == 1.0).count();
+    let nneg = n - npos;
+    (npos > 0 && nneg > 0).then(|| gy.iter().map(|&t| if t == 1.0 { 0.5 / npos as f32 } else { 0.5 / nneg as f32 } * n as f32).collect())
+}
+
 /// The grasp heads' loss terms of a batch (stage 1's, and the heads-only
 /// probe's on frozen planes, `heads_probe`).
 pub struct GraspTerms {
-    /// Balanced graspability BCE.
+    /// Graspability BCE, weighted as `gsp_weights` says.
     pub l_gsp: Tensor<1>,
     /// (control-point L1, offset L1) at the positives whose pose is scored; None without positives.
     pub pose: Option<(Tensor<1>, Tensor<1>)>,
@@ -154,6 +169,9 @@ pub fn grasp_terms(
     let mut cb = Vec::new();
     let mut gy = Vec::new();
     let mut pose_of = Vec::new(); // (contact row, view, positive index)
+    let prior = tc.gsp_weights == "prior";
+    let odds = if prior { ds.graspable_odds() } else { 1.0 };
+    let mut pw = Vec::new(); // "prior": view points of its class each drawn point stands for
     for (b, v) in views.iter().enumerate() {
         let np = v.positives.len().min(tc.n_gsp);
         let pos = rng.choose(v.positives.len(), np);
@@ -164,29 +182,29 @@ pub fn grasp_terms(
             contacts.push(v.cloud[v.positives[pi].point]);
             cb.push(b);
             gy.push(1.0);
+            pw.push(odds * v.positives.len() as f32 / np as f32);
         }
         let nn = match (tc.gsp_negatives, np) {
             (0, 0) => tc.n_gsp / 4,
             (0, np) => np,
             (n, _) => n,
         };
-        for &ni in &rng.choose(v.negatives.len(), nn) {
+        let drawn = rng.choose(v.negatives.len(), nn);
+        for &ni in &drawn {
             contacts.push(v.cloud[v.negatives[ni]]);
             cb.push(b);
             gy.push(0.0);
+            pw.push(v.negatives.len() as f32 / drawn.len() as f32);
         }
     }
     let h = phase("grasp heads", || model.grasp.forward(planes, &contacts, &cb, centers, &canon.query_offsets, cfg.scene_size));
     let _pose_phase = crate::profile::Scope::new("graspability + pose losses");
-    let npos = gy.iter().filter(|&&x| x == 1.0).count();
-    let nneg = gy.len() - npos;
-    // balanced BCE: mean over positives + mean over negatives, halved
-    let l_gsp = if npos > 0 && nneg > 0 {
-        let w: Vec<f32> = gy.iter().map(|&t| if t == 1.0 { 0.5 / npos as f32 } else { 0.5 / nneg as f32 } * gy.len() as f32).collect();
-        let wt = Tensor::<1>::from_data(TensorData::new(w, [gy.len()]), &h.logit.device());
-        (bce_terms(h.logit.clone(), &gy) * wt).mean()
-    } else {
-        bce_logits(h.logit.clone(), &gy)
+    let l_gsp = match gsp_loss_weights(&gy, &pw, prior) {
+        Some(w) => {
+            let wt = Tensor::<1>::from_data(TensorData::new(w, [gy.len()]), &h.logit.device());
+            (bce_terms(h.logit.clone(), &gy) * wt).mean()
+        }
+        None => bce_logits(h.logit.clone(), &gy),
     };
     let mut pose = None;
     if !pose_of.is_empty() {

@@ -16,7 +16,7 @@ use super::checkpoint::{Interrupted, State};
 use super::config::TrainConfig;
 use super::loss::{bce_logits, bce_logits_weighted, scalar, to_vec};
 use super::shards::step_grads;
-use super::stage1::{augmented, occ_queries};
+use super::stage1::{augmented, grasp_terms, gsp_loss_weights, occ_queries};
 use super::stages::{run, run_with_hook};
 use crate::data::{occ_pools, Positive};
 use crate::data::{Dataset, View};
@@ -407,4 +407,44 @@ fn a_sharded_step_averages_its_shards_gradients_deterministically() {
     assert_eq!(c1, mean, "the logged columns are the shards' mean");
     // threads must divide the batch
     assert!(TrainConfig { batch: 3, threads: 2, ..TrainConfig::small() }.validate().is_err());
+}
+
+/// `gsp_weights` "prior": a view keeps its own share of graspable points in
+/// the loss, scaled by the training set's odds; "balanced" halves each class.
+#[test]
+fn prior_graspability_weights_keep_each_views_share_and_balance_the_average_view() {
+    // a closed view: 1 positive of 1 drawn, 3 of its 99 negatives drawn; odds 10
+    let gy = [1.0, 0.0, 0.0, 0.0];
+    let pw = [10.0 * 1.0 / 1.0, 99.0 / 3.0, 99.0 / 3.0, 99.0 / 3.0];
+    let w = gsp_loss_weights(&gy, &pw, true).unwrap();
+    assert!((w.iter().sum::<f32>() - 4.0).abs() < 1e-5, "mean 1: {w:?}");
+    let pos_share = w[0] / w.iter().sum::<f32>();
+    assert!((pos_share - 10.0 / 109.0).abs() < 1e-6, "positive share {pos_share}: odds × 1 against 99 negatives");
+    let b = gsp_loss_weights(&gy, &pw, false).unwrap();
+    assert!((b[0] - 2.0).abs() < 1e-6 && b[1..].iter().all(|x| (x - 2.0 / 3.0).abs() < 1e-6), "balanced: {b:?}");
+    assert_eq!(gsp_loss_weights(&[0.0, 0.0], &[1.0, 1.0], false), None, "one class: plain BCE");
+}
+
+/// When every view has the training set's share of positives, "prior"
+/// is "balanced": the same loss from the same draw.
+#[test]
+fn prior_graspability_loss_equals_balanced_when_every_view_has_the_average_share() {
+    let cfg = fixture_config();
+    let dev = Device::flex();
+    let ds = tiny_dataset(&cfg); // two views, 1 positive and 2 negatives each
+    let (model, canon) = init_model(&cfg, 4, &dev);
+    let views: Vec<&View> = ds.views.iter().collect();
+    let planes = frozen_planes(&model.global, &cfg, &views, &dev);
+    let centers: Vec<Vec3> = views.iter().map(|v| v.center).collect();
+    let aug = vec![Aug::IDENTITY; views.len()];
+    let loss = |weights: &str| {
+        let tc = TrainConfig { gsp_weights: weights.into(), ..TrainConfig::sharp() };
+        tc.validate().unwrap();
+        let mut rng = Rng::new(3, 9);
+        scalar(&grasp_terms(&model, &cfg, &tc, &canon, &ds, &views, &aug, &planes, &centers, &mut rng, &dev).l_gsp)
+    };
+    let (p, b) = (loss("prior"), loss("balanced"));
+    assert!(p.is_finite() && p > 0.0, "{p}");
+    assert!((p - b).abs() <= 1e-6 * b.abs(), "prior {p} against balanced {b}");
+    assert!(TrainConfig { gsp_weights: "natural".into(), ..TrainConfig::sharp() }.validate().is_err());
 }
