@@ -626,6 +626,8 @@ fn report(dirs: &[PathBuf]) -> Result<()> {
         ("gsp_precision", "graspability precision @ 0.8"),
         ("gsp_recall", "graspability recall @ 0.8"),
         ("gsp_positive_rate", "(positive rate of labelled points)"),
+        ("gsp_ap", "graspability average precision"),
+        ("gsp_ap_per_view", "graspability AP per view (mean)"),
         ("cp_error_mm_mean", "control-point error at positives, mean (mm)"),
         ("cp_error_mm_median", "control-point error at positives, median (mm)"),
         ("critic_accuracy", "critic accuracy"),

@@ -44,6 +44,12 @@ pub struct Metrics {
     pub gsp_recall: f32,
     /// Fraction of labelled points that are positive (the precision of a constant "yes").
     pub gsp_positive_rate: f32,
+    /// Graspability average precision over the labelled points (pooled over the views;
+    /// threshold-free, so two heads calibrated differently compare).
+    pub gsp_ap: f32,
+    /// Graspability AP per view, averaged over the views with both classes
+    /// (how well a view's candidates are ranked inside it).
+    pub gsp_ap_per_view: f32,
     /// Mean control-point error at positive contacts (mm).
     pub cp_error_mm_mean: f32,
     /// Median control-point error at positive contacts (mm).
@@ -192,16 +198,16 @@ pub fn critic_view_scores(
     (prs.iter().enumerate().map(|(k, _)| 0.5 * (sig(ab[k]) + sig(ba[k]))).collect(), prs.iter().map(|p| p.1).collect())
 }
 
-/// Critic scores of the views seen so far: pooled, and the per-view APs of
-/// the views with both classes.
+/// Scores of the views seen so far (critic pairs, graspability points):
+/// pooled, and the per-view APs of the views with both classes.
 #[derive(Default)]
-struct CriticAp {
+struct ApAcc {
     scores: Vec<f32>,
     labels: Vec<bool>,
     per_view: Vec<f32>,
 }
 
-impl CriticAp {
+impl ApAcc {
     fn add(&mut self, (vs, vl): (Vec<f32>, Vec<bool>)) {
         if vl.iter().any(|&l| l) && vl.iter().any(|&l| !l) {
             self.per_view.push(average_precision(&vs, &vl));
@@ -221,7 +227,7 @@ pub fn critic_ap(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, cache
     let model = model.valid();
     let dev = dev.clone().without_autodiff();
     let mut rng = Rng::new(1234, 98);
-    let mut acc = CriticAp::default();
+    let mut acc = ApAcc::default();
     for (i, v) in ds.views.iter().enumerate() {
         let planes = cache.planes(&[i], &dev);
         acc.add(critic_view_scores(&model, cfg, canon, ds, v, &planes, &[v.center], &mut rng));
@@ -240,7 +246,8 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
     let mut warned = false;
     let (mut gtp, mut gfp, mut gfn, mut gpos, mut glab) = (0, 0, 0, 0, 0);
     let mut cp_err = Vec::new();
-    let mut critic = CriticAp::default();
+    let mut critic = ApAcc::default();
+    let mut gsp = ApAcc::default();
     let thr = (0.8f32 / 0.2).ln();
     let nviews = ds.views.len().min(if max_views == 0 { usize::MAX } else { max_views });
     for v in ds.views.iter().take(nviews) {
@@ -285,6 +292,7 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
         if !contacts.is_empty() {
             let h = model.grasp.forward(&planes, &contacts, &vec![0; contacts.len()], &centers, &canon.query_offsets, cfg.scene_size);
             let (l, ap, bs, of) = (to_vec(h.logit), to_vec(h.approach), to_vec(h.baseline), to_vec(h.offset));
+            gsp.add((l.clone(), pick.iter().map(|&i| v.gsp[i] == 1).collect()));
             for (k, &i) in pick.iter().enumerate() {
                 let pos = v.gsp[i] == 1;
                 glab += 1;
@@ -344,6 +352,7 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
     let (cs, cl) = (&critic.scores, &critic.labels);
     let acc = cs.iter().zip(cl).filter(|(s, l)| (**s > 0.5) == **l).count() as f32 / cs.len().max(1) as f32;
     let (critic_ap, critic_ap_per_view) = critic.aps();
+    let (gsp_ap, gsp_ap_per_view) = gsp.aps();
     let ((og, ogu, ogs), (ol, olu, ols)) = (occ_g.ious(), occ_l.ious());
     // IouCounts' second half is the "true" side of the split: here, seen
     let ((_, ogh, ogn), (_, olh, oln)) = (seen_g.ious(), seen_l.ious());
@@ -386,6 +395,8 @@ pub fn evaluate(model: &Model, cfg: &Config, canon: &Canon, ds: &Dataset, max_vi
         gsp_precision: gtp as f32 / (gtp + gfp).max(1) as f32,
         gsp_recall: gtp as f32 / (gtp + gfn).max(1) as f32,
         gsp_positive_rate: gpos as f32 / glab.max(1) as f32,
+        gsp_ap,
+        gsp_ap_per_view,
         cp_error_mm_mean: cp_err.iter().sum::<f32>() / cp_err.len().max(1) as f32,
         cp_error_mm_median: cp_err.get(cp_err.len() / 2).copied().unwrap_or(f32::NAN),
         critic_accuracy: acc,
