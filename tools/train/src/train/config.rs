@@ -36,6 +36,14 @@ pub struct TrainConfig {
     /// so the average view stays balanced while a closed box, with a tenth of
     /// the average share of graspable points, keeps that share in the loss.
     pub gsp_weights: String,
+    /// Hard graspability negatives: 0 draws the negatives at random (the
+    /// draw of `gsp_negatives`); K ≥ 2 draws K times as many at random, scores
+    /// them with the graspability head in the same forward, and keeps half
+    /// of the draw at random and the other half as the highest-scored of the
+    /// rest ([`pick_hard_negatives`](crate::train::stage1::pick_hard_negatives)), so the loss sees the
+    /// negatives the head confuses (a closed box's flat faces) beside a
+    /// random sample that keeps its prior.
+    pub gsp_hard: usize,
     /// Pairs per class per view (stage 2).
     pub n_pairs: usize,
     /// Crops per view (stage 3).
@@ -113,6 +121,7 @@ impl TrainConfig {
             n_pose: 24,
             gsp_negatives: 0,
             gsp_weights: "balanced".into(),
+            gsp_hard: 0,
             n_pairs: 16,
             n_crops: 8,
             n_local_q: 256,
@@ -184,6 +193,7 @@ impl TrainConfig {
             self.lr_schedule
         );
         anyhow::ensure!(matches!(self.gsp_weights.as_str(), "balanced" | "prior"), "gsp_weights {:?}: balanced or prior", self.gsp_weights);
+        anyhow::ensure!(self.gsp_hard != 1, "gsp_hard 1: 0 (random negatives) or a pool factor ≥ 2");
         anyhow::ensure!((0.0..1.0).contains(&self.warmup) && (0.0..=1.0).contains(&self.lr_min), "warmup in [0, 1), lr_min in [0, 1]");
         if let Some(m) = self.occ_mix {
             anyhow::ensure!(

@@ -138,6 +138,18 @@ pub fn gsp_loss_weights(gy: &[f32], pw: &[f32], prior: bool) -> Option<Vec<f32>>
     (npos > 0 && nneg > 0).then(|| gy.iter().map(|&t| if t == 1.0 { 0.5 / npos as f32 } else { 0.5 / nneg as f32 } * n as f32).collect())
 }
 
+/// `gsp_hard`'s pick from a pool of negatives drawn at random, given the
+/// head's logits there: the first ⌈keep/2⌉ of the pool (a random sample, as
+/// the pool's order is), then the ⌊keep/2⌋ highest-scored of the rest.
+/// Indices into the pool.
+pub fn pick_hard_negatives(pool_logits: &[f32], keep: usize) -> Vec<usize> {
+    let keep = keep.min(pool_logits.len());
+    let r = keep.div_ceil(2);
+    let mut rest: Vec<usize> = (r..pool_logits.len()).collect();
+    rest.sort_by(|&i, &j| pool_logits[j].total_cmp(&pool_logits[i]).then(i.cmp(&j)));
+    (0..r).chain(rest.into_iter().take(keep - r)).collect()
+}
+
 /// The grasp heads' loss terms of a batch (stage 1's, and the heads-only
 /// probe's on frozen planes, `heads_probe`).
 pub struct GraspTerms {
@@ -172,6 +184,7 @@ pub fn grasp_terms(
     let prior = tc.gsp_weights == "prior";
     let odds = if prior { ds.graspable_odds() } else { 1.0 };
     let mut pw = Vec::new(); // "prior": view points of its class each drawn point stands for
+    let mut pools = Vec::new(); // `gsp_hard`: (first row, rows, negatives kept) per view
     for (b, v) in views.iter().enumerate() {
         let np = v.positives.len().min(tc.n_gsp);
         let pos = rng.choose(v.positives.len(), np);
@@ -189,22 +202,44 @@ pub fn grasp_terms(
             (0, np) => np,
             (n, _) => n,
         };
-        let drawn = rng.choose(v.negatives.len(), nn);
+        // with `gsp_hard` K, a pool of K·nn: its rows are scored, then cut to nn below
+        let drawn = rng.choose(v.negatives.len(), nn * tc.gsp_hard.max(1));
+        let keep = nn.min(drawn.len());
+        if tc.gsp_hard > 0 {
+            pools.push((contacts.len(), drawn.len(), keep));
+        }
         for &ni in &drawn {
             contacts.push(v.cloud[v.negatives[ni]]);
             cb.push(b);
             gy.push(0.0);
-            pw.push(v.negatives.len() as f32 / drawn.len() as f32);
+            pw.push(v.negatives.len() as f32 / keep as f32);
         }
     }
     let h = phase("grasp heads", || model.grasp.forward(planes, &contacts, &cb, centers, &canon.query_offsets, cfg.scene_size));
     let _pose_phase = crate::profile::Scope::new("graspability + pose losses");
+    // the rows the graspability loss reads: all of them, or the positives and each pool's picks
+    let (logit, gy, pw) = if pools.is_empty() {
+        (h.logit.clone(), gy, pw)
+    } else {
+        let lv = to_vec(h.logit.clone());
+        let mut rows: Vec<usize> = Vec::with_capacity(contacts.len());
+        let mut at = 0;
+        for &(start, len, keep) in &pools {
+            rows.extend(at..start); // the view's positives (and anything before its pool)
+            rows.extend(pick_hard_negatives(&lv[start..start + len], keep).into_iter().map(|i| start + i));
+            at = start + len;
+        }
+        rows.extend(at..contacts.len());
+        let idx: Vec<i64> = rows.iter().map(|&r| r as i64).collect();
+        let it = Tensor::<1, burn::tensor::Int>::from_data(TensorData::new(idx, [rows.len()]), dev);
+        (h.logit.clone().select(0, it), rows.iter().map(|&r| gy[r]).collect(), rows.iter().map(|&r| pw[r]).collect())
+    };
     let l_gsp = match gsp_loss_weights(&gy, &pw, prior) {
         Some(w) => {
-            let wt = Tensor::<1>::from_data(TensorData::new(w, [gy.len()]), &h.logit.device());
-            (bce_terms(h.logit.clone(), &gy) * wt).mean()
+            let wt = Tensor::<1>::from_data(TensorData::new(w, [gy.len()]), &logit.device());
+            (bce_terms(logit, &gy) * wt).mean()
         }
-        None => bce_logits(h.logit.clone(), &gy),
+        None => bce_logits(logit, &gy),
     };
     let mut pose = None;
     if !pose_of.is_empty() {

@@ -16,7 +16,7 @@ use super::checkpoint::{Interrupted, State};
 use super::config::TrainConfig;
 use super::loss::{bce_logits, bce_logits_weighted, scalar, to_vec};
 use super::shards::step_grads;
-use super::stage1::{augmented, grasp_terms, gsp_loss_weights, occ_queries};
+use super::stage1::{augmented, grasp_terms, gsp_loss_weights, occ_queries, pick_hard_negatives};
 use super::stages::{run, run_with_hook};
 use crate::data::{occ_pools, Positive};
 use crate::data::{Dataset, View};
@@ -447,4 +447,31 @@ fn prior_graspability_loss_equals_balanced_when_every_view_has_the_average_share
     assert!(p.is_finite() && p > 0.0, "{p}");
     assert!((p - b).abs() <= 1e-6 * b.abs(), "prior {p} against balanced {b}");
     assert!(TrainConfig { gsp_weights: "natural".into(), ..TrainConfig::sharp() }.validate().is_err());
+}
+
+/// `gsp_hard`: half of the kept negatives are the pool's first (random)
+/// draws, the other half the highest-scored of the rest.
+#[test]
+fn hard_negatives_keep_a_random_half_and_the_highest_scored_of_the_rest() {
+    let logits = [0.1, 5.0, -3.0, 2.0, 7.0, 0.0];
+    assert_eq!(pick_hard_negatives(&logits, 4), vec![0, 1, 4, 3]);
+    assert_eq!(pick_hard_negatives(&logits, 3), vec![0, 1, 4], "⌈3/2⌉ random, then the best of the rest");
+    assert_eq!(pick_hard_negatives(&logits, 1), vec![0]);
+    assert_eq!(pick_hard_negatives(&logits, 9), vec![0, 1, 2, 4, 3, 5], "keep clamped to the pool");
+    assert!(pick_hard_negatives(&logits, 0).is_empty());
+    assert!(TrainConfig { gsp_hard: 1, ..TrainConfig::sharp() }.validate().is_err(), "a pool of 1 is the random draw: say 0");
+    // on a batch: the loss reads the picks only
+    let cfg = fixture_config();
+    let dev = Device::flex();
+    let ds = tiny_dataset(&cfg);
+    let (model, canon) = init_model(&cfg, 4, &dev);
+    let views: Vec<&View> = ds.views.iter().collect();
+    let planes = frozen_planes(&model.global, &cfg, &views, &dev);
+    let centers: Vec<Vec3> = views.iter().map(|v| v.center).collect();
+    let aug = vec![Aug::IDENTITY; views.len()];
+    let tc = TrainConfig { gsp_hard: 4, ..TrainConfig::sharp() };
+    tc.validate().unwrap();
+    let mut rng = Rng::new(3, 9);
+    let l = scalar(&grasp_terms(&model, &cfg, &tc, &canon, &ds, &views, &aug, &planes, &centers, &mut rng, &dev).l_gsp);
+    assert!(l.is_finite() && l > 0.0, "{l}");
 }
