@@ -409,6 +409,22 @@ fn a_sharded_step_averages_its_shards_gradients_deterministically() {
     assert!(TrainConfig { batch: 3, threads: 2, ..TrainConfig::small() }.validate().is_err());
 }
 
+/// The graspability loss of `tc` (validated) on [`tiny_dataset`]'s two views
+/// (1 positive and 2 negatives each), seeded planes, the same draw every call.
+fn tiny_gsp_loss(tc: &TrainConfig) -> f32 {
+    tc.validate().unwrap();
+    let cfg = fixture_config();
+    let dev = Device::flex();
+    let ds = tiny_dataset(&cfg);
+    let (model, canon) = init_model(&cfg, 4, &dev);
+    let views: Vec<&View> = ds.views.iter().collect();
+    let planes = frozen_planes(&model.global, &cfg, &views, &dev);
+    let centers: Vec<Vec3> = views.iter().map(|v| v.center).collect();
+    let aug = vec![Aug::IDENTITY; views.len()];
+    let mut rng = Rng::new(3, 9);
+    scalar(&grasp_terms(&model, &cfg, tc, &canon, &ds, &views, &aug, &planes, &centers, &mut rng, &dev).l_gsp)
+}
+
 /// `gsp_weights` "prior": a view keeps its own share of graspable points in
 /// the loss, scaled by the training set's odds; "balanced" halves each class.
 #[test]
@@ -429,20 +445,7 @@ fn prior_graspability_weights_keep_each_views_share_and_balance_the_average_view
 /// is "balanced": the same loss from the same draw.
 #[test]
 fn prior_graspability_loss_equals_balanced_when_every_view_has_the_average_share() {
-    let cfg = fixture_config();
-    let dev = Device::flex();
-    let ds = tiny_dataset(&cfg); // two views, 1 positive and 2 negatives each
-    let (model, canon) = init_model(&cfg, 4, &dev);
-    let views: Vec<&View> = ds.views.iter().collect();
-    let planes = frozen_planes(&model.global, &cfg, &views, &dev);
-    let centers: Vec<Vec3> = views.iter().map(|v| v.center).collect();
-    let aug = vec![Aug::IDENTITY; views.len()];
-    let loss = |weights: &str| {
-        let tc = TrainConfig { gsp_weights: weights.into(), ..TrainConfig::sharp() };
-        tc.validate().unwrap();
-        let mut rng = Rng::new(3, 9);
-        scalar(&grasp_terms(&model, &cfg, &tc, &canon, &ds, &views, &aug, &planes, &centers, &mut rng, &dev).l_gsp)
-    };
+    let loss = |weights: &str| tiny_gsp_loss(&TrainConfig { gsp_weights: weights.into(), ..TrainConfig::sharp() });
     let (p, b) = (loss("prior"), loss("balanced"));
     assert!(p.is_finite() && p > 0.0, "{p}");
     assert!((p - b).abs() <= 1e-6 * b.abs(), "prior {p} against balanced {b}");
@@ -461,17 +464,6 @@ fn hard_negatives_keep_a_random_half_and_the_highest_scored_of_the_rest() {
     assert!(pick_hard_negatives(&logits, 0).is_empty());
     assert!(TrainConfig { gsp_hard: 1, ..TrainConfig::sharp() }.validate().is_err(), "a pool of 1 is the random draw: say 0");
     // on a batch: the loss reads the picks only
-    let cfg = fixture_config();
-    let dev = Device::flex();
-    let ds = tiny_dataset(&cfg);
-    let (model, canon) = init_model(&cfg, 4, &dev);
-    let views: Vec<&View> = ds.views.iter().collect();
-    let planes = frozen_planes(&model.global, &cfg, &views, &dev);
-    let centers: Vec<Vec3> = views.iter().map(|v| v.center).collect();
-    let aug = vec![Aug::IDENTITY; views.len()];
-    let tc = TrainConfig { gsp_hard: 4, ..TrainConfig::sharp() };
-    tc.validate().unwrap();
-    let mut rng = Rng::new(3, 9);
-    let l = scalar(&grasp_terms(&model, &cfg, &tc, &canon, &ds, &views, &aug, &planes, &centers, &mut rng, &dev).l_gsp);
+    let l = tiny_gsp_loss(&TrainConfig { gsp_hard: 4, ..TrainConfig::sharp() });
     assert!(l.is_finite() && l > 0.0, "{l}");
 }
