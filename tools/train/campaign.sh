@@ -10,13 +10,15 @@
 #
 # Settings come from $OUT/recipe.json (network + trainer), so a resume always
 # trains what the run started with. OUT defaults to the campaign's current line,
-# weights/campaign64w (64² planes with c_vec 12, since 2026-12-24); weights/campaign64
-# (c_vec 8, its cosine complete at step 40,000) and weights/campaign (the 32² run,
-# stopped at step 45,401) are the lines before it. DATA is the v2 dataset
+# weights/campaign64w08 (the 12-channel line's planes with the grasp heads' queries
+# reaching 0.08 m, since 2026-12-24 evening); weights/campaign64w (64² planes with
+# c_vec 12, its cosine complete at step 40,000), weights/campaign64 (c_vec 8, complete
+# at step 40,000) and weights/campaign (the 32² run, stopped at step 45,401) are the
+# lines before it. DATA is the v2 dataset
 # (tools/data: `partialbigrasp-data generate --out $DATA --recipe v2 --threads 2`).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-OUT=${OUT:-weights/campaign64w}
+OUT=${OUT:-weights/campaign64w08}
 DATA=${DATA:-/work/data/partialbigrasp-v2}
 BIN=${BIN:-target/release/partialbigrasp-train}
 LOG=${LOG:-/tmp/partialbigrasp-campaign-$(echo "$OUT" | tr / _).log}
