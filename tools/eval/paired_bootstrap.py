@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Paired bootstrap over objects of the difference between two evaluation rows.
 
-    python3 tools/eval/paired_bootstrap.py A_GLOB B_GLOB [--revalidate-b OUTER INNER] [--n 2000]
+    python3 tools/eval/paired_bootstrap.py A_GLOB B_GLOB [--revalidate-a OUTER INNER] [--revalidate-b OUTER INNER] [--n 2000]
 
 A_GLOB and B_GLOB are JSONL runs of `partialbigrasp-eval run` (gzipped or not,
 sliced files merged). Only the views present in both are compared. The views
@@ -18,6 +18,9 @@ written out (tools/eval/calibrate.sh explains how to make one): a pair is kept
 when both grasps have max outer occupancy < OUTER, max inner > INNER and no
 observed point inside, and each view keeps its best 100. This is how
 docs/eval/runs/2026-12-22-validate_both_val96/ compares with refine none on val.
+`--revalidate-a` does the same to A; with `1.01 -1` on both, two validation-off
+runs of two models are compared at the sweep's "validation off" row (the cloud
+check only, each view's best 100).
 """
 import argparse
 import glob
@@ -66,11 +69,12 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("a")
     ap.add_argument("b")
+    ap.add_argument("--revalidate-a", nargs=2, type=float, metavar=("OUTER", "INNER"))
     ap.add_argument("--revalidate-b", nargs=2, type=float, metavar=("OUTER", "INNER"))
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    A, B = load(args.a), load(args.b, args.revalidate_b)
+    A, B = load(args.a, args.revalidate_a), load(args.b, args.revalidate_b)
     keys = sorted(set(A) & set(B))
     if not keys:
         raise SystemExit("the two runs share no view")

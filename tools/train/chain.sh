@@ -7,8 +7,12 @@
 # 1. the grasp heads polished on the checkpoint's frozen global planes
 #    (`heads-probe`, one arm at the base model's widths, HP_STEPS steps);
 # 2. the start of stage 3 (WORK/hp): those global and grasp tensors, with the
-#    `local.*` tensors of LOCAL_FROM and the `critic.*` tensors of BASE (stage 1
-#    never trains either) and BASE's config.json and ranker. LOCAL_FROM is
+#    `local.*` tensors of LOCAL_FROM and the `critic.*` tensors of CRITIC_FROM
+#    (BASE; stage 1 never trains either), BASE's ranker, and BASE's config.json
+#    with the network's shapes (`scene_size`, `plane_res`, `net`, `grasp`) taken
+#    from CHECKPOINT's config.json (the same as BASE's for a line of BASE's
+#    shapes; for a wider line, LOCAL_FROM and CRITIC_FROM must be widened to it
+#    first: docs/train/campaign.md, "Through the chain"). LOCAL_FROM is
 #    weights/v2-small, as in weights/default's own chain: a local field trained
 #    longer grasped worse on val (docs/eval/runs/2026-12-24-stage3_long_val96), so
 #    BASE's trained 16² field is not the default start;
@@ -23,7 +27,7 @@
 # and log goes to WORK; `WORK/chain.log` has a line with the time per step.
 # A step whose output exists is not run again, so a stopped chain resumes.
 #
-# Knobs: BASE (weights/default), LOCAL_FROM (weights/v2-small), NAME (the config's name; basename of OUT),
+# Knobs: BASE (weights/default), LOCAL_FROM (weights/v2-small), CRITIC_FROM (BASE), NAME (the config's name; basename of OUT),
 # DATA (v2, the training data), VAL_DATA (v1, the calibration views),
 # WORK (OUT.work), HP_STEPS (5000), S3_TRAIN (stage 3's trainer config), ARM (BASE's g_lat x hidden).
 # About 1.5 hours on 2 cores with nothing else running.
@@ -34,13 +38,14 @@ CK=$1
 OUT=$2
 BASE=${BASE:-weights/default}
 LOCAL_FROM=${LOCAL_FROM:-weights/v2-small}
+CRITIC_FROM=${CRITIC_FROM:-$BASE}
 NAME=${NAME:-$(basename "$OUT")}
 DATA=${DATA:-/work/data/partialbigrasp-v2}
 VAL_DATA=${VAL_DATA:-/work/data/partialbigrasp-v1}
 WORK=${WORK:-$OUT.work}
 HP_STEPS=${HP_STEPS:-5000}
 S3_TRAIN=${S3_TRAIN:-$BASE/train_config_stage3.json}
-for f in "$CK/model.safetensors" "$CK/config.json" "$BASE/model.safetensors" "$LOCAL_FROM/model.safetensors" "$BASE/config.json" \
+for f in "$CK/model.safetensors" "$CK/config.json" "$BASE/model.safetensors" "$LOCAL_FROM/model.safetensors" "$CRITIC_FROM/model.safetensors" "$BASE/config.json" \
     "$BASE/ranker.safetensors" "$S3_TRAIN" "$DATA/dataset.json" "$VAL_DATA/dataset.json"; do
     [ -f "$f" ] || { echo "chain.sh: missing $f" >&2; exit 2; }
 done
@@ -58,7 +63,19 @@ cargo build --release -p partialbigrasp-train
 cargo build --release -p partialbigrasp-eval
 T=$CARGO_TARGET_DIR/release/partialbigrasp-train
 E=$CARGO_TARGET_DIR/release/partialbigrasp-eval
-step "chain: CK=$CK OUT=$OUT BASE=$BASE LOCAL_FROM=$LOCAL_FROM ARM=$ARM HP_STEPS=$HP_STEPS S3_TRAIN=$S3_TRAIN"
+# config FILE NAME: BASE's config.json with CHECKPOINT's network shapes, named NAME (WORK/hp's and OUT's)
+config() {
+    python3 - "$BASE/config.json" "$CK/config.json" "$1" "$2" <<'EOF'
+import json, sys
+c = json.load(open(sys.argv[1]))
+k = json.load(open(sys.argv[2]))
+for f in ("scene_size", "plane_res", "net", "grasp"):
+    c[f] = k[f]
+c["name"] = sys.argv[4]
+json.dump(c, open(sys.argv[3], "w"), indent=4)
+EOF
+}
+step "chain: CK=$CK OUT=$OUT BASE=$BASE LOCAL_FROM=$LOCAL_FROM CRITIC_FROM=$CRITIC_FROM ARM=$ARM HP_STEPS=$HP_STEPS S3_TRAIN=$S3_TRAIN"
 
 # 1. heads on the frozen planes, with the campaign's stage-1 recipe (its grasp terms)
 if [ ! -f "$WORK/hprobe/$ARM/model.safetensors" ]; then
@@ -73,9 +90,10 @@ if [ ! -f "$HP/model.safetensors" ]; then
     step "assemble $HP"
     mkdir -p "$HP"
     python3 tools/train/swap_tensors.py "$WORK/hprobe/$ARM/model.safetensors" "$LOCAL_FROM/model.safetensors" local. "$WORK/hp_local.safetensors"
-    python3 tools/train/swap_tensors.py "$WORK/hp_local.safetensors" "$BASE/model.safetensors" critic. "$HP/model.safetensors.tmp"
+    python3 tools/train/swap_tensors.py "$WORK/hp_local.safetensors" "$CRITIC_FROM/model.safetensors" critic. "$HP/model.safetensors.tmp"
     rm "$WORK/hp_local.safetensors"
-    cp "$BASE/config.json" "$BASE/ranker.safetensors" "$BASE/ranker.json" "$HP/"
+    cp "$BASE/ranker.safetensors" "$BASE/ranker.json" "$HP/"
+    config "$HP/config.json" "$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['name'])" "$BASE/config.json")"
     mv "$HP/model.safetensors.tmp" "$HP/model.safetensors"
 fi
 
@@ -105,12 +123,7 @@ fi
 
 # 5. the candidate and its thresholds
 cp "$WORK/s3/model.safetensors" "$HP/ranker.safetensors" "$HP/ranker.json" "$OUT/"
-python3 - "$BASE/config.json" "$OUT/config.json" "$NAME" <<'EOF'
-import json, sys
-c = json.load(open(sys.argv[1]))
-c["name"] = sys.argv[3]
-json.dump(c, open(sys.argv[2], "w"), indent=4)
-EOF
+config "$OUT/config.json" "$NAME"
 cp "$WORK/s3/metrics.json" "$OUT/metrics_stage3.json"
 cp "$WORK/s3/train_config.json" "$OUT/train_config_stage3.json"
 if [ ! -f "$WORK/calib.done" ]; then
