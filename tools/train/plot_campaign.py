@@ -35,7 +35,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
 
-STYLES = ["--", "-.", ":"]
+STYLES = ["--", "-.", ":", (0, (3, 1, 1, 1, 1, 1))]
+STYLE_NAMES = ["--", "-.", ":", "-.."]  # as the title writes them
 
 
 def main(src, dst, baseline=None, offset=0.0, branches=()):
@@ -71,7 +72,7 @@ def main(src, dst, baseline=None, offset=0.0, branches=()):
                 for (brows, boff, blab), ls in zip(blist, STYLES):
                     if brows and k in brows[0]:
                         bx = [v + boff for v in f("views_seen", brows)]
-                        ax.plot(bx, f(k, brows), marker="x", ms=4, ls=ls, color=line.get_color(), label=f"{label} ({blab})")
+                        ax.plot(bx, f(k, brows), marker="x", ms=4, ls=ls, color=line.get_color())  # the title names the line styles
                 if base is not None and base.get(k) is not None and offset > 0:
                     ax.plot([offset], [base[k]], marker="*", ms=9, color=line.get_color())
         if target is not None:
@@ -89,7 +90,7 @@ def main(src, dst, baseline=None, offset=0.0, branches=()):
         for axis in (ax.xaxis, top.xaxis):
             axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     title = f"stage-1 campaign, val: {len(rows)} evaluations, {x[-1]:.0f} views, {cpu[-1]:.2f} CPU-hours"
-    for (brows, _, blab), ls in zip(blist, STYLES):
+    for (brows, _, blab), ls in zip(blist, STYLE_NAMES):
         if brows:
             title += f"\n{ls} {blab}: {len(brows)} evaluations, {f('cpu_hours', brows)[-1]:.2f} CPU-hours more"
     fig.suptitle(title)
