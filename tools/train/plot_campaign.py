@@ -35,8 +35,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
 
-STYLES = ["--", "-.", ":", (0, (3, 1, 1, 1, 1, 1))]
-STYLE_NAMES = ["--", "-.", ":", "-.."]  # as the title writes them
+# a branch's line style, and how the title writes it
+STYLES = [("--", "--"), ("-.", "-."), (":", ":"), ((0, (3, 1, 1, 1, 1, 1)), "-..")]
 
 
 def main(src, dst, baseline=None, offset=0.0, branches=()):
@@ -69,7 +69,7 @@ def main(src, dst, baseline=None, offset=0.0, branches=()):
         for k, label in cols:
             if k in rows[0]:
                 line, = ax.plot(x, f(k), marker="o", ms=3, label=label)
-                for (brows, boff, blab), ls in zip(blist, STYLES):
+                for (brows, boff, blab), (ls, _) in zip(blist, STYLES):
                     if brows and k in brows[0]:
                         bx = [v + boff for v in f("views_seen", brows)]
                         ax.plot(bx, f(k, brows), marker="x", ms=4, ls=ls, color=line.get_color())  # the title names the line styles
@@ -90,7 +90,7 @@ def main(src, dst, baseline=None, offset=0.0, branches=()):
         for axis in (ax.xaxis, top.xaxis):
             axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     title = f"stage-1 campaign, val: {len(rows)} evaluations, {x[-1]:.0f} views, {cpu[-1]:.2f} CPU-hours"
-    for (brows, _, blab), ls in zip(blist, STYLE_NAMES):
+    for (brows, _, blab), (_, ls) in zip(blist, STYLES):
         if brows:
             title += f"\n{ls} {blab}: {len(brows)} evaluations, {f('cpu_hours', brows)[-1]:.2f} CPU-hours more"
     fig.suptitle(title)
